@@ -1,0 +1,32 @@
+# Host build of the cfql core and its unit tests.
+#   cmake -S core -B build/core -DCFQL_SANITIZE=ON && cmake --build build/core && ctest --test-dir build/core
+# Every core/tests/test_*.c is one test executable linked against the library.
+cmake_minimum_required(VERSION 3.16)
+project(cfql_core C)
+
+set(CMAKE_C_STANDARD 99)
+set(CMAKE_C_STANDARD_REQUIRED ON)
+set(CMAKE_C_EXTENSIONS OFF)
+
+option(CFQL_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+set(CFQL_DEFINES "" CACHE STRING "Extra compile-time options, e.g. CFQL_X=1;CFQL_Y=2")
+
+add_compile_options(-Wall -Wextra -Werror -Wshadow -Wconversion -Wno-sign-conversion)
+if(CFQL_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+file(GLOB CFQL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.c)
+add_library(cfql STATIC ${CFQL_SOURCES})
+target_include_directories(cfql PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_compile_definitions(cfql PUBLIC ${CFQL_DEFINES})
+
+enable_testing()
+file(GLOB CFQL_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tests/test_*.c)
+foreach(test_src ${CFQL_TESTS})
+  get_filename_component(test_name ${test_src} NAME_WE)
+  add_executable(${test_name} ${test_src})
+  target_link_libraries(${test_name} PRIVATE cfql m)
+  add_test(NAME ${test_name} COMMAND ${test_name})
+endforeach()

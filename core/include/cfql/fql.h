@@ -1,0 +1,65 @@
+/*
+ * cfql/fql.h - Fuzzy Q-learning (Jouffe 1998; Glorennec), float.
+ *
+ * Zero-order TSK: inputs ir0 (left), ir1 (right), each with 3 triangular
+ * membership functions far / medium / near; 9 rules (Table 1: rule index
+ * 3 * mf(ir0) + mf(ir1)); 3 candidate actions per rule (turn left, forward,
+ * turn right as wheel-speed pairs, Fig. 8, negative speeds allowed) with
+ * q-values q[i][k]. With firing strengths alpha_i (product t-norm) and
+ * normalised phi_i:
+ *   per-rule epsilon-greedy choice k_i,
+ *   global action   A(x)   = sum_i phi_i a[k_i],
+ *   Q(x, A)                = sum_i phi_i q[i][k_i],
+ *   V(x')                  = sum_i phi_i(x') max_k q[i][k],
+ *   TD error        e      = r + gamma V(x') - Q(x, A),
+ *   update          q[i][k_i] += beta * e * phi_i(x).
+ *
+ * Use: act(x) computes the global action and remembers phi(x), k_i and
+ * Q(x, A); after the robot moved, learn(r, x') applies the update.
+ * IMPLEMENTER: document every parameter and the source of its default.
+ */
+#ifndef CFQL_FQL_H
+#define CFQL_FQL_H
+
+#include "cfql/common.h"
+
+typedef struct {
+    float beta;              /* Learning rate, 0 < beta <= 1. */
+    float gamma;             /* Discount factor, 0 <= gamma < 1. */
+    float epsilon;           /* Per-rule exploration probability, 0..1. */
+    uint16_t mf_medium;      /* IR value where "medium" peaks (far reaches 0). */
+    uint16_t mf_near;        /* IR value from which "near" is 1; > mf_medium. */
+    int16_t actions[CFQL_ACTIONS][2]; /* (left, right) wheel speeds of the
+                                         3 candidate actions, speed units. */
+    uint32_t seed;           /* PRNG seed for exploration. */
+} cfql_fql_params_t;
+
+typedef struct {
+    float q[CFQL_RULES][CFQL_ACTIONS];
+    cfql_fql_params_t p;
+    uint32_t epsilon_u32;
+    cfql_rng_t rng;
+    float last_phi[CFQL_RULES];   /* phi_i(x) of the last act(). */
+    uint8_t last_choice[CFQL_RULES]; /* k_i of the last act(). */
+    float last_q;                 /* Q(x, A) of the last act(). */
+    uint8_t has_last;
+} cfql_fql_t;
+
+cfql_fql_params_t cfql_fql_default_params(void);
+int cfql_fql_init(cfql_fql_t *s, const cfql_fql_params_t *p);
+/* Membership degrees (far, medium, near) of one IR value; they sum to 1. */
+void cfql_fql_membership(const cfql_fql_t *s, uint16_t ir, float mu[3]);
+/* Normalised firing strengths phi_i of the 9 rules. */
+void cfql_fql_firing(const cfql_fql_t *s, uint16_t ir0, uint16_t ir1,
+                     float phi[CFQL_RULES]);
+/* Per-rule epsilon-greedy choice and the global action A(x); remembers
+ * phi, k_i and Q(x, A) for learn(). Returns wheels rounded to integers. */
+cfql_wheels_t cfql_fql_act(cfql_fql_t *s, uint16_t ir0, uint16_t ir1);
+/* The greedy global action (no exploration, no memory change). */
+cfql_wheels_t cfql_fql_greedy(const cfql_fql_t *s, uint16_t ir0, uint16_t ir1);
+/* V(x) = sum_i phi_i(x) max_k q[i][k]. */
+float cfql_fql_value(const cfql_fql_t *s, uint16_t ir0, uint16_t ir1);
+/* The update on the remembered act(), with reward r observed in x'. */
+void cfql_fql_learn(cfql_fql_t *s, float reward, uint16_t ir0, uint16_t ir1);
+
+#endif /* CFQL_FQL_H */

@@ -1,0 +1,53 @@
+/*
+ * cfql/ql.h - tabular Q-learning (paper eq. 1), float, epsilon-greedy.
+ *
+ * Each of the two inputs is discretised into 3 levels: level 0 (far / dark)
+ * when value <= low, level 2 (near / bright) when value > high, level 1
+ * otherwise; the state is 3 * level(in0) + level(in1) (Table 1 order).
+ *
+ * Use: act(x) picks an action and remembers (s, a); after the robot moved,
+ * learn(r, x') applies eq. (1) to the remembered pair:
+ *   Q(s,a) += alpha * (r + gamma * max_a' Q(s',a') - Q(s,a)).
+ */
+#ifndef CFQL_QL_H
+#define CFQL_QL_H
+
+#include "cfql/common.h"
+
+typedef struct {
+    float alpha;    /* Learning rate, 0 < alpha <= 1. */
+    float gamma;    /* Discount factor, 0 <= gamma < 1. */
+    float epsilon;  /* Exploration probability, 0 <= epsilon <= 1. */
+    uint16_t low;   /* Inputs <= low are level 0. */
+    uint16_t high;  /* Inputs > high are level 2; low <= high. */
+    uint32_t seed;  /* PRNG seed for exploration. */
+} cfql_ql_params_t;
+
+typedef struct {
+    float q[CFQL_STATES][CFQL_ACTIONS];
+    cfql_ql_params_t p;
+    uint32_t epsilon_u32; /* epsilon scaled to the PRNG's 32-bit range. */
+    cfql_rng_t rng;
+    uint8_t last_state;
+    uint8_t last_action;
+    uint8_t has_last; /* 1 after act(), 0 after init()/learn(). */
+} cfql_ql_t;
+
+/* Paper-like defaults for the given discretisation thresholds. */
+cfql_ql_params_t cfql_ql_default_params(uint16_t low, uint16_t high);
+/* Zeroes the table; CFQL_ERR_NULL / CFQL_ERR_PARAM on bad arguments. */
+int cfql_ql_init(cfql_ql_t *s, const cfql_ql_params_t *p);
+/* Discrete state 0..8 of two input values. */
+uint8_t cfql_ql_state(const cfql_ql_t *s, uint16_t in0, uint16_t in1);
+/* Greedy action of a state (lowest index wins ties). */
+uint8_t cfql_ql_greedy(const cfql_ql_t *s, uint8_t state);
+/* Epsilon-greedy action of the state of (in0, in1); remembers (s, a). */
+uint8_t cfql_ql_act(cfql_ql_t *s, uint16_t in0, uint16_t in1);
+/* Eq. (1) on the remembered (s, a), next state from (in0, in1). No-op when
+ * nothing is remembered. */
+void cfql_ql_learn(cfql_ql_t *s, float reward, uint16_t in0, uint16_t in1);
+/* Eq. (1) on an explicit transition. */
+void cfql_ql_update(cfql_ql_t *s, uint8_t state, uint8_t action, float reward,
+                    uint8_t next_state);
+
+#endif /* CFQL_QL_H */
