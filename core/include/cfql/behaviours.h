@@ -1,0 +1,115 @@
+/*
+ * cfql/behaviours.h - the four behaviours of the subsumption controller
+ * (paper Section 2 and Fig. 2) and the subsumption arbiter.
+ *
+ * Every behaviour is a small module with an activation test ("is my
+ * stimulus present?") and an output (a wheel-speed pair, cfql_wheels_t,
+ * speed units). The two learning behaviours (obstacle avoidance and search
+ * target) are built into the robot objects of cfql/robot.h, because their
+ * learner is chosen by the robot type; their activation tests and the search
+ * target's sensor encoding are here. Everything in this header is integer
+ * only, so it is legal inside the CFQL robot.
+ */
+#ifndef CFQL_BEHAVIOURS_H
+#define CFQL_BEHAVIOURS_H
+
+#include "cfql/common.h"
+#include "cfql/rewards.h"
+
+/* The behaviours, in increasing priority (DESIGN.md section 2). */
+typedef enum {
+    CFQL_BEHAVIOUR_WANDER = 0,
+    CFQL_BEHAVIOUR_SEEK = 1,
+    CFQL_BEHAVIOUR_STOP = 2,
+    CFQL_BEHAVIOUR_AVOID = 3
+} cfql_behaviour_t;
+
+/* ---- Wander (lowest priority) ---------------------------------------- */
+
+typedef struct {
+    int16_t speed;      /* Forward speed of both wheels, speed units. */
+    int16_t turn_speed; /* During a turn the wheels are speed -/+ turn_speed. */
+    uint8_t turn_shift; /* A turn starts with probability 2^-turn_shift per
+                           driving step; 0..16 (0 = turn at every step). */
+    uint8_t turn_bits;  /* A turn lasts 1 + (random & (2^turn_bits - 1))
+                           steps; 0..8. */
+    uint32_t seed;      /* PRNG seed of the turn decisions. */
+} cfql_wander_params_t;
+
+typedef struct {
+    cfql_wander_params_t p;
+    cfql_rng_t rng;
+    uint32_t start_mask;  /* 2^turn_shift - 1: a turn starts when (r & mask) == 0. */
+    uint8_t length_mask;  /* 2^turn_bits - 1. */
+    uint8_t turn_left;    /* Steps left in the current turn, 0 = going straight. */
+    uint8_t turn_to_left; /* 1 while turning left, 0 while turning right. */
+} cfql_wander_t;
+
+cfql_wander_params_t cfql_wander_default_params(void);
+/* CFQL_ERR_NULL / CFQL_ERR_PARAM on bad arguments. */
+int cfql_wander_init(cfql_wander_t *w, const cfql_wander_params_t *p);
+/* Wander is always active; one driving step. */
+cfql_wheels_t cfql_wander_step(cfql_wander_t *w);
+
+/* ---- Obstacle avoidance (highest priority): activation ---------------- */
+
+#ifndef CFQL_AVOID_LEVEL_DEFAULT
+/* Default activation level: avoid takes over when either IR value exceeds
+ * it. Below the reward threshold (100) so the learner acts before the
+ * robot is "near" (docs/controller.md). */
+#define CFQL_AVOID_LEVEL_DEFAULT 50u
+#endif
+
+/* 1 when ir[0] > level or ir[1] > level. */
+uint8_t cfql_avoid_active(const cfql_sensors_t *s, uint16_t level);
+
+/* ---- Stop ------------------------------------------------------------- */
+
+/* 1 when both light values are > CFQL_LIGHT_NEAR_THRESHOLD (the same test
+ * that gives the search-target reward +2). */
+uint8_t cfql_stop_active(const cfql_sensors_t *s);
+/* Motors off: (0, 0). */
+cfql_wheels_t cfql_stop_output(void);
+
+/* ---- Search target: activation and state encoding --------------------- */
+
+#ifndef CFQL_SEEK_LEVEL_DEFAULT
+/* Default activation level: seek takes over when either light value
+ * exceeds it (docs/controller.md). */
+#define CFQL_SEEK_LEVEL_DEFAULT 0u
+#endif
+
+typedef struct {
+    uint16_t level;       /* Active when either light value > level. */
+    uint16_t bright_low;  /* max(light) <= bright_low: brightness level 0. */
+    uint16_t bright_high; /* max(light) > bright_high: level 2; >= bright_low. */
+    uint16_t diff_band;   /* |left - right| <= band: balanced (level 1);
+                             left brighter by more: 2; right brighter: 0. */
+} cfql_seek_params_t;
+
+cfql_seek_params_t cfql_seek_default_params(void);
+/* CFQL_ERR_PARAM when bright_low > bright_high. */
+int cfql_seek_check_params(const cfql_seek_params_t *p);
+/* 1 when light[0] > level or light[1] > level. */
+uint8_t cfql_seek_active(const cfql_sensors_t *s, const cfql_seek_params_t *p);
+/* The two learner inputs of the search target: in[0] = brightness level
+ * 0..2, in[1] = direction level 0 (right brighter), 1 (balanced),
+ * 2 (left brighter). The learners see them with thresholds low = 0,
+ * high = 1, so state = 3 * in[0] + in[1]. */
+void cfql_seek_encode(const cfql_sensors_t *s, const cfql_seek_params_t *p,
+                      uint16_t in[2]);
+
+/* ---- Subsumption arbiter ---------------------------------------------- */
+
+/* Activation flags of the four layers. */
+typedef struct {
+    uint8_t avoid;
+    uint8_t stop;
+    uint8_t seek;
+} cfql_activation_t;
+
+/* Fixed priority wiring: AVOID suppresses STOP, SEEK and WANDER; STOP
+ * suppresses SEEK and WANDER; SEEK suppresses WANDER. Returns the winner. */
+cfql_behaviour_t cfql_subsumption_arbitrate(const cfql_activation_t *a);
+
+#endif /* CFQL_BEHAVIOURS_H */

@@ -1,0 +1,150 @@
+/*
+ * cfql/robot.h - the three robot builds: behaviours + subsumption arbiter +
+ * online learning inside the control step (paper Sections 2, 3.3 and 4).
+ *
+ *   cfql_robot_ql_t    QL obstacle avoidance   + QL search target (float)
+ *   cfql_robot_fql_t   FQL obstacle avoidance  + QL search target (float)
+ *   cfql_robot_cfql_t  CFQL obstacle avoidance + compact integer QL search
+ *                      target (integers only, no multiply, no divide)
+ *
+ * One step with sensors x_t: (1) every learning behaviour that acted at
+ * t-1 learns from the reward computed from x_t (cfql/rewards.h) with x_t as
+ * next state; (2) arbitration (or the mode's fixed behaviour); (3) the
+ * winner acts on x_t. A learner that did not win has no remembered action,
+ * so no update ever spans a gap.
+ *
+ * The learners are reachable as r->avoid and r->seek (their q tables are
+ * r->avoid.q and r->seek.q) for saving and loading policies.
+ */
+#ifndef CFQL_ROBOT_H
+#define CFQL_ROBOT_H
+
+#include "cfql/common.h"
+#include "cfql/rewards.h"
+#include "cfql/behaviours.h"
+#include "cfql/ql.h"
+#include "cfql/cql.h"
+#include "cfql/fql.h"
+#include "cfql/cfql.h"
+
+/* What drives the robot. */
+typedef enum {
+    CFQL_MODE_NAVIGATE = 0, /* Full subsumption controller. */
+    CFQL_MODE_AVOID = 1,    /* Obstacle avoidance drives and learns every step. */
+    CFQL_MODE_SEEK = 2      /* Search target drives and learns every step. */
+} cfql_mode_t;
+
+/* Bits of last_learned: which learner applied an update this step. */
+#define CFQL_LEARNED_AVOID 1u
+#define CFQL_LEARNED_SEEK 2u
+
+/* ---- QL robot ---------------------------------------------------------- */
+
+typedef struct {
+    uint8_t mode;          /* cfql_mode_t. */
+    uint8_t learning;      /* 1: epsilon-greedy + online updates; 0: frozen, greedy. */
+    uint16_t avoid_level;  /* Avoid active when either IR value > this. */
+    cfql_wander_params_t wander;
+    cfql_ql_params_t avoid;            /* low/high: IR discretisation. */
+    int16_t avoid_actions[CFQL_ACTIONS][2]; /* Wheel pair of each action. */
+    cfql_seek_params_t seek_enc;
+    cfql_ql_params_t seek;             /* low/high are forced to 0/1. */
+    int16_t seek_actions[CFQL_ACTIONS][2];
+    float seek_prior;      /* Initial q-value bonus of the phototactic action. */
+} cfql_robot_ql_params_t;
+
+typedef struct {
+    cfql_robot_ql_params_t p;
+    cfql_wander_t wander;
+    cfql_ql_t avoid;
+    cfql_ql_t seek;
+    uint32_t steps;
+    uint8_t last_behaviour;
+    uint8_t last_learned;          /* CFQL_LEARNED_* bits. */
+    int8_t last_reward_avoid;      /* Own scale (-1/0/+1) of x_t. */
+    int8_t last_reward_avoid_paper;
+    int8_t last_reward_seek;       /* Own scale (-2/-1/+2) of x_t. */
+    int8_t last_reward_seek_paper;
+} cfql_robot_ql_t;
+
+cfql_robot_ql_params_t cfql_robot_ql_default_params(void);
+int cfql_robot_ql_init(cfql_robot_ql_t *r, const cfql_robot_ql_params_t *p);
+uint8_t cfql_robot_ql_step(cfql_robot_ql_t *r, const cfql_sensors_t *s,
+                           cfql_wheels_t *out);
+void cfql_robot_ql_step_batch(cfql_robot_ql_t *robots, size_t n,
+                              const uint16_t *sensors, int16_t *wheels,
+                              uint8_t *behaviours, int8_t *rewards_paper);
+
+/* ---- FQL robot --------------------------------------------------------- */
+
+typedef struct {
+    uint8_t mode;
+    uint8_t learning;
+    uint16_t avoid_level;
+    cfql_wander_params_t wander;
+    cfql_fql_params_t avoid;
+    cfql_seek_params_t seek_enc;
+    cfql_ql_params_t seek;
+    int16_t seek_actions[CFQL_ACTIONS][2];
+    float seek_prior;
+} cfql_robot_fql_params_t;
+
+typedef struct {
+    cfql_robot_fql_params_t p;
+    cfql_wander_t wander;
+    cfql_fql_t avoid;
+    cfql_ql_t seek;
+    uint32_t steps;
+    uint8_t last_behaviour;
+    uint8_t last_learned;
+    int8_t last_reward_avoid;
+    int8_t last_reward_avoid_paper;
+    int8_t last_reward_seek;
+    int8_t last_reward_seek_paper;
+} cfql_robot_fql_t;
+
+cfql_robot_fql_params_t cfql_robot_fql_default_params(void);
+int cfql_robot_fql_init(cfql_robot_fql_t *r, const cfql_robot_fql_params_t *p);
+uint8_t cfql_robot_fql_step(cfql_robot_fql_t *r, const cfql_sensors_t *s,
+                            cfql_wheels_t *out);
+void cfql_robot_fql_step_batch(cfql_robot_fql_t *robots, size_t n,
+                               const uint16_t *sensors, int16_t *wheels,
+                               uint8_t *behaviours, int8_t *rewards_paper);
+
+/* ---- CFQL robot (integer only) ---------------------------------------- */
+
+typedef struct {
+    uint8_t mode;
+    uint8_t learning;
+    uint16_t avoid_level;
+    cfql_wander_params_t wander;
+    cfql_cfql_params_t avoid;
+    cfql_seek_params_t seek_enc;
+    cfql_cql_params_t seek;            /* low/high are forced to 0/1. */
+    uint8_t seek_speed;    /* Seek actions (0,v) (v,v) (v,0) with v = this. */
+    uint16_t seek_prior;   /* Initial q-value of the phototactic action. */
+} cfql_robot_cfql_params_t;
+
+typedef struct {
+    cfql_robot_cfql_params_t p;
+    cfql_wander_t wander;
+    cfql_cfql_t avoid;
+    cfql_cql_t seek;
+    uint32_t steps;
+    uint8_t last_behaviour;
+    uint8_t last_learned;
+    int8_t last_reward_avoid;      /* Own scale (2/1/0). */
+    int8_t last_reward_avoid_paper;
+    int8_t last_reward_seek;       /* Own scale (0/1/4). */
+    int8_t last_reward_seek_paper;
+} cfql_robot_cfql_t;
+
+cfql_robot_cfql_params_t cfql_robot_cfql_default_params(void);
+int cfql_robot_cfql_init(cfql_robot_cfql_t *r, const cfql_robot_cfql_params_t *p);
+uint8_t cfql_robot_cfql_step(cfql_robot_cfql_t *r, const cfql_sensors_t *s,
+                             cfql_wheels_t *out);
+void cfql_robot_cfql_step_batch(cfql_robot_cfql_t *robots, size_t n,
+                                const uint16_t *sensors, int16_t *wheels,
+                                uint8_t *behaviours, int8_t *rewards_paper);
+
+#endif /* CFQL_ROBOT_H */
