@@ -1,0 +1,209 @@
+"""Policy files: a learned q-table saved so it can be reloaded, shared, or flashed to a robot.
+
+Format (version 1), a UTF-8 JSON document, never pickle (a policy file may come from anyone)::
+
+    {
+      "format": "cfql-policy",
+      "version": 1,
+      "agent": "cfql",                      # ql | fql | cfql
+      "tables": {                           # one entry per learning behaviour
+        "avoid": {"dtype": "uint16", "shape": [9, 3], "values": [...27 numbers, row-major...]},
+        "seek":  {"dtype": "uint16", "shape": [9, 3], "values": [...]}
+      },
+      "meta": {...},                        # free-form provenance (arena, seed, steps, ...)
+      "sha256": "..."                       # of the canonical JSON of every other key
+    }
+
+``dtype`` is ``float32`` for the QL and FQL learners and ``uint16`` for the compact (integer)
+learners of the CFQL robot. Float values are written with enough digits to round-trip float32
+exactly. Loading checks the format, version, checksum, agent, table names, shapes, dtypes and
+value ranges, and fails with one line naming the file and field. Writes are atomic.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from cfql.errors import InputError
+from cfql.fileio import atomic_write_bytes
+
+FORMAT = "cfql-policy"
+VERSION = 1
+AGENTS = ("ql", "fql", "cfql")
+SHAPE = (9, 3)
+# The dtype of each behaviour's table for each agent.
+DTYPES: dict[str, dict[str, str]] = {
+    "ql": {"avoid": "float32", "seek": "float32"},
+    "fql": {"avoid": "float32", "seek": "float32"},
+    "cfql": {"avoid": "uint16", "seek": "uint16"},
+}
+
+
+@dataclass
+class Policy:
+    """The learned tables of one robot.
+
+    Attributes:
+        agent: ``"ql"``, ``"fql"`` or ``"cfql"``.
+        tables: Behaviour name (``"avoid"``, ``"seek"``) → q-table of shape (9, 3).
+        meta: Provenance, JSON-serialisable.
+    """
+
+    agent: str
+    tables: dict[str, np.ndarray]
+    meta: dict[str, Any] = field(default_factory=dict)
+
+
+def _checksum(doc: dict[str, Any]) -> str:
+    body = {k: v for k, v in doc.items() if k != "sha256"}
+    canon = json.dumps(body, sort_keys=True, separators=(",", ":"), allow_nan=False)
+    return hashlib.sha256(canon.encode()).hexdigest()
+
+
+def _encode_table(name: str, agent: str, table: np.ndarray) -> dict[str, Any]:
+    dtype = DTYPES[agent][name]
+    arr = np.asarray(table)
+    if arr.shape != SHAPE:
+        raise ValueError(f"table {name!r} has shape {arr.shape}, expected {SHAPE}")
+    arr = arr.astype(dtype)
+    values = (
+        [float(v) for v in arr.ravel()] if dtype == "float32" else [int(v) for v in arr.ravel()]
+    )
+    return {"dtype": dtype, "shape": list(SHAPE), "values": values}
+
+
+def policy_bytes(policy: Policy) -> bytes:
+    """The file content of ``policy`` (deterministic: same tables, same bytes)."""
+    if policy.agent not in AGENTS:
+        raise ValueError(f"unknown agent {policy.agent!r}")
+    doc: dict[str, Any] = {
+        "format": FORMAT,
+        "version": VERSION,
+        "agent": policy.agent,
+        "tables": {n: _encode_table(n, policy.agent, t) for n, t in sorted(policy.tables.items())},
+        "meta": policy.meta,
+    }
+    doc["sha256"] = _checksum(doc)
+    return (json.dumps(doc, sort_keys=True, indent=1, allow_nan=False) + "\n").encode()
+
+
+def save_policy(path: str | Path, policy: Policy) -> None:
+    """Write ``policy`` to ``path`` atomically (temporary file + rename)."""
+    atomic_write_bytes(path, policy_bytes(policy))
+
+
+def _decode_table(src: str, name: str, agent: str, entry: Any) -> np.ndarray:
+    where = f"{src}: tables.{name}"
+    if not isinstance(entry, dict) or set(entry) != {"dtype", "shape", "values"}:
+        raise InputError(f"{where} must have exactly the keys dtype, shape, values")
+    want = DTYPES[agent][name]
+    if entry["dtype"] != want:
+        raise InputError(
+            f"{where}.dtype must be {want!r} for agent {agent!r} (got {entry['dtype']!r})"
+        )
+    if entry["shape"] != list(SHAPE):
+        raise InputError(f"{where}.shape must be {list(SHAPE)} (got {entry['shape']!r})")
+    values = entry["values"]
+    if not isinstance(values, list) or len(values) != SHAPE[0] * SHAPE[1]:
+        raise InputError(f"{where}.values must be a list of {SHAPE[0] * SHAPE[1]} numbers")
+    for i, v in enumerate(values):
+        if isinstance(v, bool) or not isinstance(v, int | float):
+            raise InputError(f"{where}.values[{i}] must be a number (got {v!r})")
+        if want == "float32":
+            if not math.isfinite(v) or abs(v) > float(np.finfo(np.float32).max):
+                raise InputError(f"{where}.values[{i}] must be a finite float32 (got {v!r})")
+        elif not isinstance(v, int) or not 0 <= v <= 0xFFFF:
+            raise InputError(f"{where}.values[{i}] must be an integer in 0..65535 (got {v!r})")
+    return np.array(values, dtype=want).reshape(SHAPE)
+
+
+def load_policy(path: str | Path, agent: str | None = None) -> Policy:
+    """Read and fully validate a policy file.
+
+    Args:
+        path: The policy file.
+        agent: If given, the file must be for this agent.
+
+    Raises:
+        InputError: unreadable, truncated, corrupted (checksum), foreign or mismatched file.
+    """
+    src = str(path)
+    try:
+        raw = Path(path).read_bytes()
+    except OSError as exc:
+        raise InputError(f"{src}: cannot read policy file ({exc.strerror or exc})") from None
+    try:
+        doc = json.loads(raw.decode("utf-8"))
+    except (UnicodeDecodeError, json.JSONDecodeError):
+        raise InputError(f"{src}: not a cfql policy file (not valid JSON; truncated?)") from None
+    if not isinstance(doc, dict) or doc.get("format") != FORMAT:
+        raise InputError(f"{src}: format must be {FORMAT!r} (not a cfql policy file)")
+    if doc.get("version") != VERSION:
+        raise InputError(f"{src}: version must be {VERSION} (got {doc.get('version')!r})")
+    expected = {"format", "version", "agent", "tables", "meta", "sha256"}
+    if set(doc) != expected:
+        extra = sorted(set(doc) ^ expected)
+        raise InputError(f"{src}: keys must be {sorted(expected)} (wrong: {extra})")
+    if doc["sha256"] != _checksum(doc):
+        raise InputError(f"{src}: sha256 does not match the content (corrupted or edited file)")
+    file_agent = doc["agent"]
+    if file_agent not in AGENTS:
+        raise InputError(f"{src}: agent must be one of {', '.join(AGENTS)} (got {file_agent!r})")
+    if agent is not None and file_agent != agent:
+        raise InputError(f"{src}: agent is {file_agent!r} but this run needs a {agent!r} policy")
+    tables = doc["tables"]
+    if not isinstance(tables, dict) or set(tables) != set(DTYPES[file_agent]):
+        raise InputError(f"{src}: tables must have exactly {sorted(DTYPES[file_agent])}")
+    if not isinstance(doc["meta"], dict):
+        raise InputError(f"{src}: meta must be a table of key/value pairs")
+    return Policy(
+        agent=file_agent,
+        tables={n: _decode_table(src, n, file_agent, tables[n]) for n in sorted(tables)},
+        meta=doc["meta"],
+    )
+
+
+def c_header(policy: Policy, guard: str = "CFQL_POLICY_H") -> str:
+    """The policy as a C header of constant arrays for the firmware (``cfql export``).
+
+    The arrays are ``cfql_policy_<behaviour>_q[9][3]``; ``CFQL_POLICY_STORAGE`` (default empty) can
+    be defined as ``PROGMEM`` before inclusion to keep them in flash on AVR.
+    """
+    ctype = {"float32": "float", "uint16": "uint16_t"}
+    lines = [
+        f"/* Learned cfql policy for the {policy.agent.upper()} robot, exported by `cfql export`.",
+        " * Rows are the 9 rules/states of Table 1, columns the actions left/forward/right. */",
+        f"#ifndef {guard}",
+        f"#define {guard}",
+        "",
+        "#include <stdint.h>",
+        "",
+        "#ifndef CFQL_POLICY_STORAGE",
+        "#define CFQL_POLICY_STORAGE",
+        "#endif",
+        "",
+        f'#define CFQL_POLICY_AGENT "{policy.agent}"',
+    ]
+    for name in sorted(policy.tables):
+        dtype = DTYPES[policy.agent][name]
+        table = np.asarray(policy.tables[name]).astype(dtype)
+        lines.append("")
+        lines.append(
+            f"static const {ctype[dtype]} cfql_policy_{name}_q[9][3] CFQL_POLICY_STORAGE = {{"
+        )
+        for row in table:
+            if dtype == "float32":
+                cells = ", ".join(f"{float(v)!r}f" for v in row)
+            else:
+                cells = ", ".join(f"{int(v)}u" for v in row)
+            lines.append(f"    {{{cells}}},")
+        lines.append("};")
+    lines += ["", f"#endif /* {guard} */", ""]
+    return "\n".join(lines)
