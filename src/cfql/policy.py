@@ -63,7 +63,8 @@ class Policy:
 
 def _checksum(doc: dict[str, Any]) -> str:
     body = {k: v for k, v in doc.items() if k != "sha256"}
-    canon = json.dumps(body, sort_keys=True, separators=(",", ":"), allow_nan=False)
+    # NaN is allowed here only so a damaged file reaches the value checks of load_policy().
+    canon = json.dumps(body, sort_keys=True, separators=(",", ":"), allow_nan=True)
     return hashlib.sha256(canon.encode()).hexdigest()
 
 
