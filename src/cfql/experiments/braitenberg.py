@@ -1,0 +1,192 @@
+"""The non-learning baseline: a Braitenberg obstacle avoider with phototaxis.
+
+So that users see what learning buys, every experiment is also run with a controller that learns
+nothing. Obstacle avoidance is the Braitenberg vehicle of Webots' e-puck avoid-obstacles example
+(``braitenberg.c``): each wheel speed is a weighted sum of the normalised IR readings
+``u = 1 - ir / RANGE`` (``RANGE = 512``, half the 10-bit scale), with the e-puck's front-sensor
+weights: the sensor on the *opposite* side drives a wheel with weight 0.942 and the sensor on the
+same side brakes it with weight -0.22, so an obstacle on the right slows the left wheel and speeds
+up the right one, turning the robot away. With nothing in range both wheels get
+``GAIN * (0.942 - 0.22)``, the cruise speed.
+
+Phototaxis (search target) steers toward the brighter light sensor with a gain on the normalised
+left-right difference; when both light readings exceed 300 (the paper's "at the target"
+threshold) the robot stops. The arbitration mirrors the learners' subsumption order (DESIGN.md
+§2): obstacle sensed → avoid; else both light > 300 → stop; else light sensed → seek; else
+wander (the Braitenberg cruise).
+
+Both runs return the same dict shapes as ``cfql.experiments.runs``: ``learn.json`` for the avoid
+task (rewards on the paper's QL/FQL scale) and ``run.json`` for navigation.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+
+#: Normalisation range of the IR readings (Webots e-puck example: 1024 / 2).
+IR_RANGE = 512.0
+#: Weight of the opposite-side IR sensor on a wheel (e-puck ps0/ps7 weight).
+W_CROSS = 0.942
+#: Weight of the same-side IR sensor on a wheel (e-puck ps0/ps7 weight).
+W_SAME = -0.22
+#: Cruise speed with nothing in range, in speed units (0.1 rad/s of wheel speed).
+CRUISE = 50.0
+#: Gain mapping the weighted IR sum to speed units, so that the cruise speed is ``CRUISE``.
+GAIN = CRUISE / (W_CROSS + W_SAME)
+#: IR level above which an obstacle counts as sensed (avoid behaviour active).
+IR_ACTIVATION = 50
+#: Light level above which the light counts as sensed (seek behaviour active).
+LIGHT_SENSED = 10
+#: Both light readings above this mean "at the target" (paper Section 4.2).
+LIGHT_NEAR = 300
+#: Turning gain of phototaxis, in speed units per unit of normalised light difference.
+PHOTOTAXIS_GAIN = 40.0
+#: The paper's "far" threshold of the obstacle-avoidance reward.
+IR_FAR = 100
+
+
+def reward_avoid(ir_left: int, ir_right: int) -> int:
+    """The paper's QL/FQL obstacle-avoidance reward: +1 both IR <= 100, 0 one, -1 none."""
+    far = int(ir_left <= IR_FAR) + int(ir_right <= IR_FAR)
+    return far - 1
+
+
+def braitenberg_wheels(sensors: np.ndarray, phototaxis: bool = True) -> tuple[int, int, str]:
+    """One control step: wheel speeds (speed units) and the active behaviour's name.
+
+    Args:
+        sensors: ``[ir_left, ir_right, light_left, light_right]`` as raw integers.
+        phototaxis: Whether the seek and stop behaviours take part (False on the avoid task).
+
+    Returns:
+        ``(left, right, behaviour)`` with ``behaviour`` in ``avoid, stop, seek, wander``.
+    """
+    ir_l, ir_r, li_l, li_r = (int(v) for v in sensors)
+    u_l = 1.0 - ir_l / IR_RANGE
+    u_r = 1.0 - ir_r / IR_RANGE
+    left = GAIN * (W_CROSS * u_r + W_SAME * u_l)
+    right = GAIN * (W_CROSS * u_l + W_SAME * u_r)
+    if max(ir_l, ir_r) > IR_ACTIVATION:
+        behaviour = "avoid"
+    elif phototaxis and li_l > LIGHT_NEAR and li_r > LIGHT_NEAR:
+        return 0, 0, "stop"
+    elif phototaxis and max(li_l, li_r) > LIGHT_SENSED:
+        # Brighter on the left -> speed up the right wheel -> turn left, toward the light.
+        diff = (li_l - li_r) / max(li_l + li_r, 1)
+        left, right = CRUISE - PHOTOTAXIS_GAIN * diff, CRUISE + PHOTOTAXIS_GAIN * diff
+        behaviour = "seek"
+    else:
+        behaviour = "wander"
+    lim = 100.0
+    return (
+        int(round(min(max(left, -lim), lim))),
+        int(round(min(max(right, -lim), lim))),
+        behaviour,
+    )
+
+
+def _world(arena_path: str, seed: int) -> tuple[Any, Any, Any]:
+    from cfql.sim import SimParams, World, load_arena
+
+    arena = load_arena(arena_path)
+    params = SimParams()
+    world = World(arena, n_robots=1, params=params, rng=np.random.default_rng(seed))
+    return arena, params, world
+
+
+def path_metrics(trajectory: list[list[Any]]) -> tuple[float, float]:
+    """Path length (m) and total absolute heading change (rad) of a trajectory.
+
+    Args:
+        trajectory: ``[[t_s, x_m, y_m, heading_rad, behaviour], ...]``.
+    """
+    if len(trajectory) < 2:
+        return 0.0, 0.0
+    arr = np.array([[row[1], row[2], row[3]] for row in trajectory], dtype=np.float64)
+    length = float(np.sum(np.hypot(np.diff(arr[:, 0]), np.diff(arr[:, 1]))))
+    dh = np.diff(arr[:, 2])
+    dh = (dh + math.pi) % (2 * math.pi) - math.pi
+    return length, float(np.sum(np.abs(dh)))
+
+
+def braitenberg_navigate_run(arena_path: str, start: int, seed: int, max_steps: int) -> dict:
+    """Navigate from start ``start`` (0-based) to the light with the Braitenberg controller.
+
+    The run ends at the first step the stop behaviour is active, or after ``max_steps``
+    control steps; it succeeds (``reached``) when it stops within the goal radius of the light.
+
+    Returns:
+        A dict shaped like ``run.json`` (see ``cfql.experiments.runs.navigate_run``).
+    """
+    arena, params, world = _world(arena_path, seed)
+    world.reset_to_start(start)
+    dt = float(params.dt_s)
+    trajectory: list[list[Any]] = []
+    sensors_log: list[list[int]] = []
+    reached = False
+    steps = 0
+    wheels = np.zeros((1, 2), dtype=np.int16)
+    for k in range(max_steps + 1):
+        s = world.sense()[0]
+        left, right, behaviour = braitenberg_wheels(s)
+        x, y, h = (float(v) for v in world.poses[0])
+        trajectory.append([k * dt, x, y, h, behaviour])
+        sensors_log.append([int(v) for v in s])
+        if behaviour == "stop":
+            lx, ly = arena.light_position_m
+            reached = math.hypot(x - lx, y - ly) <= float(arena.goal_radius_m)
+            break
+        if k == max_steps:
+            break
+        wheels[0] = (left, right)
+        world.step(wheels)
+        steps += 1
+    length, turning = path_metrics(trajectory)
+    return {
+        "agent": "braitenberg",
+        "arena": str(arena_path),
+        "start": int(start),
+        "seed": int(seed),
+        "reached": bool(reached),
+        "steps": steps,
+        "path_length_m": length,
+        "turning_rad": turning,
+        "collisions": int(world.collisions[0]),
+        "trajectory": trajectory,
+        "sensors": sensors_log,
+    }
+
+
+def braitenberg_avoid_run(arena_path: str, steps: int, seed: int) -> dict:
+    """The avoid task with the Braitenberg avoider driving every step, from start 0.
+
+    The reward of step t is the paper's OA reward of the IR readings after the step's action.
+
+    Returns:
+        A dict shaped like ``learn.json`` (see ``cfql.experiments.runs.learn_run``).
+    """
+    _, _, world = _world(arena_path, seed)
+    world.reset_to_start(0)
+    rewards: list[int] = []
+    wheels = np.zeros((1, 2), dtype=np.int16)
+    s = world.sense()[0]
+    for _ in range(steps):
+        left, right, _b = braitenberg_wheels(s, phototaxis=False)
+        wheels[0] = (left, right)
+        world.step(wheels)
+        s = world.sense()[0]
+        rewards.append(reward_avoid(int(s[0]), int(s[1])))
+    return {
+        "agent": "braitenberg",
+        "behaviour": "avoid",
+        "arena": str(arena_path),
+        "seed": int(seed),
+        "steps": int(steps),
+        "rewards": rewards,
+        "rewards_paper_scale": list(rewards),
+        "accumulated_paper_scale": int(sum(rewards)),
+        "collisions": int(world.collisions[0]),
+    }

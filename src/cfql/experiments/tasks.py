@@ -1,0 +1,139 @@
+"""Experiments as data: small frozen task descriptions, each run by one pure function.
+
+A :class:`Task` says what to run (kind, agent, arena, start, seed index, budget); :func:`run_task`
+runs it and returns a JSON-ready dict. The integer seed of every run is derived from the task's
+identity by a hash (:func:`derive_seed`), never from the order tasks run in or from Python's
+salted ``hash()``, so the same task gives the same result in any process, on any executor.
+
+Kinds:
+
+- ``"learn"``: one learning run of the ``avoid`` or ``seek`` behaviour (``cfql.experiments.runs
+  .learn_run``), or the Braitenberg baseline on ``avoid`` (agent ``"braitenberg"``).
+- ``"navigate"``: one navigation run from start ``start`` with the full controller
+  (``runs.navigate_run``) or the Braitenberg baseline.
+- ``"plan"``: the shortest collision-free path from start ``start`` to the goal circle.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+from dataclasses import asdict, dataclass
+from typing import Any
+
+LEARNERS = ("ql", "fql", "cfql")
+
+
+@dataclass(frozen=True, order=True)
+class Task:
+    """One independent run.
+
+    Attributes:
+        kind: ``"learn"``, ``"navigate"`` or ``"plan"``.
+        agent: ``ql``, ``fql``, ``cfql``, ``random`` (learn/avoid only), ``braitenberg`` or
+            ``planner``.
+        arena: Path of the arena TOML file.
+        behaviour: ``"avoid"`` or ``"seek"`` for learn tasks, ``""`` otherwise.
+        start: Start index (0-based) for navigate/plan tasks, ``-1`` otherwise.
+        seed_index: Index of the seed, 0 .. N-1 (``0`` for plan tasks).
+        steps: Learning iterations (learn) or the step budget (navigate), in control steps.
+    """
+
+    kind: str
+    agent: str
+    arena: str
+    behaviour: str = ""
+    start: int = -1
+    seed_index: int = 0
+    steps: int = 0
+
+    @property
+    def key(self) -> str:
+        """A stable, human-readable identity, used to sort results."""
+        return (
+            f"{self.kind}/{self.agent}/{self.behaviour or '-'}/start{self.start}"
+            f"/seed{self.seed_index:04d}/steps{self.steps}"
+        )
+
+    @property
+    def seed(self) -> int:
+        """The integer seed of this run (see :func:`derive_seed`)."""
+        return derive_seed(self)
+
+
+def derive_seed(task: Task) -> int:
+    """A 31-bit seed from the task's kind, agent, behaviour, start and seed index.
+
+    The arena path and budget are left out, so a quick run and a full run of the same seed
+    index differ only in their budget. SHA-256 makes the seed independent of process and
+    platform.
+    """
+    ident = (
+        f"cfql-reproduce/{task.kind}/{task.agent}/{task.behaviour}/{task.start}/{task.seed_index}"
+    )
+    return int.from_bytes(hashlib.sha256(ident.encode()).digest()[:4], "big") & 0x7FFFFFFF
+
+
+def _canonical(obj: Any) -> Any:
+    """A JSON round trip: numpy scalars become Python numbers, tuples become lists."""
+    return json.loads(json.dumps(obj, default=_json_default, allow_nan=False))
+
+
+def _json_default(obj: Any) -> Any:
+    import numpy as np
+
+    if isinstance(obj, np.generic):
+        return obj.item()
+    if isinstance(obj, np.ndarray):
+        return obj.tolist()
+    raise TypeError(f"not JSON serialisable: {type(obj).__name__}")
+
+
+def run_task(task: Task) -> dict[str, Any]:
+    """Run one task and return its result: ``{"task": {...}, "seed": int, "result": {...}}``.
+
+    A pure function of ``task``: no timing, no host data in the result.
+    """
+    seed = task.seed
+    if task.kind == "plan":
+        result = _run_plan(task)
+    elif task.kind == "learn":
+        result = _run_learn(task, seed)
+    elif task.kind == "navigate":
+        result = _run_navigate(task, seed)
+    else:
+        raise ValueError(f"unknown task kind {task.kind!r}")
+    result.pop("policy", None)  # Learned tables are not part of the reproduction's outputs.
+    return _canonical({"task": asdict(task), "key": task.key, "seed": seed, "result": result})
+
+
+def _run_plan(task: Task) -> dict[str, Any]:
+    from cfql.experiments.planner import scene_from_arena, shortest_path
+    from cfql.sim import SimParams, load_arena
+
+    arena = load_arena(task.arena)
+    x, y, _ = arena.starts[task.start]
+    plan = shortest_path(scene_from_arena(arena), (x, y), float(SimParams().robot_radius_m))
+    if plan is None:
+        return {"reachable": False, "length_m": None, "waypoints": []}
+    return {"reachable": True, "length_m": plan.length_m, "waypoints": plan.waypoints}
+
+
+def _run_learn(task: Task, seed: int) -> dict[str, Any]:
+    if task.agent == "braitenberg":
+        from cfql.experiments.braitenberg import braitenberg_avoid_run
+
+        return braitenberg_avoid_run(task.arena, task.steps, seed)
+    from cfql.experiments.runs import learn_run
+
+    return dict(learn_run(task.arena, task.agent, task.behaviour, task.steps, seed))
+
+
+def _run_navigate(task: Task, seed: int) -> dict[str, Any]:
+    if task.agent == "braitenberg":
+        from cfql.experiments.braitenberg import braitenberg_navigate_run
+
+        return braitenberg_navigate_run(task.arena, task.start, seed, task.steps)
+    from cfql.experiments.runs import navigate_run
+
+    return dict(navigate_run(task.arena, task.agent, task.start, seed, task.steps))
