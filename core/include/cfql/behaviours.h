@@ -99,6 +99,11 @@ uint8_t cfql_seek_active(const cfql_sensors_t *s, const cfql_seek_params_t *p);
 void cfql_seek_encode(const cfql_sensors_t *s, const cfql_seek_params_t *p,
                       uint16_t in[2]);
 
+/* The seek wheel pairs: left = (0, v), forward = (v, v), right = (v, 0). */
+void cfql_seek_actions(int16_t actions[CFQL_ACTIONS][2], int16_t v);
+/* CFQL_ERR_PARAM when any speed of the pairs exceeds CFQL_SPEED_LIMIT. */
+int cfql_check_wheel_pairs(const int16_t actions[CFQL_ACTIONS][2]);
+
 /* ---- Subsumption arbiter ---------------------------------------------- */
 
 /* Activation flags of the four layers. */

@@ -38,6 +38,23 @@ typedef enum {
 #define CFQL_LEARNED_AVOID 1u
 #define CFQL_LEARNED_SEEK 2u
 
+/* Mode-aware arbitration: AVOID / SEEK modes return their behaviour at
+ * every step; NAVIGATE runs the subsumption arbiter on the activation rules
+ * of cfql/behaviours.h. */
+cfql_behaviour_t cfql_robot_select(uint8_t mode, const cfql_sensors_t *s,
+                                   uint16_t avoid_level,
+                                   const cfql_seek_params_t *seek);
+
+/* The phototactic prior of the search target (docs/controller.md): the
+ * action turning towards the brighter side (direction level 0 -> turn right,
+ * 1 -> forward, 2 -> turn left) starts at base + bonus, the others at base. */
+void cfql_seek_prior_ql(cfql_ql_t *q, float base, float bonus);
+void cfql_seek_prior_cql(cfql_cql_t *q, uint16_t bonus);
+
+/* Search-target QL defaults of the QL and FQL robots (thresholds 0/1 for
+ * the encoded levels, small exploration). */
+cfql_ql_params_t cfql_robot_seek_ql_default_params(void);
+
 /* ---- QL robot ---------------------------------------------------------- */
 
 typedef struct {
@@ -111,6 +128,12 @@ void cfql_robot_fql_step_batch(cfql_robot_fql_t *robots, size_t n,
                                const uint16_t *sensors, int16_t *wheels,
                                uint8_t *behaviours, int8_t *rewards_paper);
 
+#ifndef CFQL_SEEK_PRIOR_CQL_DEFAULT
+/* Default initial q-value of the phototactic seek action in the CFQL
+ * robot, in the compact QL's fixed-point q units (docs/controller.md). */
+#define CFQL_SEEK_PRIOR_CQL_DEFAULT 256u
+#endif
+
 /* ---- CFQL robot (integer only) ---------------------------------------- */
 
 typedef struct {
@@ -146,5 +169,23 @@ uint8_t cfql_robot_cfql_step(cfql_robot_cfql_t *r, const cfql_sensors_t *s,
 void cfql_robot_cfql_step_batch(cfql_robot_cfql_t *robots, size_t n,
                                 const uint16_t *sensors, int16_t *wheels,
                                 uint8_t *behaviours, int8_t *rewards_paper);
+
+/* ---- Binding helpers ---------------------------------------------------
+ * Addresses of the learner parameter blocks and q tables as untyped
+ * pointers, so the Python bindings can reach them without declaring the
+ * learner structs twice. The q tables are CFQL_STATES x CFQL_ACTIONS arrays
+ * of float (QL, FQL robots) or uint16_t (CFQL robot), row-major. */
+void *cfql_robot_ql_params_avoid(cfql_robot_ql_params_t *p);
+void *cfql_robot_ql_params_seek(cfql_robot_ql_params_t *p);
+void *cfql_robot_ql_q_avoid(cfql_robot_ql_t *r);
+void *cfql_robot_ql_q_seek(cfql_robot_ql_t *r);
+void *cfql_robot_fql_params_avoid(cfql_robot_fql_params_t *p);
+void *cfql_robot_fql_params_seek(cfql_robot_fql_params_t *p);
+void *cfql_robot_fql_q_avoid(cfql_robot_fql_t *r);
+void *cfql_robot_fql_q_seek(cfql_robot_fql_t *r);
+void *cfql_robot_cfql_params_avoid(cfql_robot_cfql_params_t *p);
+void *cfql_robot_cfql_params_seek(cfql_robot_cfql_params_t *p);
+void *cfql_robot_cfql_q_avoid(cfql_robot_cfql_t *r);
+void *cfql_robot_cfql_q_seek(cfql_robot_cfql_t *r);
 
 #endif /* CFQL_ROBOT_H */

@@ -1,0 +1,187 @@
+/*
+ * CFQL robot: Compact Fuzzy Q-learning obstacle avoidance (paper Section
+ * 3.3, Figs. 5, 23-27) + compact integer Q-learning search target inside
+ * the subsumption controller.
+ *
+ * Inputs:  the four sensor values of one control step.
+ * Outputs: the wheel pair of the winning behaviour and its index; the
+ *          rewards of the step on the compact scale (avoid 2/1/0, seek
+ *          0/1/4) and on the paper scale (-1/0/+1, -2/-1/+2).
+ *
+ * Integers only, no multiplication, no division and no float anywhere in
+ * this file or the modules it calls (checked by core/scripts/avr_check),
+ * so the whole controller runs on an 8-bit MCU without a multiplier.
+ */
+#include "cfql/robot.h"
+
+void cfql_seek_prior_cql(cfql_cql_t *q, uint16_t bonus)
+{
+    /* Rows are 3 * brightness + direction; walk them with a pointer (a
+     * row stride of 3 indexed by a variable would make the compiler
+     * synthesise a multiplication). Base 0 is the fixed point of the
+     * integer eq. (1) under the dark reward 0. */
+    uint16_t *row = &q->q[0][0];
+    uint8_t s, dir = 0u;
+    for (s = 0u; s < CFQL_STATES; s++) {
+        row[0] = 0u;
+        row[1] = 0u;
+        row[2] = 0u;
+        /* Direction 0 = right brighter -> turn right (action 2). */
+        row[2u - dir] = bonus;
+        dir = (uint8_t)((dir == 2u) ? 0u : (dir + 1u));
+        row += CFQL_ACTIONS;
+    }
+}
+
+cfql_robot_cfql_params_t cfql_robot_cfql_default_params(void)
+{
+    cfql_robot_cfql_params_t p;
+    p.mode = (uint8_t)CFQL_MODE_NAVIGATE;
+    p.learning = 1u;
+    p.avoid_level = CFQL_AVOID_LEVEL_DEFAULT;
+    p.wander = cfql_wander_default_params();
+    p.avoid = cfql_cfql_default_params();
+    p.avoid.seed = 2u;
+    p.seek_enc = cfql_seek_default_params();
+    p.seek = cfql_cql_default_params(0u, 1u);
+    /* About 5 % exploration, as in the float robots (13 / 256). */
+    p.seek.epsilon = 13u;
+    p.seek.seed = 3u;
+    p.seek_speed = 50u;
+    p.seek_prior = CFQL_SEEK_PRIOR_CQL_DEFAULT;
+    return p;
+}
+
+int cfql_robot_cfql_init(cfql_robot_cfql_t *r, const cfql_robot_cfql_params_t *p)
+{
+    int rc;
+    if (r == NULL || p == NULL) {
+        return CFQL_ERR_NULL;
+    }
+    if (p->mode > (uint8_t)CFQL_MODE_SEEK || p->learning > 1u ||
+        p->seek_speed > (uint8_t)CFQL_SPEED_LIMIT) {
+        return CFQL_ERR_PARAM;
+    }
+    if ((rc = cfql_seek_check_params(&p->seek_enc)) != CFQL_OK) {
+        return rc;
+    }
+    r->p = *p;
+    r->p.seek.low = 0u;
+    r->p.seek.high = 1u;
+    if ((rc = cfql_wander_init(&r->wander, &r->p.wander)) != CFQL_OK ||
+        (rc = cfql_cfql_init(&r->avoid, &r->p.avoid)) != CFQL_OK ||
+        (rc = cfql_cql_init(&r->seek, &r->p.seek)) != CFQL_OK) {
+        return rc;
+    }
+    cfql_seek_prior_cql(&r->seek, r->p.seek_prior);
+    r->steps = 0u;
+    r->last_behaviour = (uint8_t)CFQL_BEHAVIOUR_WANDER;
+    r->last_learned = 0u;
+    r->last_reward_avoid = 0;
+    r->last_reward_avoid_paper = 0;
+    r->last_reward_seek = 0;
+    r->last_reward_seek_paper = 0;
+    return CFQL_OK;
+}
+
+/* Seek wheel pair of an action index: the non-negative set of Fig. 9. */
+static cfql_wheels_t seek_wheels(uint8_t action, uint8_t v)
+{
+    cfql_wheels_t w;
+    w.left = (action == (uint8_t)CFQL_ACTION_LEFT) ? 0 : (int16_t)v;
+    w.right = (action == (uint8_t)CFQL_ACTION_RIGHT) ? 0 : (int16_t)v;
+    return w;
+}
+
+uint8_t cfql_robot_cfql_step(cfql_robot_cfql_t *r, const cfql_sensors_t *s,
+                             cfql_wheels_t *out)
+{
+    uint16_t seek_in[2];
+    uint8_t a, ra, rs;
+    cfql_behaviour_t b;
+    if (r == NULL || s == NULL || out == NULL) {
+        return 0xFFu;
+    }
+    /* (1) Rewards of the previous action, observed in x_t: the corrected
+     * non-negative designs (rewards.h), and the paper scale for reports. */
+    ra = cfql_reward_avoid_compact(s->ir[0], s->ir[1]);
+    rs = cfql_reward_seek_compact(s->light[0], s->light[1]);
+    r->last_reward_avoid = (int8_t)ra;
+    r->last_reward_avoid_paper = (int8_t)(r->last_reward_avoid - 1);
+    r->last_reward_seek = (int8_t)rs;
+    r->last_reward_seek_paper = cfql_reward_seek(s->light[0], s->light[1]);
+    r->last_learned = 0u;
+    cfql_seek_encode(s, &r->p.seek_enc, seek_in);
+    if (r->avoid.has_last) {
+        cfql_cfql_learn(&r->avoid, ra, s->ir[0], s->ir[1]);
+        r->avoid.has_last = 0u;
+        r->last_learned |= CFQL_LEARNED_AVOID;
+    }
+    if (r->seek.has_last) {
+        cfql_cql_learn(&r->seek, rs, seek_in[0], seek_in[1]);
+        r->seek.has_last = 0u;
+        r->last_learned |= CFQL_LEARNED_SEEK;
+    }
+    /* (2) Arbitration. */
+    b = cfql_robot_select(r->p.mode, s, r->p.avoid_level, &r->p.seek_enc);
+    /* (3) The winner acts on x_t. */
+    switch (b) {
+    case CFQL_BEHAVIOUR_AVOID:
+        *out = r->p.learning ? cfql_cfql_act(&r->avoid, s->ir[0], s->ir[1])
+                             : cfql_cfql_greedy(&r->avoid, s->ir[0], s->ir[1]);
+        break;
+    case CFQL_BEHAVIOUR_SEEK:
+        a = r->p.learning ? cfql_cql_act(&r->seek, seek_in[0], seek_in[1])
+                          : cfql_cql_greedy(&r->seek, cfql_cql_state(&r->seek, seek_in[0],
+                                                                      seek_in[1]));
+        *out = seek_wheels(a, r->p.seek_speed);
+        break;
+    case CFQL_BEHAVIOUR_STOP:
+        *out = cfql_stop_output();
+        break;
+    default:
+        *out = cfql_wander_step(&r->wander);
+        break;
+    }
+    r->steps++;
+    r->last_behaviour = (uint8_t)b;
+    return (uint8_t)b;
+}
+
+void cfql_robot_cfql_step_batch(cfql_robot_cfql_t *robots, size_t n,
+                                const uint16_t *sensors, int16_t *wheels,
+                                uint8_t *behaviours, int8_t *rewards_paper)
+{
+    size_t i;
+    cfql_sensors_t s;
+    cfql_wheels_t w;
+    cfql_robot_cfql_t *r = robots;
+    /* Pointer walks instead of robots[i]: indexing an array of structs by a
+     * variable multiplies by sizeof on targets without a multiplier. */
+    for (i = 0u; i < n; i++) {
+        uint8_t b;
+        s.ir[0] = sensors[0];
+        s.ir[1] = sensors[1];
+        s.light[0] = sensors[2];
+        s.light[1] = sensors[3];
+        b = cfql_robot_cfql_step(r, &s, &w);
+        wheels[0] = w.left;
+        wheels[1] = w.right;
+        if (behaviours != NULL) {
+            *behaviours++ = b;
+        }
+        if (rewards_paper != NULL) {
+            *rewards_paper++ = (r->p.mode == (uint8_t)CFQL_MODE_SEEK)
+                                   ? r->last_reward_seek_paper
+                                   : r->last_reward_avoid_paper;
+        }
+        sensors += 4;
+        wheels += 2;
+        r++;
+    }
+}
+
+void *cfql_robot_cfql_params_avoid(cfql_robot_cfql_params_t *p) { return &p->avoid; }
+void *cfql_robot_cfql_params_seek(cfql_robot_cfql_params_t *p) { return &p->seek; }
+void *cfql_robot_cfql_q_avoid(cfql_robot_cfql_t *r) { return &r->avoid.q[0][0]; }
+void *cfql_robot_cfql_q_seek(cfql_robot_cfql_t *r) { return &r->seek.q[0][0]; }

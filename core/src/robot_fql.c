@@ -1,0 +1,148 @@
+/*
+ * FQL robot: Fuzzy Q-learning obstacle avoidance (global continuous
+ * action, paper Section 3.2, Figs. 18-22) + tabular Q-learning search
+ * target inside the subsumption controller. Float code.
+ *
+ * Inputs:  the four sensor values of one control step.
+ * Outputs: the wheel pair of the winning behaviour and its index; the
+ *          rewards of the step on the QL/FQL scale (the paper scale).
+ */
+#include "cfql/robot.h"
+
+cfql_robot_fql_params_t cfql_robot_fql_default_params(void)
+{
+    cfql_robot_fql_params_t p;
+    p.mode = (uint8_t)CFQL_MODE_NAVIGATE;
+    p.learning = 1u;
+    p.avoid_level = CFQL_AVOID_LEVEL_DEFAULT;
+    p.wander = cfql_wander_default_params();
+    p.avoid = cfql_fql_default_params();
+    p.avoid.seed = 2u;
+    p.seek_enc = cfql_seek_default_params();
+    p.seek = cfql_robot_seek_ql_default_params();
+    cfql_seek_actions(p.seek_actions, 50);
+    p.seek_prior = 1.0f;
+    return p;
+}
+
+int cfql_robot_fql_init(cfql_robot_fql_t *r, const cfql_robot_fql_params_t *p)
+{
+    int rc;
+    if (r == NULL || p == NULL) {
+        return CFQL_ERR_NULL;
+    }
+    if (p->mode > (uint8_t)CFQL_MODE_SEEK || p->learning > 1u ||
+        !(p->seek_prior >= 0.0f && p->seek_prior <= 1000.0f)) {
+        return CFQL_ERR_PARAM;
+    }
+    if ((rc = cfql_check_wheel_pairs(p->seek_actions)) != CFQL_OK ||
+        (rc = cfql_seek_check_params(&p->seek_enc)) != CFQL_OK) {
+        return rc;
+    }
+    r->p = *p;
+    r->p.seek.low = 0u;
+    r->p.seek.high = 1u;
+    if ((rc = cfql_wander_init(&r->wander, &r->p.wander)) != CFQL_OK ||
+        (rc = cfql_fql_init(&r->avoid, &r->p.avoid)) != CFQL_OK ||
+        (rc = cfql_ql_init(&r->seek, &r->p.seek)) != CFQL_OK) {
+        return rc;
+    }
+    /* Same prior as the QL robot: base = -2 / (1 - gamma). */
+    cfql_seek_prior_ql(&r->seek, -2.0f / (1.0f - r->p.seek.gamma), r->p.seek_prior);
+    r->steps = 0u;
+    r->last_behaviour = (uint8_t)CFQL_BEHAVIOUR_WANDER;
+    r->last_learned = 0u;
+    r->last_reward_avoid = 0;
+    r->last_reward_avoid_paper = 0;
+    r->last_reward_seek = 0;
+    r->last_reward_seek_paper = 0;
+    return CFQL_OK;
+}
+
+uint8_t cfql_robot_fql_step(cfql_robot_fql_t *r, const cfql_sensors_t *s,
+                            cfql_wheels_t *out)
+{
+    uint16_t seek_in[2];
+    uint8_t a;
+    cfql_behaviour_t b;
+    if (r == NULL || s == NULL || out == NULL) {
+        return 0xFFu;
+    }
+    /* (1) Rewards of the previous action, observed in x_t. */
+    r->last_reward_avoid = cfql_reward_avoid(s->ir[0], s->ir[1]);
+    r->last_reward_avoid_paper = r->last_reward_avoid;
+    r->last_reward_seek = cfql_reward_seek(s->light[0], s->light[1]);
+    r->last_reward_seek_paper = r->last_reward_seek;
+    r->last_learned = 0u;
+    cfql_seek_encode(s, &r->p.seek_enc, seek_in);
+    /* The FQL update with x_t as x' (TD error e = r + gamma V(x') - Q(x, A)). */
+    if (r->avoid.has_last) {
+        cfql_fql_learn(&r->avoid, (float)r->last_reward_avoid, s->ir[0], s->ir[1]);
+        r->avoid.has_last = 0u;
+        r->last_learned |= CFQL_LEARNED_AVOID;
+    }
+    if (r->seek.has_last) {
+        cfql_ql_learn(&r->seek, (float)r->last_reward_seek, seek_in[0], seek_in[1]);
+        r->seek.has_last = 0u;
+        r->last_learned |= CFQL_LEARNED_SEEK;
+    }
+    /* (2) Arbitration. */
+    b = cfql_robot_select(r->p.mode, s, r->p.avoid_level, &r->p.seek_enc);
+    /* (3) The winner acts on x_t. */
+    switch (b) {
+    case CFQL_BEHAVIOUR_AVOID:
+        *out = r->p.learning ? cfql_fql_act(&r->avoid, s->ir[0], s->ir[1])
+                             : cfql_fql_greedy(&r->avoid, s->ir[0], s->ir[1]);
+        break;
+    case CFQL_BEHAVIOUR_SEEK:
+        a = r->p.learning ? cfql_ql_act(&r->seek, seek_in[0], seek_in[1])
+                          : cfql_ql_greedy(&r->seek, cfql_ql_state(&r->seek, seek_in[0],
+                                                                    seek_in[1]));
+        out->left = r->p.seek_actions[a][0];
+        out->right = r->p.seek_actions[a][1];
+        break;
+    case CFQL_BEHAVIOUR_STOP:
+        *out = cfql_stop_output();
+        break;
+    default:
+        *out = cfql_wander_step(&r->wander);
+        break;
+    }
+    r->steps++;
+    r->last_behaviour = (uint8_t)b;
+    return (uint8_t)b;
+}
+
+void cfql_robot_fql_step_batch(cfql_robot_fql_t *robots, size_t n,
+                               const uint16_t *sensors, int16_t *wheels,
+                               uint8_t *behaviours, int8_t *rewards_paper)
+{
+    size_t i;
+    cfql_sensors_t s;
+    cfql_wheels_t w;
+    for (i = 0u; i < n; i++) {
+        uint8_t b;
+        s.ir[0] = sensors[0];
+        s.ir[1] = sensors[1];
+        s.light[0] = sensors[2];
+        s.light[1] = sensors[3];
+        b = cfql_robot_fql_step(&robots[i], &s, &w);
+        wheels[0] = w.left;
+        wheels[1] = w.right;
+        if (behaviours != NULL) {
+            behaviours[i] = b;
+        }
+        if (rewards_paper != NULL) {
+            rewards_paper[i] = (robots[i].p.mode == (uint8_t)CFQL_MODE_SEEK)
+                                   ? robots[i].last_reward_seek_paper
+                                   : robots[i].last_reward_avoid_paper;
+        }
+        sensors += 4;
+        wheels += 2;
+    }
+}
+
+void *cfql_robot_fql_params_avoid(cfql_robot_fql_params_t *p) { return &p->avoid; }
+void *cfql_robot_fql_params_seek(cfql_robot_fql_params_t *p) { return &p->seek; }
+void *cfql_robot_fql_q_avoid(cfql_robot_fql_t *r) { return &r->avoid.q[0][0]; }
+void *cfql_robot_fql_q_seek(cfql_robot_fql_t *r) { return &r->seek.q[0][0]; }

@@ -1,0 +1,200 @@
+/*
+ * QL robot: tabular Q-learning obstacle avoidance + tabular Q-learning
+ * search target inside the subsumption controller (paper Sections 2, 3.1
+ * and 4.1, Figs. 11-17). Float code.
+ *
+ * Inputs:  the four sensor values of one control step.
+ * Outputs: the wheel pair of the winning behaviour and its index; the
+ *          rewards of the step on the QL scale (which is the paper scale).
+ */
+#include "cfql/robot.h"
+
+/* Phototactic prior, shared with the FQL robot: rows are the 9 states
+ * 3 * brightness + direction, so the favoured action of row s is
+ * 2 - (s mod 3), walked with a counter instead of a division. */
+void cfql_seek_prior_ql(cfql_ql_t *q, float base, float bonus)
+{
+    uint8_t s, a, dir = 0u;
+    for (s = 0u; s < CFQL_STATES; s++) {
+        for (a = 0u; a < CFQL_ACTIONS; a++) {
+            q->q[s][a] = base;
+        }
+        /* Direction 0 = right brighter -> turn right (action 2). */
+        q->q[s][2u - dir] = base + bonus;
+        dir = (uint8_t)((dir == 2u) ? 0u : (dir + 1u));
+    }
+}
+
+/* Seek learner defaults shared by the QL and FQL robots. */
+cfql_ql_params_t cfql_robot_seek_ql_default_params(void)
+{
+    cfql_ql_params_t q = cfql_ql_default_params(0u, 1u);
+    /* Little exploration: the reward is sparse, and the phototactic prior
+     * is the behaviour's knowledge far from the light (docs/controller.md). */
+    q.epsilon = 0.05f;
+    q.seed = 3u;
+    return q;
+}
+
+cfql_robot_ql_params_t cfql_robot_ql_default_params(void)
+{
+    cfql_robot_ql_params_t p;
+    cfql_fql_params_t f = cfql_fql_default_params();
+    uint8_t a;
+    p.mode = (uint8_t)CFQL_MODE_NAVIGATE;
+    p.learning = 1u;
+    p.avoid_level = CFQL_AVOID_LEVEL_DEFAULT;
+    p.wander = cfql_wander_default_params();
+    /* IR levels: far <= 100 (the reward threshold), near > 300. */
+    p.avoid = cfql_ql_default_params(CFQL_IR_FAR_THRESHOLD, 300u);
+    p.avoid.seed = 2u;
+    /* The same turn-left / forward / turn-right pairs as FQL (Fig. 8). */
+    for (a = 0u; a < CFQL_ACTIONS; a++) {
+        p.avoid_actions[a][0] = f.actions[a][0];
+        p.avoid_actions[a][1] = f.actions[a][1];
+    }
+    p.seek_enc = cfql_seek_default_params();
+    p.seek = cfql_robot_seek_ql_default_params();
+    cfql_seek_actions(p.seek_actions, 50);
+    p.seek_prior = 1.0f;
+    return p;
+}
+
+/* Value of never reaching the light, -2 / (1 - gamma), the base of the
+ * seek prior: every action starts at the fixed point of eq. (1) under the
+ * dark reward, so the prior bonus is the only initial preference. */
+static float seek_base(const cfql_ql_params_t *q)
+{
+    return -2.0f / (1.0f - q->gamma);
+}
+
+int cfql_robot_ql_init(cfql_robot_ql_t *r, const cfql_robot_ql_params_t *p)
+{
+    int rc;
+    if (r == NULL || p == NULL) {
+        return CFQL_ERR_NULL;
+    }
+    if (p->mode > (uint8_t)CFQL_MODE_SEEK || p->learning > 1u ||
+        !(p->seek_prior >= 0.0f && p->seek_prior <= 1000.0f)) {
+        return CFQL_ERR_PARAM;
+    }
+    if ((rc = cfql_check_wheel_pairs(p->avoid_actions)) != CFQL_OK ||
+        (rc = cfql_check_wheel_pairs(p->seek_actions)) != CFQL_OK ||
+        (rc = cfql_seek_check_params(&p->seek_enc)) != CFQL_OK) {
+        return rc;
+    }
+    r->p = *p;
+    /* The seek learner sees encoded levels 0..2 (cfql_seek_encode()). */
+    r->p.seek.low = 0u;
+    r->p.seek.high = 1u;
+    if ((rc = cfql_wander_init(&r->wander, &r->p.wander)) != CFQL_OK ||
+        (rc = cfql_ql_init(&r->avoid, &r->p.avoid)) != CFQL_OK ||
+        (rc = cfql_ql_init(&r->seek, &r->p.seek)) != CFQL_OK) {
+        return rc;
+    }
+    cfql_seek_prior_ql(&r->seek, seek_base(&r->p.seek), r->p.seek_prior);
+    r->steps = 0u;
+    r->last_behaviour = (uint8_t)CFQL_BEHAVIOUR_WANDER;
+    r->last_learned = 0u;
+    r->last_reward_avoid = 0;
+    r->last_reward_avoid_paper = 0;
+    r->last_reward_seek = 0;
+    r->last_reward_seek_paper = 0;
+    return CFQL_OK;
+}
+
+static uint8_t ql_choose(cfql_ql_t *q, uint8_t learning, uint16_t in0, uint16_t in1)
+{
+    if (learning) {
+        return cfql_ql_act(q, in0, in1);
+    }
+    return cfql_ql_greedy(q, cfql_ql_state(q, in0, in1));
+}
+
+uint8_t cfql_robot_ql_step(cfql_robot_ql_t *r, const cfql_sensors_t *s,
+                           cfql_wheels_t *out)
+{
+    uint16_t seek_in[2];
+    uint8_t a;
+    cfql_behaviour_t b;
+    if (r == NULL || s == NULL || out == NULL) {
+        return 0xFFu;
+    }
+    /* (1) Rewards of the previous action, observed in x_t (Section 4.1). */
+    r->last_reward_avoid = cfql_reward_avoid(s->ir[0], s->ir[1]);
+    r->last_reward_avoid_paper = r->last_reward_avoid;
+    r->last_reward_seek = cfql_reward_seek(s->light[0], s->light[1]);
+    r->last_reward_seek_paper = r->last_reward_seek;
+    r->last_learned = 0u;
+    cfql_seek_encode(s, &r->p.seek_enc, seek_in);
+    /* Eq. (1) for each learner that acted at t-1; clearing has_last makes
+     * sure a learner that loses arbitration never bridges the gap. */
+    if (r->avoid.has_last) {
+        cfql_ql_learn(&r->avoid, (float)r->last_reward_avoid, s->ir[0], s->ir[1]);
+        r->avoid.has_last = 0u;
+        r->last_learned |= CFQL_LEARNED_AVOID;
+    }
+    if (r->seek.has_last) {
+        cfql_ql_learn(&r->seek, (float)r->last_reward_seek, seek_in[0], seek_in[1]);
+        r->seek.has_last = 0u;
+        r->last_learned |= CFQL_LEARNED_SEEK;
+    }
+    /* (2) Arbitration. */
+    b = cfql_robot_select(r->p.mode, s, r->p.avoid_level, &r->p.seek_enc);
+    /* (3) The winner acts on x_t. */
+    switch (b) {
+    case CFQL_BEHAVIOUR_AVOID:
+        a = ql_choose(&r->avoid, r->p.learning, s->ir[0], s->ir[1]);
+        out->left = r->p.avoid_actions[a][0];
+        out->right = r->p.avoid_actions[a][1];
+        break;
+    case CFQL_BEHAVIOUR_SEEK:
+        a = ql_choose(&r->seek, r->p.learning, seek_in[0], seek_in[1]);
+        out->left = r->p.seek_actions[a][0];
+        out->right = r->p.seek_actions[a][1];
+        break;
+    case CFQL_BEHAVIOUR_STOP:
+        *out = cfql_stop_output();
+        break;
+    default:
+        *out = cfql_wander_step(&r->wander);
+        break;
+    }
+    r->steps++;
+    r->last_behaviour = (uint8_t)b;
+    return (uint8_t)b;
+}
+
+void cfql_robot_ql_step_batch(cfql_robot_ql_t *robots, size_t n,
+                              const uint16_t *sensors, int16_t *wheels,
+                              uint8_t *behaviours, int8_t *rewards_paper)
+{
+    size_t i;
+    cfql_sensors_t s;
+    cfql_wheels_t w;
+    for (i = 0u; i < n; i++) {
+        uint8_t b;
+        s.ir[0] = sensors[0];
+        s.ir[1] = sensors[1];
+        s.light[0] = sensors[2];
+        s.light[1] = sensors[3];
+        b = cfql_robot_ql_step(&robots[i], &s, &w);
+        wheels[0] = w.left;
+        wheels[1] = w.right;
+        if (behaviours != NULL) {
+            behaviours[i] = b;
+        }
+        if (rewards_paper != NULL) {
+            rewards_paper[i] = (robots[i].p.mode == (uint8_t)CFQL_MODE_SEEK)
+                                   ? robots[i].last_reward_seek_paper
+                                   : robots[i].last_reward_avoid_paper;
+        }
+        sensors += 4;
+        wheels += 2;
+    }
+}
+
+void *cfql_robot_ql_params_avoid(cfql_robot_ql_params_t *p) { return &p->avoid; }
+void *cfql_robot_ql_params_seek(cfql_robot_ql_params_t *p) { return &p->seek; }
+void *cfql_robot_ql_q_avoid(cfql_robot_ql_t *r) { return &r->avoid.q[0][0]; }
+void *cfql_robot_ql_q_seek(cfql_robot_ql_t *r) { return &r->seek.q[0][0]; }

@@ -1,0 +1,81 @@
+/*
+ * Wander behaviour (lowest priority layer, paper Section 2, Fig. 1).
+ *
+ * Inputs:  none (it is the default when no other layer is active) and its
+ *          own seeded xorshift PRNG.
+ * Outputs: active = always 1; wheels = (speed, speed) going straight, or
+ *          (speed - turn_speed, speed + turn_speed) turning left /
+ *          (speed + turn_speed, speed - turn_speed) turning right.
+ *
+ * A turn starts with probability 2^-turn_shift at each driving step and
+ * lasts 1 + (random & (2^turn_bits - 1)) steps. Both draws are masks on the
+ * xorshift output, so the behaviour needs no '%' or '/' and is legal inside
+ * the integer-only CFQL robot.
+ */
+#include "cfql/behaviours.h"
+
+cfql_wander_params_t cfql_wander_default_params(void)
+{
+    cfql_wander_params_t p;
+    /* 50 speed units = 5 rad/s, about 4 cm/s on a Khepera-sized wheel. */
+    p.speed = 50;
+    p.turn_speed = 25;
+    /* One turn every 32 steps on average (about 1 s at 32 ms per step). */
+    p.turn_shift = 5;
+    /* Turns of 1..16 steps, i.e. up to about half a second. */
+    p.turn_bits = 4;
+    p.seed = 1u;
+    return p;
+}
+
+int cfql_wander_init(cfql_wander_t *w, const cfql_wander_params_t *p)
+{
+    if (w == NULL || p == NULL) {
+        return CFQL_ERR_NULL;
+    }
+    if (p->turn_shift > 16u || p->turn_bits > 8u) {
+        return CFQL_ERR_PARAM;
+    }
+    /* Both wheel speeds of a turn must stay within the speed limit. */
+    if (p->speed < -(int16_t)CFQL_SPEED_LIMIT || p->speed > (int16_t)CFQL_SPEED_LIMIT ||
+        p->turn_speed < 0 || p->turn_speed > (int16_t)CFQL_SPEED_LIMIT ||
+        p->speed + p->turn_speed > (int16_t)CFQL_SPEED_LIMIT ||
+        p->speed - p->turn_speed < -(int16_t)CFQL_SPEED_LIMIT) {
+        return CFQL_ERR_PARAM;
+    }
+    w->p = *p;
+    cfql_rng_seed(&w->rng, p->seed);
+    w->start_mask = (p->turn_shift == 0u) ? 0u : (0xFFFFFFFFu >> (32u - p->turn_shift));
+    w->length_mask = (uint8_t)((1u << p->turn_bits) - 1u);
+    w->turn_left = 0u;
+    w->turn_to_left = 0u;
+    return CFQL_OK;
+}
+
+cfql_wheels_t cfql_wander_step(cfql_wander_t *w)
+{
+    cfql_wheels_t out;
+    if (w->turn_left == 0u) {
+        uint32_t r = cfql_rng_next(&w->rng);
+        /* The low bits decide whether a turn starts; independent higher bits
+         * give its direction (bit 31) and its length (bits 16..23). */
+        if ((r & w->start_mask) == 0u) {
+            w->turn_to_left = (uint8_t)(r >> 31);
+            w->turn_left = (uint8_t)(1u + ((r >> 16) & w->length_mask));
+        }
+    }
+    if (w->turn_left == 0u) {
+        out.left = w->p.speed;
+        out.right = w->p.speed;
+        return out;
+    }
+    w->turn_left--;
+    if (w->turn_to_left) {
+        out.left = (int16_t)(w->p.speed - w->p.turn_speed);
+        out.right = (int16_t)(w->p.speed + w->p.turn_speed);
+    } else {
+        out.left = (int16_t)(w->p.speed + w->p.turn_speed);
+        out.right = (int16_t)(w->p.speed - w->p.turn_speed);
+    }
+    return out;
+}
