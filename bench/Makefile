@@ -1,0 +1,102 @@
+# Benchmarks of the cfql core (issue 6). Everything is built under build/.
+#
+#   make -C bench                      build the harness, every firmware and host runner
+#   make -C bench results              build, run everything, write results/*.json
+#                                      (same as: python3 bench/run_bench.py)
+#   make -C bench check                re-run the MCU bench, compare with results/mcu.json
+#   make -C bench calib CALIB_N=50 CALIB_OUT=DIR   calibration firmwares (tests/bench)
+#
+# Firmware: bench/mcu/fw_main.c (protocol glue) + bench/mcu/fw_NAME.c (the
+# step) + the core, avr-gcc -Os; unused core code is dropped at link time
+# (-ffunction-sections, --gc-sections), so an image holds what the step uses.
+
+ROOT      := $(abspath $(dir $(lastword $(MAKEFILE_LIST)))/..)
+B         := $(ROOT)/bench
+BUILD     ?= $(B)/build
+CORE_INC  := $(ROOT)/core/include
+CORE_SRC  := $(sort $(wildcard $(ROOT)/core/src/*.c))
+PYTHON    ?= python3
+
+NAMES     := ql_float ql_int fql cfql controller_ql controller_fql controller_cfql
+MCUS      := atmega328p attiny85
+F_CPU     := 16000000UL
+
+AVR_CC    ?= avr-gcc
+AVR_CFLAGS = -std=c99 -Os -mmcu=$(1) -DF_CPU=$(F_CPU) -Wall -Wextra -Werror \
+             -ffunction-sections -fdata-sections -I$(CORE_INC) -I$(B)/mcu
+AVR_LDFLAGS = -mmcu=$(1) -Wl,--gc-sections
+
+HOST_CC   ?= gcc
+HOST_CFLAGS := -std=c99 -O2 -Wall -Wextra -Werror -I$(CORE_INC) -I$(B)/mcu
+SIMAVR_CFLAGS := $(shell pkg-config --cflags simavr 2>/dev/null || echo -I/usr/include/simavr)
+
+.PHONY: all harness firmware host results check calib clean
+
+all: harness firmware host
+
+harness: $(BUILD)/harness
+
+$(BUILD)/harness: $(B)/mcu/harness.c $(B)/mcu/trace.c $(B)/mcu/trace.h $(B)/mcu/bench_proto.h
+	@mkdir -p $(@D)
+	$(HOST_CC) -std=gnu99 -O2 -Wall -Wextra -Werror $(SIMAVR_CFLAGS) -I$(CORE_INC) -I$(B)/mcu \
+	    $(B)/mcu/harness.c $(B)/mcu/trace.c -o $@ -lsimavr -lelf
+
+# One rule set per MCU: the core as an archive, then one image per step file.
+define mcu_rules
+$(BUILD)/avr/$(1)/core/%.o: $(ROOT)/core/src/%.c
+	@mkdir -p $$(@D)
+	$(AVR_CC) $(call AVR_CFLAGS,$(1)) -c $$< -o $$@
+
+$(BUILD)/avr/$(1)/libcfql.a: $(patsubst $(ROOT)/core/src/%.c,$(BUILD)/avr/$(1)/core/%.o,$(CORE_SRC))
+	@rm -f $$@
+	avr-ar rcs $$@ $$^
+
+# The empty step links no core code; it is the overhead baseline.
+$(BUILD)/avr/$(1)/fw_empty.elf: $(B)/mcu/fw_empty.c $(B)/mcu/fw_main.c $(B)/mcu/bench_proto.h
+	@mkdir -p $$(@D)
+	$(AVR_CC) $(call AVR_CFLAGS,$(1)) $(B)/mcu/fw_main.c $$< $(call AVR_LDFLAGS,$(1)) -o $$@
+
+$(BUILD)/avr/$(1)/fw_%.elf: $(B)/mcu/fw_%.c $(B)/mcu/fw_main.c $(B)/mcu/bench_proto.h \
+                             $(B)/mcu/fw_common.h $(BUILD)/avr/$(1)/libcfql.a
+	@mkdir -p $$(@D)
+	$(AVR_CC) $(call AVR_CFLAGS,$(1)) $(B)/mcu/fw_main.c $$< $(call AVR_LDFLAGS,$(1)) \
+	    -L$(BUILD)/avr/$(1) -lcfql -lm -o $$@
+endef
+$(foreach m,$(MCUS),$(eval $(call mcu_rules,$(m))))
+
+
+firmware: $(foreach m,$(MCUS),$(foreach n,empty $(NAMES),$(BUILD)/avr/$(m)/fw_$(n).elf))
+
+$(BUILD)/host/replay_%: $(B)/host/replay.c $(B)/mcu/fw_%.c $(B)/mcu/trace.c $(CORE_SRC)
+	@mkdir -p $(@D)
+	$(HOST_CC) $(HOST_CFLAGS) $(B)/host/replay.c $(B)/mcu/fw_$*.c $(B)/mcu/trace.c $(CORE_SRC) \
+	    -o $@ -lm
+
+$(BUILD)/host/speed_%: $(B)/host/speed.c $(B)/mcu/fw_%.c $(B)/mcu/trace.c $(CORE_SRC)
+	@mkdir -p $(@D)
+	$(HOST_CC) $(HOST_CFLAGS) $(B)/host/speed.c $(B)/mcu/fw_$*.c $(B)/mcu/trace.c $(CORE_SRC) \
+	    -o $@ -lm
+
+host: $(foreach n,$(NAMES),$(BUILD)/host/replay_$(n) $(BUILD)/host/speed_$(n))
+
+results:
+	$(PYTHON) $(B)/run_bench.py
+
+check:
+	$(PYTHON) $(B)/check_mcu.py
+
+# Calibration images with a chosen loop count, for the harness tests.
+CALIB_N   ?= 100
+CALIB_OUT ?= $(BUILD)/calib
+CALIB_MCU ?= atmega328p
+calib:
+	@mkdir -p $(CALIB_OUT)
+	$(AVR_CC) $(call AVR_CFLAGS,$(CALIB_MCU)) -DCALIB_N=$(CALIB_N) $(B)/mcu/fw_direct.c \
+	    -o $(CALIB_OUT)/fw_direct_$(CALIB_N).elf
+	$(AVR_CC) $(call AVR_CFLAGS,$(CALIB_MCU)) -DCALIB_N=$(CALIB_N) $(B)/mcu/fw_main.c \
+	    $(B)/mcu/fw_calib.c -o $(CALIB_OUT)/fw_calib_$(CALIB_N).elf
+	$(AVR_CC) $(call AVR_CFLAGS,$(CALIB_MCU)) $(B)/mcu/fw_main.c $(B)/mcu/fw_empty.c \
+	    -o $(CALIB_OUT)/fw_empty.elf
+
+clean:
+	rm -rf $(BUILD)

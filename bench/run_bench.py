@@ -1,0 +1,381 @@
+#!/usr/bin/env python3
+"""Run every cfql benchmark and write ``bench/results/mcu.json`` and ``host.json`` (issue 6).
+
+    python3 bench/run_bench.py [--mcu-only] [--trace FILE] [--out DIR]
+
+MCU part (seconds, deterministic): builds each benchmark firmware (``bench/mcu/fw_NAME.c`` +
+``fw_main.c`` + the core, ``avr-gcc -Os``) for the ATmega328P and the ATtiny85 at 16 MHz, runs
+it on simavr through ``bench/mcu/harness.c`` over the recorded trace, and reports per-step
+cycle counts (the empty step's count, i.e. the markers, the call and the return, is
+subtracted), flash (``.text + .data``) and static RAM (``.data + .bss``) from the ELF's
+sections, the state size as the AVR compiler lays it out, and the peak stack depth. The
+emulated MCU's action sequence is compared byte for byte with the host build of the same
+step; CFQL, the integer QL and the CFQL controller must match or the run fails.
+
+Host part: ns per step of the same step files compiled with the host ``gcc -O2`` (median of
+repeats), ns per step through the Python bindings (``cfql.learners``) when they exist, and
+simulator throughput from ``bench/bench_sim.py`` when it exists.
+"""
+
+from __future__ import annotations
+
+import argparse
+import hashlib
+import json
+import os
+import platform
+import statistics
+import subprocess
+import sys
+from pathlib import Path
+from typing import Any
+
+BENCH = Path(__file__).resolve().parent
+ROOT = BENCH.parent
+BUILD = BENCH / "build"
+DEFAULT_TRACE = BENCH / "traces" / "reference.csv"
+RESULTS = BENCH / "results"
+
+#: Benchmarked steps, in the order of the issue's table.
+NAMES = (
+    "ql_float",
+    "ql_int",
+    "fql",
+    "cfql",
+    "controller_ql",
+    "controller_fql",
+    "controller_cfql",
+)
+#: Steps with no float code: their MCU and host outputs must be identical.
+INTEGER_NAMES = ("ql_int", "cfql", "controller_cfql")
+MCUS = ("atmega328p", "attiny85")
+#: Flash and SRAM of each target, bytes (datasheets).
+MCU_LIMITS = {"atmega328p": (32768, 2048), "attiny85": (8192, 512)}
+#: The MCU clock the cycle counts are converted to microseconds with, Hz.
+F_CPU_HZ = 16_000_000
+#: The figures bench/check_mcu.py compares exactly.
+CHECKED_KEYS = (
+    "cycles_per_step_median",
+    "cycles_per_step_max",
+    "flash_bytes",
+    "ram_bytes",
+    "state_bytes",
+)
+
+
+class BenchError(RuntimeError):
+    """A benchmark step failed (build, emulation or bit-exactness)."""
+
+
+def _run(cmd: list[str], **kw: Any) -> subprocess.CompletedProcess[str]:
+    """Run ``cmd`` capturing text output; raise :class:`BenchError` on a non-zero exit."""
+    proc = subprocess.run(cmd, capture_output=True, text=True, **kw)
+    if proc.returncode != 0:
+        tail = (proc.stderr or proc.stdout).strip().splitlines()[-15:]
+        raise BenchError(f"{' '.join(cmd)} failed ({proc.returncode}):\n" + "\n".join(tail))
+    return proc
+
+
+def make(*targets: str | Path, keep_going: bool = False) -> subprocess.CompletedProcess[str]:
+    """Build ``targets`` with bench/Makefile (at most 2 parallel jobs: the machine is shared)."""
+    cmd = ["make", "-s", "-C", str(BENCH), "-j2", *[str(t) for t in targets]]
+    if keep_going:
+        return subprocess.run(cmd + ["-k"], capture_output=True, text=True)
+    return _run(cmd)
+
+
+def firmware_path(mcu: str, name: str) -> Path:
+    """Path of the image of step ``name`` for ``mcu``."""
+    return BUILD / "avr" / mcu / f"fw_{name}.elf"
+
+
+def avr_sections(elf: Path) -> dict[str, int]:
+    """Section sizes of an AVR ELF in bytes, from ``avr-size -A``."""
+    out = _run(["avr-size", "-A", str(elf)]).stdout
+    sizes: dict[str, int] = {}
+    for line in out.splitlines():
+        parts = line.split()
+        if len(parts) >= 2 and parts[0].startswith(".") and parts[1].isdigit():
+            sizes[parts[0]] = int(parts[1])
+    return sizes
+
+
+def footprint(elf: Path) -> tuple[int, int]:
+    """(flash, static RAM) of an image in bytes: ``.text + .data`` and ``.data + .bss``."""
+    s = avr_sections(elf)
+    return s.get(".text", 0) + s.get(".data", 0), s.get(".data", 0) + s.get(".bss", 0)
+
+
+def run_harness(mcu: str, elf: Path, trace: Path | str) -> dict[str, Any]:
+    """Run ``elf`` on simavr's ``mcu`` over ``trace`` ("-" for none); the harness's JSON."""
+    harness = BUILD / "harness"
+    proc = _run([str(harness), mcu, str(elf), str(trace), "--freq", str(F_CPU_HZ)])
+    return json.loads(proc.stdout)
+
+
+def host_replay(name: str, trace: Path) -> str:
+    """Hex of the output bytes of the host build of step ``name`` over ``trace``."""
+    return _run([str(BUILD / "host" / f"replay_{name}"), str(trace)]).stdout.strip()
+
+
+def trace_steps(trace: Path) -> int:
+    """Number of data rows of a trace CSV."""
+    with open(trace, encoding="utf-8") as f:
+        return sum(1 for line in f if line.strip()) - 1
+
+
+def sha256(path: Path) -> str:
+    """Hex SHA-256 of a file."""
+    return hashlib.sha256(path.read_bytes()).hexdigest()
+
+
+def overhead_cycles(mcu: str, trace: Path) -> int:
+    """Cycles of the empty step on ``mcu`` (markers + call + return); must be constant."""
+    run = run_harness(mcu, firmware_path(mcu, "empty"), trace)
+    values = set(run["cycles"])
+    if len(values) != 1:
+        raise BenchError(f"{mcu}: the empty step's cycle count varies: {sorted(values)}")
+    return values.pop()
+
+
+def measure_one(mcu: str, name: str, trace: Path, overhead: int) -> dict[str, Any]:
+    """All MCU figures of one image (see the module docstring)."""
+    elf = firmware_path(mcu, name)
+    run = run_harness(mcu, elf, trace)
+    n = trace_steps(trace)
+    if run["steps"] != n:
+        raise BenchError(f"{mcu}/{name}: harness timed {run['steps']} steps, trace has {n}")
+    cycles = [c - overhead for c in run["cycles"]]
+    flash, ram = footprint(elf)
+    flash_empty, ram_empty = footprint(firmware_path(mcu, "empty"))
+    meta = run["meta"]
+    median = statistics.median(cycles)
+    return {
+        "cycles_per_step_median": int(median) if median == int(median) else median,
+        "cycles_per_step_max": max(cycles),
+        "cycles_per_step_min": min(cycles),
+        "cycles_per_step_mean": round(statistics.fmean(cycles), 1),
+        "us_per_step_median": round(median / (F_CPU_HZ / 1e6), 3),
+        "flash_bytes": flash,
+        "ram_bytes": ram,
+        "flash_bytes_net": flash - flash_empty,
+        "ram_bytes_net": ram - ram_empty,
+        "state_bytes": meta[0] | (meta[1] << 8),
+        "stack_peak_bytes": run["stack_peak_bytes"],
+        "fits": flash <= MCU_LIMITS[mcu][0] and ram + run["stack_peak_bytes"] <= MCU_LIMITS[mcu][1],
+        "outputs_sha256": hashlib.sha256(bytes.fromhex(run["outputs_hex"])).hexdigest(),
+        "_outputs_hex": run["outputs_hex"],
+    }
+
+
+def tool_version(cmd: list[str]) -> str:
+    """First line of a tool's version output, or "unavailable"."""
+    try:
+        out = subprocess.run(cmd, capture_output=True, text=True, check=False).stdout
+    except OSError:
+        return "unavailable"
+    return out.splitlines()[0].strip() if out else "unavailable"
+
+
+def machine_info() -> dict[str, Any]:
+    """The machine and tools the figures were measured with."""
+    cpu = "unknown"
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                cpu = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    simavr = tool_version(["dpkg-query", "-W", "-f=${Version}\n", "libsimavr-dev"])
+    return {
+        "cpu": cpu,
+        "cores": os.cpu_count(),
+        "os": platform.platform(),
+        "python": platform.python_version(),
+        "gcc": tool_version(["gcc", "--version"]),
+        "avr_gcc": tool_version(["avr-gcc", "--version"]),
+        "libsimavr": simavr,
+    }
+
+
+def mcu_bench(trace: Path, names: tuple[str, ...] = NAMES) -> dict[str, Any]:
+    """Build and run the MCU benchmark; the content of ``mcu.json``.
+
+    Raises BenchError when an ATmega328P image does not build or run, or when an integer
+    step's MCU output differs from the host build's. An ATtiny85 image that does not fit is
+    reported with ``"fits": false`` and no figures.
+    """
+    make("harness")
+    for mcu in MCUS:
+        make(firmware_path(mcu, "empty"))
+    result: dict[str, Any] = {m: {} for m in MCUS}
+    result["bench"] = {
+        "trace": str(trace.relative_to(ROOT)) if trace.is_relative_to(ROOT) else str(trace),
+        "trace_sha256": sha256(trace),
+        "trace_steps": trace_steps(trace),
+        "frequency_hz": F_CPU_HZ,
+        "overhead_cycles": {},
+        "command": "python3 bench/run_bench.py",
+        "notes": (
+            "cycles = END - START marker stamps of avr->cycle minus the empty step's count; "
+            "flash = .text + .data, ram = .data + .bss of the whole benchmark image "
+            "(*_net: minus the empty image); state_bytes = sizeof the state on the target."
+        ),
+    }
+    for mcu in MCUS:
+        overhead = overhead_cycles(mcu, trace)
+        result["bench"]["overhead_cycles"][mcu] = overhead
+        for name in names:
+            proc = make(firmware_path(mcu, name), keep_going=True)
+            if proc.returncode != 0:
+                if mcu == "atmega328p":
+                    raise BenchError(f"{mcu}/{name} does not build:\n{proc.stderr[-2000:]}")
+                overflow = "overflow" in proc.stderr or "will not fit" in proc.stderr
+                result[mcu][name] = {"fits": False, "reason": "does not fit" if overflow
+                                     else proc.stderr.strip().splitlines()[-1][:200]}
+                continue
+            result[mcu][name] = measure_one(mcu, name, trace, overhead)
+    check_bit_exact(result, trace, names)
+    for mcu in MCUS:
+        for fig in result[mcu].values():
+            fig.pop("_outputs_hex", None)
+    return result
+
+
+def check_bit_exact(result: dict[str, Any], trace: Path, names: tuple[str, ...]) -> None:
+    """Compare every measured image's outputs with the host build's; mark ``host_bit_exact``.
+
+    Raises BenchError for an integer step (INTEGER_NAMES) whose outputs differ.
+    """
+    make(*[BUILD / "host" / f"replay_{n}" for n in names])
+    failures = []
+    for name in names:
+        host = host_replay(name, trace)
+        for mcu in MCUS:
+            fig = result[mcu].get(name)
+            if fig is None or "_outputs_hex" not in fig:
+                continue
+            same = fig["_outputs_hex"] == host
+            fig["host_bit_exact"] = same
+            if not same and name in INTEGER_NAMES:
+                first = next(
+                    (i for i, (a, b) in enumerate(zip(fig["_outputs_hex"], host, strict=False))
+                     if a != b),
+                    min(len(host), len(fig["_outputs_hex"])),
+                )
+                failures.append(f"{mcu}/{name}: MCU outputs differ from the host build's from "
+                                f"output byte {first // 2}")
+    if failures:
+        raise BenchError("bit-exactness FAILED:\n" + "\n".join(failures))
+
+
+def host_c_speed(trace: Path, names: tuple[str, ...] = NAMES) -> dict[str, Any]:
+    """ns per step of each step file compiled for the host (bench/host/speed.c)."""
+    make(*[BUILD / "host" / f"speed_{n}" for n in names])
+    out = {}
+    for name in names:
+        proc = _run([str(BUILD / "host" / f"speed_{name}"), str(trace), "200000", "11"])
+        out[name] = json.loads(proc.stdout)
+    return out
+
+
+def host_python_speed(trace: Path) -> dict[str, Any]:
+    """ns per step through the Python bindings, or why it was not measured."""
+    sys.path.insert(0, str(BENCH / "host"))
+    try:
+        from py_speed import python_speed  # noqa: PLC0415
+    except ImportError as exc:
+        return {"skipped": f"bench/host/py_speed.py unavailable: {exc}"}
+    return python_speed(trace)
+
+
+def sim_throughput() -> dict[str, Any]:
+    """Simulator throughput from bench/bench_sim.py (the simulator's own benchmark)."""
+    script = BENCH / "bench_sim.py"
+    if not script.exists():
+        return {"skipped": "bench/bench_sim.py does not exist yet"}
+    proc = subprocess.run([sys.executable, str(script), "--json"], capture_output=True, text=True)
+    if proc.returncode != 0:
+        return {"skipped": f"bench/bench_sim.py failed: {proc.stderr.strip()[-300:]}"}
+    try:
+        return json.loads(proc.stdout)
+    except json.JSONDecodeError:
+        return {"output": proc.stdout.strip()[-2000:]}
+
+
+def ratios(mcu: dict[str, Any], host: dict[str, Any]) -> dict[str, Any]:
+    """CFQL / FQL cost ratios on each MCU and on the host (lower is better for CFQL)."""
+    out: dict[str, Any] = {}
+    for m in MCUS:
+        a, b = mcu.get(m, {}).get("cfql", {}), mcu.get(m, {}).get("fql", {})
+        if "cycles_per_step_median" in a and "cycles_per_step_median" in b:
+            out[f"fql_over_cfql_cycles_median_{m}"] = round(
+                b["cycles_per_step_median"] / a["cycles_per_step_median"], 2)
+    c = host.get("c", {})
+    if "cfql" in c and "fql" in c:
+        out["fql_over_cfql_ns_median_host_c"] = round(
+            c["fql"]["ns_per_step_median"] / c["cfql"]["ns_per_step_median"], 2)
+    return out
+
+
+def print_table(mcu: dict[str, Any]) -> None:
+    """Human-readable summary of the MCU figures on stdout."""
+    head = f"{'mcu':<11} {'name':<16} {'cyc med':>8} {'cyc max':>8} {'flash':>6} {'ram':>5} " \
+           f"{'state':>5} {'stack':>5} exact"
+    print(head)
+    for m in MCUS:
+        for name, f in mcu[m].items():
+            if "cycles_per_step_median" not in f:
+                print(f"{m:<11} {name:<16} {f.get('reason', 'not measured')}")
+                continue
+            print(f"{m:<11} {name:<16} {f['cycles_per_step_median']:>8} "
+                  f"{f['cycles_per_step_max']:>8} {f['flash_bytes']:>6} {f['ram_bytes']:>5} "
+                  f"{f['state_bytes']:>5} {f['stack_peak_bytes']:>5} "
+                  f"{f.get('host_bit_exact', '-')}")
+
+
+def write_json(path: Path, obj: Any) -> None:
+    """Atomic canonical JSON write (cfql.fileio when importable, same format otherwise)."""
+    try:
+        from cfql.fileio import atomic_write_json  # noqa: PLC0415
+    except ImportError:
+        sys.path.insert(0, str(ROOT / "src"))
+        from cfql.fileio import atomic_write_json  # noqa: PLC0415
+    path.parent.mkdir(parents=True, exist_ok=True)
+    atomic_write_json(path, obj)
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Command-line entry point; returns the exit status."""
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--trace", type=Path, default=DEFAULT_TRACE, help="trace CSV")
+    ap.add_argument("--out", type=Path, default=RESULTS, help="results folder")
+    ap.add_argument("--mcu-only", action="store_true", help="skip the host benchmarks")
+    args = ap.parse_args(argv)
+    if not args.trace.is_file():
+        print(f"run_bench: {args.trace}: trace file not found", file=sys.stderr)
+        return 2
+    try:
+        mcu = mcu_bench(args.trace.resolve())
+        print_table(mcu)
+        write_json(args.out / "mcu.json", mcu)
+        if not args.mcu_only:
+            host: dict[str, Any] = {"machine": machine_info(), "command":
+                                    "python3 bench/run_bench.py"}
+            host["c"] = host_c_speed(args.trace.resolve())
+            host["python"] = host_python_speed(args.trace.resolve())
+            host["sim"] = sim_throughput()
+            host["ratios"] = ratios(mcu, host)
+            for name, r in host["c"].items():
+                print(f"host C  {name:<16} {r['ns_per_step_median']:>9.1f} ns/step")
+            print(json.dumps(host["ratios"]))
+            write_json(args.out / "host.json", host)
+    except BenchError as exc:
+        print(f"run_bench: {exc}", file=sys.stderr)
+        return 1
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
