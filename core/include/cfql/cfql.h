@@ -8,25 +8,104 @@
  * (paper Fig. 7) and non-negative actions (Fig. 9): left = (0, v),
  * forward = (v, v), right = (v, 0). Rewards are non-negative (2 / 1 / 0,
  * cfql_reward_avoid_compact()). Learning rate and discount are shifts.
- * IMPLEMENTER: the struct layout below is yours (sizeof on AVR must stay
- * <= 64 bytes); keep the function signatures.
+ *
+ * Design (docs/algorithms.md has the equations side by side with FQL's):
+ * - Membership: per input, the far/medium/near triangles of Fig. 7 with
+ *   breakpoints 0, M = 2^CFQL_CFQL_MF_MEDIUM_LOG2 and
+ *   N = M + 2^CFQL_CFQL_MF_NEAR_SPAN_LOG2. Degrees are integers in
+ *   0..2^CFQL_CFQL_DEGREE_BITS obtained with one constant right shift, and
+ *   the three degrees always sum to exactly 2^CFQL_CFQL_DEGREE_BITS (strong
+ *   partition), so normalising firing strengths is free.
+ * - Only the (at most) 4 firing rules of the active cell are evaluated.
+ *   Q(x, A) and V(x) are bilinear interpolations (a lerp of two lerps) of
+ *   the 4 rules' q-values, which equals sum_i phi_i q_i of FQL; each lerp
+ *   multiplies by a degree with a shift-add loop over its bits.
+ * - The TD error is kept as (magnitude, sign); the update splits
+ *   |e| >> alpha_shift into the 4 products |e| phi_i with the same
+ *   shift-add, and every q-value saturates at 0 and UINT16_MAX.
+ * - Exploration: one xorshift32 draw per act(); byte j of it below epsilon
+ *   makes firing rule j explore.
+ * - q-values are fixed point with 1 reward unit = 2^CFQL_Q_SHIFT and start
+ *   at q_init; the default q_init = 2^CFQL_Q_SHIFT / (1 - gamma) makes CFQL
+ *   with the +1-shifted rewards the exact affine image of FQL started at 0.
  */
 #ifndef CFQL_CFQL_H
 #define CFQL_CFQL_H
 
 #include "cfql/common.h"
 
-typedef struct {
-    uint8_t alpha_shift;  /* Learning rate 2^-alpha_shift. */
-    uint8_t gamma_shift;  /* Discount 1 - 2^-gamma_shift. */
-    uint8_t epsilon;      /* Exploration probability epsilon / 256; 0 = greedy. */
-    uint8_t speed;        /* v of the non-negative actions, speed units. */
-    uint32_t seed;        /* PRNG seed for exploration. */
-} cfql_cfql_params_t;
+#ifndef CFQL_CFQL_DEGREE_BITS
+/* Membership degrees are integers 0..2^CFQL_CFQL_DEGREE_BITS (1..6). 4 gives
+ * steps of 1/16, finer than the IR noise over a 128-unit segment, and keeps
+ * every lerp at 4 shift-add steps. */
+#define CFQL_CFQL_DEGREE_BITS 4
+#endif
+
+#ifndef CFQL_CFQL_MF_MEDIUM_LOG2
+/* "medium" peaks (and "far" reaches 0) at IR value 2^this (default 128,
+ * just above the reward threshold 100, so "far" covers the rewarded zone). */
+#define CFQL_CFQL_MF_MEDIUM_LOG2 7
+#endif
+
+#ifndef CFQL_CFQL_MF_NEAR_SPAN_LOG2
+/* "near" is 1 from IR value 2^MEDIUM_LOG2 + 2^this on (default 128 + 256 =
+ * 384, about 3.1 cm with the Khepera-like IR table). */
+#define CFQL_CFQL_MF_NEAR_SPAN_LOG2 8
+#endif
+
+#ifndef CFQL_Q_SHIFT
+/* Fixed point of the compact learners' q-values: reward 1 = 2^CFQL_Q_SHIFT.
+ * With the default 10 and gamma = 7/8, the largest return (4 / (1 - gamma)
+ * for compact QL) is 32768, half of the uint16 range. Range 0..12. */
+#define CFQL_Q_SHIFT 10
+#endif
+
+#if (CFQL_CFQL_DEGREE_BITS < 1) || (CFQL_CFQL_DEGREE_BITS > 6)
+#error "CFQL_CFQL_DEGREE_BITS must be in 1..6"
+#endif
+#if (CFQL_CFQL_MF_MEDIUM_LOG2 < CFQL_CFQL_DEGREE_BITS) || \
+    (CFQL_CFQL_MF_NEAR_SPAN_LOG2 < CFQL_CFQL_DEGREE_BITS) || \
+    (CFQL_CFQL_MF_MEDIUM_LOG2 > 14) || (CFQL_CFQL_MF_NEAR_SPAN_LOG2 > 14)
+#error "CFQL_CFQL_MF_*_LOG2 must be in CFQL_CFQL_DEGREE_BITS..14"
+#endif
+#if (CFQL_Q_SHIFT < 0) || (CFQL_Q_SHIFT > 12)
+#error "CFQL_Q_SHIFT must be in 0..12"
+#endif
+
+/* Full membership degree (1.0). */
+#define CFQL_CFQL_DEGREE_ONE (1u << CFQL_CFQL_DEGREE_BITS)
+/* IR value where "medium" peaks and where "near" becomes 1. */
+#define CFQL_CFQL_MF_MEDIUM (1u << CFQL_CFQL_MF_MEDIUM_LOG2)
+#define CFQL_CFQL_MF_NEAR (CFQL_CFQL_MF_MEDIUM + (1u << CFQL_CFQL_MF_NEAR_SPAN_LOG2))
 
 typedef struct {
+    uint8_t alpha_shift;  /* Learning rate 2^-alpha_shift, 0..15 (default 3:
+                             1/8, the power of two nearest FQL's customary 0.1). */
+    uint8_t gamma_shift;  /* Discount 1 - 2^-gamma_shift, 0..15 (default 3:
+                             7/8, nearest to the customary 0.9). */
+    uint8_t epsilon;      /* Exploration probability epsilon / 256; 0 = greedy
+                             (default 13, i.e. 0.051, FQL's 0.05). */
+    uint8_t speed;        /* v of the non-negative actions, speed units,
+                             1..CFQL_SPEED_LIMIT and <= 255 (default 50). */
+    uint32_t seed;        /* PRNG seed for exploration. */
+    uint16_t q_init;      /* Initial q-value of every rule and action
+                             (default 2^CFQL_Q_SHIFT << gamma_shift, see above). */
+} cfql_cfql_params_t;
+
+/* 64 bytes on AVR (no padding there): 54 of q-values, 4 of PRNG, 3 of
+ * parameters, 3 of memory. The PRNG comes first so no host ABI pads it. */
+typedef struct {
+    cfql_rng_t rng;                       /* Exploration PRNG. */
     uint16_t q[CFQL_RULES][CFQL_ACTIONS]; /* Fixed-point q-values. */
-    /* IMPLEMENTER: PRNG, parameters, memory of the last act(). */
+    uint8_t epsilon;                      /* From the parameters. */
+    uint8_t speed;                        /* From the parameters. */
+    uint8_t shifts;                       /* alpha_shift | gamma_shift << 4. */
+    uint8_t last_pos[2];                  /* Quantised inputs of the last act(),
+                                             see cfql_cfql_position(). */
+    /* 0 when nothing is remembered (after init() and learn()); otherwise the
+     * 4 per-rule choices k of the last act(), 2 bits each (firing rule j in
+     * bits 2j..2j+1), stored as k + 1 so the byte is never 0. Setting it to
+     * 0 forgets the last act(). */
     uint8_t has_last;
 } cfql_cfql_t;
 
@@ -38,5 +117,18 @@ cfql_wheels_t cfql_cfql_act(cfql_cfql_t *s, uint16_t ir0, uint16_t ir1);
 cfql_wheels_t cfql_cfql_greedy(const cfql_cfql_t *s, uint16_t ir0, uint16_t ir1);
 /* The update on the remembered act(), with reward r (0..2) seen in x'. */
 void cfql_cfql_learn(cfql_cfql_t *s, uint8_t reward, uint16_t ir0, uint16_t ir1);
+
+/* Quantised position of one IR value on the membership axis, 0..2 *
+ * CFQL_CFQL_DEGREE_ONE: p <= DEGREE_ONE lies between far and medium with
+ * degree(medium) = p; above it lies between medium and near with
+ * degree(near) = p - DEGREE_ONE. */
+uint8_t cfql_cfql_position(uint16_t ir);
+/* Integer degrees (far, medium, near) of one IR value (Fig. 7); they sum to
+ * CFQL_CFQL_DEGREE_ONE. */
+void cfql_cfql_membership(uint16_t ir, uint8_t mu[3]);
+/* V(x) = sum_i phi_i max_k q[i][k], fixed point. */
+uint16_t cfql_cfql_value(const cfql_cfql_t *s, uint16_t ir0, uint16_t ir1);
+/* Q(x, A) of the remembered act() (0 if nothing is remembered). */
+uint16_t cfql_cfql_last_q(const cfql_cfql_t *s);
 
 #endif /* CFQL_CFQL_H */

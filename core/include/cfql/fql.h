@@ -16,21 +16,48 @@
  *
  * Use: act(x) computes the global action and remembers phi(x), k_i and
  * Q(x, A); after the robot moved, learn(r, x') applies the update.
- * IMPLEMENTER: document every parameter and the source of its default.
+ * Evaluation: only the firing rules are evaluated. The membership functions
+ * form a strong partition (the degrees of one input sum to 1 and at most two
+ * are non-zero), so at most 4 rules - the cell of the two active segments -
+ * have phi_i > 0; rules with phi_i = 0 contribute nothing to A, Q or V and
+ * receive no update, so skipping them is exact, not an approximation.
+ * Exploration draws: for each firing rule in increasing rule index, one
+ * cfql_rng_next(); if it is < epsilon_u32 the rule explores with
+ * cfql_rng_action(), otherwise it takes its greedy action (lowest index wins
+ * ties). Non-firing rules record their greedy action and draw nothing.
+ *
+ * Defaults (cfql_fql_default_params()); the paper gives no values:
+ *   beta = 1/8, gamma = 7/8: near the customary 0.1 / 0.9 and exactly the
+ *     powers of two CFQL can use, so FQL and CFQL defaults differ only in
+ *     arithmetic;
+ *   epsilon = 0.05: small, because exploration is per rule and up to 4
+ *     rules fire at once;
+ *   mf_medium = 128, mf_near = 384: the breakpoints of CFQL's Fig. 7
+ *     functions (CFQL_CFQL_MF_MEDIUM / CFQL_CFQL_MF_NEAR), so "far" fades out
+ *     just above the reward threshold 100;
+ *   actions: left = (-v, v), forward = (v, v), right = (v, -v) with
+ *     v = CFQL_FQL_SPEED_DEFAULT = 50 speed units (5 rad/s, 4 cm/s on the
+ *     Khepera-like wheel), Fig. 8.
  */
 #ifndef CFQL_FQL_H
 #define CFQL_FQL_H
 
 #include "cfql/common.h"
 
+#ifndef CFQL_FQL_SPEED_DEFAULT
+/* v of the default FQL actions, speed units. */
+#define CFQL_FQL_SPEED_DEFAULT 50
+#endif
+
 typedef struct {
     float beta;              /* Learning rate, 0 < beta <= 1. */
     float gamma;             /* Discount factor, 0 <= gamma < 1. */
     float epsilon;           /* Per-rule exploration probability, 0..1. */
-    uint16_t mf_medium;      /* IR value where "medium" peaks (far reaches 0). */
+    uint16_t mf_medium;      /* IR value where "medium" peaks (far reaches 0); > 0. */
     uint16_t mf_near;        /* IR value from which "near" is 1; > mf_medium. */
     int16_t actions[CFQL_ACTIONS][2]; /* (left, right) wheel speeds of the
-                                         3 candidate actions, speed units. */
+                                         3 candidate actions, speed units,
+                                         |value| <= CFQL_SPEED_LIMIT. */
     uint32_t seed;           /* PRNG seed for exploration. */
 } cfql_fql_params_t;
 

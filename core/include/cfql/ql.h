@@ -33,7 +33,11 @@ typedef struct {
     uint8_t has_last; /* 1 after act(), 0 after init()/learn(). */
 } cfql_ql_t;
 
-/* Paper-like defaults for the given discretisation thresholds. */
+/* Defaults for the given discretisation thresholds (the paper gives no
+ * values): alpha = 1/4 (9 states, few visits each in 1000 steps, so a faster
+ * rate than FQL's), gamma = 7/8 and epsilon = 0.05 as FQL. Exploration: one
+ * cfql_rng_next() per act(); below epsilon_u32 it explores with
+ * cfql_rng_action(). */
 cfql_ql_params_t cfql_ql_default_params(uint16_t low, uint16_t high);
 /* Zeroes the table; CFQL_ERR_NULL / CFQL_ERR_PARAM on bad arguments. */
 int cfql_ql_init(cfql_ql_t *s, const cfql_ql_params_t *p);

@@ -1,0 +1,376 @@
+/*
+ * cfql.c - Compact Fuzzy Q-learning: FQL with unsigned integers only, no
+ * multiplication and no division (add, subtract, compare, shifts by
+ * constants), saturating arithmetic. See cfql/cfql.h and docs/algorithms.md.
+ *
+ * Notation: for one input, the position p (cfql_cfql_position()) selects a
+ * segment seg (0 = far/medium, 1 = medium/near) and the degree t of the
+ * upper set of that segment, 0..ONE; the lower set has degree ONE - t
+ * (ONE = 2^CFQL_CFQL_DEGREE_BITS). The 4 rules of the active cell are
+ * numbered j = 2a + b, a/b = 0 for the lower and 1 for the upper set of
+ * input 0 / input 1; their rule indices are base, base + 1, base + 3,
+ * base + 4 (Table 1), their flat q offsets off, off + 3, off + 9, off + 12.
+ * The q table is addressed through a flat pointer with offsets built by
+ * additions, because indexing q[rule][k] with a run-time rule makes gcc
+ * synthesise a multiplication by the row stride 3.
+ */
+#include "cfql/cfql.h"
+
+#define CFQL_D CFQL_CFQL_DEGREE_BITS
+#define CFQL_ONE CFQL_CFQL_DEGREE_ONE
+
+/* The active cell of an input pair. */
+typedef struct {
+    uint8_t off; /* Flat q offset of the cell's rule (seg0, seg1). */
+    uint8_t t0;  /* Degree of input 0's upper set, 0..ONE. */
+    uint8_t t1;  /* Degree of input 1's upper set, 0..ONE. */
+} cfql_cell_t;
+
+cfql_cfql_params_t cfql_cfql_default_params(void)
+{
+    cfql_cfql_params_t p;
+    uint32_t q_init;
+    p.alpha_shift = 3u;
+    p.gamma_shift = 3u;
+    p.epsilon = 13u;
+    p.speed = 50u;
+    p.seed = 1u;
+    /* 1 / (1 - gamma) reward units: the value of a policy that always earns
+     * the shifted reward 1, i.e. FQL's q = 0 after the +1 shift. */
+    q_init = (uint32_t)1u << (CFQL_Q_SHIFT + p.gamma_shift);
+    p.q_init = (uint16_t)((q_init > UINT16_MAX) ? UINT16_MAX : q_init);
+    return p;
+}
+
+int cfql_cfql_init(cfql_cfql_t *s, const cfql_cfql_params_t *p)
+{
+    uint16_t *q;
+    uint8_t i;
+    if ((s == NULL) || (p == NULL)) {
+        return CFQL_ERR_NULL;
+    }
+    if ((p->alpha_shift > 15u) || (p->gamma_shift > 15u) || (p->speed == 0u) ||
+        (p->speed > CFQL_SPEED_LIMIT)) {
+        return CFQL_ERR_PARAM;
+    }
+    q = &s->q[0][0];
+    for (i = 0; i < (uint8_t)(CFQL_RULES * CFQL_ACTIONS); ++i) {
+        q[i] = p->q_init;
+    }
+    cfql_rng_seed(&s->rng, p->seed);
+    s->epsilon = p->epsilon;
+    s->speed = p->speed;
+    s->shifts = (uint8_t)(p->alpha_shift | (uint8_t)(p->gamma_shift << 4));
+    s->last_pos[0] = 0;
+    s->last_pos[1] = 0;
+    s->has_last = 0;
+    return CFQL_OK;
+}
+
+uint8_t cfql_cfql_position(uint16_t ir)
+{
+    /* Fig. 7: the segment lengths are powers of two, so the degree is the
+     * offset into the segment shifted right by a constant, exact at the
+     * chosen resolution and without a division. */
+    if (ir < CFQL_CFQL_MF_MEDIUM) {
+        return (uint8_t)(ir >> (CFQL_CFQL_MF_MEDIUM_LOG2 - CFQL_D));
+    }
+    if (ir < CFQL_CFQL_MF_NEAR) {
+        return (uint8_t)(CFQL_ONE +
+                         ((uint16_t)(ir - CFQL_CFQL_MF_MEDIUM) >>
+                          (CFQL_CFQL_MF_NEAR_SPAN_LOG2 - CFQL_D)));
+    }
+    return (uint8_t)(CFQL_ONE + CFQL_ONE);
+}
+
+/* Segment (0 or 1) and upper-set degree of a position. */
+static uint8_t cfql_split(uint8_t pos, uint8_t *t)
+{
+    if (pos <= CFQL_ONE) {
+        *t = pos;
+        return 0u;
+    }
+    *t = (uint8_t)(pos - CFQL_ONE);
+    return 1u;
+}
+
+void cfql_cfql_membership(uint16_t ir, uint8_t mu[3])
+{
+    uint8_t t;
+    uint8_t seg = cfql_split(cfql_cfql_position(ir), &t);
+    mu[0] = 0u;
+    mu[1] = 0u;
+    mu[2] = 0u;
+    /* Strong partition: the two active degrees sum to ONE. */
+    mu[seg] = (uint8_t)(CFQL_ONE - t);
+    mu[seg + 1u] = t;
+}
+
+static cfql_cell_t cfql_cell(uint8_t pos0, uint8_t pos1)
+{
+    cfql_cell_t c;
+    c.off = 0u;
+    /* Row (3 seg0 + seg1) starts at flat offset 9 seg0 + 3 seg1. */
+    if (cfql_split(pos0, &c.t0) != 0u) {
+        c.off = (uint8_t)(c.off + 9u);
+    }
+    if (cfql_split(pos1, &c.t1) != 0u) {
+        c.off = (uint8_t)(c.off + 3u);
+    }
+    return c;
+}
+
+/* Flat offset of firing rule j of a cell (j = 2a + b). */
+static uint8_t cfql_rule_offset(const cfql_cell_t *c, uint8_t j)
+{
+    uint8_t off = c->off;
+    if ((j & 2u) != 0u) {
+        off = (uint8_t)(off + 9u);
+    }
+    if ((j & 1u) != 0u) {
+        off = (uint8_t)(off + 3u);
+    }
+    return off;
+}
+
+/* Whether firing rule j of a cell has a non-zero firing strength. */
+static uint8_t cfql_rule_fires(const cfql_cell_t *c, uint8_t j)
+{
+    uint8_t t0_ok = ((j & 2u) != 0u) ? (uint8_t)(c->t0 != 0u) : (uint8_t)(c->t0 != CFQL_ONE);
+    uint8_t t1_ok = ((j & 1u) != 0u) ? (uint8_t)(c->t1 != 0u) : (uint8_t)(c->t1 != CFQL_ONE);
+    return (uint8_t)(t0_ok & t1_ok);
+}
+
+/* floor(d * t / ONE) for t in 0..ONE by shift-add over the D bits of t,
+ * least significant first: acc = floor((acc + bit d) / 2) at each step,
+ * which nests to the exact floor without needing a 17-bit intermediate. */
+static uint16_t cfql_scale(uint16_t d, uint8_t t)
+{
+    uint16_t acc = 0u;
+    uint8_t i;
+    if (t >= CFQL_ONE) {
+        return d;
+    }
+    for (i = 0; i < CFQL_D; ++i) {
+        if ((t & 1u) != 0u) {
+            acc = (uint16_t)((acc >> 1) + (d >> 1) + (acc & d & 1u));
+        } else {
+            acc = (uint16_t)(acc >> 1);
+        }
+        t = (uint8_t)(t >> 1);
+    }
+    return acc;
+}
+
+/* a + (b - a) t / ONE without a sign: the lerp between two rules. */
+static uint16_t cfql_lerp(uint16_t a, uint16_t b, uint8_t t)
+{
+    if (b >= a) {
+        return (uint16_t)(a + cfql_scale((uint16_t)(b - a), t));
+    }
+    return (uint16_t)(a - cfql_scale((uint16_t)(a - b), t));
+}
+
+/* sum_j phi_j v[j] for a cell: the bilinear interpolation equal to FQL's
+ * weighted sum with product t-norm (lerp along input 1, then input 0). */
+static uint16_t cfql_bilinear(const uint16_t v[4], const cfql_cell_t *c)
+{
+    uint16_t lower = cfql_lerp(v[0], v[1], c->t1);
+    uint16_t upper = cfql_lerp(v[2], v[3], c->t1);
+    return cfql_lerp(lower, upper, c->t0);
+}
+
+/* Splits x into the 4 products x phi_j of a cell; the parts sum to x. */
+static void cfql_split4(uint16_t x, const cfql_cell_t *c, uint16_t part[4])
+{
+    uint16_t upper = cfql_scale(x, c->t0);
+    uint16_t lower = (uint16_t)(x - upper);
+    part[1] = cfql_scale(lower, c->t1);
+    part[0] = (uint16_t)(lower - part[1]);
+    part[3] = cfql_scale(upper, c->t1);
+    part[2] = (uint16_t)(upper - part[3]);
+}
+
+static uint8_t cfql_argmax(const uint16_t *row)
+{
+    uint8_t best = 0u;
+    if (row[1] > row[best]) {
+        best = 1u;
+    }
+    if (row[2] > row[best]) {
+        best = 2u;
+    }
+    return best;
+}
+
+/* x >> n for a run-time n as a loop of one-bit shifts. */
+static uint32_t cfql_shr32(uint32_t x, uint8_t n)
+{
+    while (n != 0u) {
+        x >>= 1;
+        --n;
+    }
+    return x;
+}
+
+/* The global action of a cell for packed choices: rule j contributes
+ * v phi_j to the left wheel unless it turns left (0, v) and to the right
+ * wheel unless it turns right (v, 0) (Fig. 9). */
+static cfql_wheels_t cfql_wheels(const cfql_cfql_t *s, const cfql_cell_t *c, uint8_t packed)
+{
+    uint16_t part[4];
+    cfql_wheels_t w;
+    uint16_t left = 0u;
+    uint16_t right = 0u;
+    uint8_t j;
+    cfql_split4(s->speed, c, part);
+    for (j = 0; j < 4u; ++j) {
+        uint8_t code = (uint8_t)(packed & 3u); /* k + 1 */
+        if (code != (uint8_t)(CFQL_ACTION_LEFT + 1)) {
+            left = (uint16_t)(left + part[j]);
+        }
+        if (code != (uint8_t)(CFQL_ACTION_RIGHT + 1)) {
+            right = (uint16_t)(right + part[j]);
+        }
+        packed = (uint8_t)(packed >> 2);
+    }
+    w.left = (int16_t)left;
+    w.right = (int16_t)right;
+    return w;
+}
+
+/* Chooses the 4 rules' actions (greedy when explore is 0) and returns them
+ * packed as k + 1, rule j in bits 2j..2j+1. */
+/* The PRNG draws of CFQL in one place (one copy of xorshift in flash). */
+static uint32_t cfql_draw(cfql_rng_t *rng)
+{
+    return cfql_rng_next(rng);
+}
+
+/* A uniform random action 0..2: two bits of a draw, 3 rejected. */
+static uint8_t cfql_random_action(cfql_rng_t *rng)
+{
+    for (;;) {
+        uint8_t v = (uint8_t)(cfql_draw(rng) >> 30);
+        if (v < 3u) {
+            return v;
+        }
+    }
+}
+
+static uint8_t cfql_choose(cfql_cfql_t *s, const cfql_cell_t *c, uint8_t explore)
+{
+    const uint16_t *q = &s->q[0][0];
+    /* One draw gives the 4 rules' exploration bytes (epsilon is in 1/256). */
+    uint32_t r = explore ? cfql_draw(&s->rng) : 0u;
+    uint8_t packed = 0u;
+    uint8_t j;
+    for (j = 0; j < 4u; ++j) {
+        uint8_t k = cfql_argmax(q + cfql_rule_offset(c, j));
+        if (explore && ((uint8_t)r < s->epsilon) && cfql_rule_fires(c, j)) {
+            k = cfql_random_action(&s->rng);
+        }
+        r >>= 8;
+        packed = (uint8_t)((packed >> 2) | (uint8_t)((k + 1u) << 6));
+    }
+    return packed;
+}
+
+cfql_wheels_t cfql_cfql_act(cfql_cfql_t *s, uint16_t ir0, uint16_t ir1)
+{
+    cfql_cell_t c;
+    s->last_pos[0] = cfql_cfql_position(ir0);
+    s->last_pos[1] = cfql_cfql_position(ir1);
+    c = cfql_cell(s->last_pos[0], s->last_pos[1]);
+    s->has_last = cfql_choose(s, &c, s->epsilon != 0u);
+    return cfql_wheels(s, &c, s->has_last);
+}
+
+cfql_wheels_t cfql_cfql_greedy(const cfql_cfql_t *s, uint16_t ir0, uint16_t ir1)
+{
+    cfql_cell_t c = cfql_cell(cfql_cfql_position(ir0), cfql_cfql_position(ir1));
+    /* Greedy choice never touches the PRNG, so the cast is safe. */
+    uint8_t packed = cfql_choose((cfql_cfql_t *)s, &c, 0u);
+    return cfql_wheels(s, &c, packed);
+}
+
+/* sum_j phi_j q_j over a cell, where q_j is the q-value of rule j's
+ * remembered choice (packed as in has_last) or, for packed = 0, its largest
+ * q-value. One helper for V(x) and Q(x, A) keeps the flash small. */
+static uint16_t cfql_cell_sum(const cfql_cfql_t *s, const cfql_cell_t *c, uint8_t packed)
+{
+    const uint16_t *q = &s->q[0][0];
+    uint16_t v[4];
+    uint8_t use_max = (uint8_t)(packed == 0u);
+    uint8_t j;
+    for (j = 0; j < 4u; ++j) {
+        const uint16_t *row = q + cfql_rule_offset(c, j);
+        uint8_t k = use_max ? cfql_argmax(row) : (uint8_t)((packed & 3u) - 1u);
+        v[j] = row[k];
+        packed = (uint8_t)(packed >> 2);
+    }
+    return cfql_bilinear(v, c);
+}
+
+uint16_t cfql_cfql_value(const cfql_cfql_t *s, uint16_t ir0, uint16_t ir1)
+{
+    cfql_cell_t c = cfql_cell(cfql_cfql_position(ir0), cfql_cfql_position(ir1));
+    /* V(x) = sum_i phi_i max_k q[i][k]. */
+    return cfql_cell_sum(s, &c, 0u);
+}
+
+uint16_t cfql_cfql_last_q(const cfql_cfql_t *s)
+{
+    cfql_cell_t c;
+    if (s->has_last == 0u) {
+        return 0u;
+    }
+    c = cfql_cell(s->last_pos[0], s->last_pos[1]);
+    /* Q(x, A) = sum_i phi_i q[i][k_i]. */
+    return cfql_cell_sum(s, &c, s->has_last);
+}
+
+void cfql_cfql_learn(cfql_cfql_t *s, uint8_t reward, uint16_t ir0, uint16_t ir1)
+{
+    uint16_t *q = &s->q[0][0];
+    cfql_cell_t c;
+    uint16_t part[4];
+    uint16_t value;
+    uint32_t target;
+    uint32_t q_a;
+    uint32_t magnitude;
+    uint8_t increase;
+    uint8_t packed = s->has_last;
+    uint8_t j;
+    if (packed == 0u) {
+        return;
+    }
+    c = cfql_cell(cfql_cfql_position(ir0), cfql_cfql_position(ir1));
+    value = cfql_cell_sum(s, &c, 0u);
+    c = cfql_cell(s->last_pos[0], s->last_pos[1]);
+    q_a = cfql_cell_sum(s, &c, packed);
+    /* r + gamma V(x') with gamma = 1 - 2^-gamma_shift: V - (V >> g). */
+    target = ((uint32_t)reward << CFQL_Q_SHIFT) + value -
+             cfql_shr32(value, (uint8_t)(s->shifts >> 4));
+    /* The TD error e = target - Q(x, A) as (magnitude, sign). */
+    increase = (uint8_t)(target >= q_a);
+    magnitude = increase ? (target - q_a) : (q_a - target);
+    magnitude = cfql_shr32(magnitude, (uint8_t)(s->shifts & 15u));
+    if (magnitude > UINT16_MAX) {
+        magnitude = UINT16_MAX;
+    }
+    /* q[i][k_i] += beta e phi_i(x): the 4 shares of beta |e|. */
+    cfql_split4((uint16_t)magnitude, &c, part);
+    for (j = 0; j < 4u; ++j) {
+        uint16_t *cell = q + cfql_rule_offset(&c, j) + (uint8_t)((packed & 3u) - 1u);
+        uint16_t d = part[j];
+        if (increase) {
+            uint16_t room = (uint16_t)(UINT16_MAX - *cell);
+            *cell = (d > room) ? (uint16_t)UINT16_MAX : (uint16_t)(*cell + d);
+        } else {
+            *cell = (*cell < d) ? (uint16_t)0u : (uint16_t)(*cell - d);
+        }
+        packed = (uint8_t)(packed >> 2);
+    }
+    s->has_last = 0u;
+}
