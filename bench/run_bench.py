@@ -149,9 +149,10 @@ def measure_one(mcu: str, name: str, trace: Path, overhead: int) -> dict[str, An
     flash, ram = footprint(elf)
     flash_empty, ram_empty = footprint(firmware_path(mcu, "empty"))
     meta = run["meta"]
-    median = statistics.median(cycles)
+    # The lower median: an integer cycle count that one step really took.
+    median = statistics.median_low(cycles)
     return {
-        "cycles_per_step_median": int(median) if median == int(median) else median,
+        "cycles_per_step_median": median,
         "cycles_per_step_max": max(cycles),
         "cycles_per_step_min": min(cycles),
         "cycles_per_step_mean": round(statistics.fmean(cycles), 1),
@@ -166,6 +167,26 @@ def measure_one(mcu: str, name: str, trace: Path, overhead: int) -> dict[str, An
         "outputs_sha256": hashlib.sha256(bytes.fromhex(run["outputs_hex"])).hexdigest(),
         "_outputs_hex": run["outputs_hex"],
     }
+
+
+#: Steps whose flat function profile is written to results/mcu_profile.json.
+PROFILED = ("fql", "cfql", "ql_int", "controller_cfql")
+
+
+def mcu_profile(trace: Path, names: tuple[str, ...] = PROFILED) -> dict[str, Any]:
+    """Mean cycles per step spent in each function (ATmega328P), the harness's --profile.
+
+    Counts are raw (the markers and the call are in ``main`` / ``bench_step``); static
+    functions that the compiler inlined count for their caller.
+    """
+    out: dict[str, Any] = {}
+    n = trace_steps(trace)
+    for name in names:
+        proc = _run([str(BUILD / "harness"), "atmega328p", str(firmware_path("atmega328p", name)),
+                     str(trace), "--profile", "1"])
+        prof = json.loads(proc.stdout.strip().splitlines()[-1])
+        out[name] = {fn: round(c / n, 1) for fn, c in prof["profile"]}
+    return out
 
 
 def tool_version(cmd: list[str]) -> str:
@@ -218,7 +239,8 @@ def mcu_bench(trace: Path, names: tuple[str, ...] = NAMES) -> dict[str, Any]:
         "overhead_cycles": {},
         "command": "python3 bench/run_bench.py",
         "notes": (
-            "cycles = END - START marker stamps of avr->cycle minus the empty step's count; "
+            "cycles = END - START marker stamps of avr->cycle minus the empty step's count "
+            "(median = lower median of all steps); "
             "flash = .text + .data, ram = .data + .bss of the whole benchmark image "
             "(*_net: minus the empty image); state_bytes = sizeof the state on the target."
         ),
@@ -235,7 +257,23 @@ def mcu_bench(trace: Path, names: tuple[str, ...] = NAMES) -> dict[str, Any]:
                 result[mcu][name] = {"fits": False, "reason": "does not fit" if overflow
                                      else proc.stderr.strip().splitlines()[-1][:200]}
                 continue
-            result[mcu][name] = measure_one(mcu, name, trace, overhead)
+            flash, ram = footprint(firmware_path(mcu, name))
+            flash_max, ram_max = MCU_LIMITS[mcu]
+            if flash > flash_max or ram > ram_max:
+                # The linker does not always refuse an image whose static RAM exceeds a small
+                # part's SRAM; running it would only crash the emulated MCU.
+                result[mcu][name] = {"fits": False, "flash_bytes": flash, "ram_bytes": ram,
+                                     "reason": f"needs {flash} B flash / {ram} B static RAM of "
+                                               f"{flash_max} / {ram_max}"}
+                continue
+            try:
+                result[mcu][name] = measure_one(mcu, name, trace, overhead)
+            except BenchError as exc:
+                if mcu == "atmega328p":
+                    raise
+                result[mcu][name] = {"fits": False, "flash_bytes": flash, "ram_bytes": ram,
+                                     "reason": "emulation failed: "
+                                               + str(exc).splitlines()[-1][:200]}
     check_bit_exact(result, trace, names)
     for mcu in MCUS:
         for fig in result[mcu].values():
@@ -360,6 +398,8 @@ def main(argv: list[str] | None = None) -> int:
         mcu = mcu_bench(args.trace.resolve())
         print_table(mcu)
         write_json(args.out / "mcu.json", mcu)
+        profile = mcu_profile(args.trace.resolve())
+        write_json(args.out / "mcu_profile.json", {"atmega328p_cycles_per_step": profile})
         if not args.mcu_only:
             host: dict[str, Any] = {"machine": machine_info(), "command":
                                     "python3 bench/run_bench.py"}

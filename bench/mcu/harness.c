@@ -2,7 +2,7 @@
  * bench/mcu/harness.c - runs a benchmark firmware on simavr's emulated MCU
  * and reads the emulator's cycle counter around every step.
  *
- *   harness MMCU FIRMWARE.elf TRACE.csv|- [--freq HZ] [--max-cycles N]
+ *   harness MMCU FIRMWARE.elf TRACE.csv|- [--freq HZ] [--max-cycles N] [--profile 1]
  *
  * MMCU is atmega328p or attiny85. The harness serves the trace through
  * GPIOR2 reads, stamps avr->cycle at each START / END marker written to
@@ -10,6 +10,10 @@
  * (protocol: bench_proto.h), and prints one JSON object on stdout:
  *   {"mmcu", "frequency_hz", "steps", "cycles": [END - START per step],
  *    "outputs_hex", "meta": [bytes], "total_cycles", "stack_peak_bytes"}.
+ * With --profile 1 it adds "profile": [[function, cycles], ...], the cycles
+ * spent inside steps attributed to the ELF function symbol at or below each
+ * instruction's address (a flat "self" profile; inlined code counts for its
+ * caller), largest first.
  * The raw per-step counts include the marker and call overhead; the bench
  * subtracts the empty firmware's count (bench/run_bench.py).
  * Exit status: 0 on a clean DONE marker, 1 on any failure (crash, cycle
@@ -133,6 +137,43 @@ static void quiet_logger(avr_t *avr, const int level, const char *format, va_lis
     }
 }
 
+/* Function symbols (flash addresses), sorted by address, for --profile. */
+typedef struct {
+    uint32_t addr;
+    const char *name;
+    unsigned long long cycles;
+} prof_sym_t;
+
+static int cmp_sym_addr(const void *a, const void *b)
+{
+    const prof_sym_t *x = a;
+    const prof_sym_t *y = b;
+    return (x->addr > y->addr) - (x->addr < y->addr);
+}
+
+static int cmp_sym_cycles(const void *a, const void *b)
+{
+    const prof_sym_t *x = a;
+    const prof_sym_t *y = b;
+    return (x->cycles < y->cycles) - (x->cycles > y->cycles);
+}
+
+static prof_sym_t *prof_find(prof_sym_t *syms, size_t n, uint32_t pc)
+{
+    size_t lo = 0;
+    size_t hi = n;
+    /* The last symbol whose address is <= pc. */
+    while (hi - lo > 1) {
+        size_t mid = lo + (hi - lo) / 2;
+        if (syms[mid].addr <= pc) {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    return (n > 0 && syms[lo].addr <= pc) ? &syms[lo] : NULL;
+}
+
 static int build_stream(const char *path, run_t *r)
 {
     bench_trace_t t = {0, NULL};
@@ -179,6 +220,7 @@ static void print_json(const run_t *r, const mcu_info_t *m, uint32_t freq, const
 int main(int argc, char **argv)
 {
     uint32_t freq = 16000000u;
+    int profile = 0;
     unsigned long long max_cycles = 4000000000ull;
     if (argc < 4) {
         fprintf(stderr, "usage: %s MMCU FIRMWARE.elf TRACE.csv|- [--freq HZ] [--max-cycles N]\n",
@@ -188,6 +230,8 @@ int main(int argc, char **argv)
     for (int i = 4; i + 1 < argc; i += 2) {
         if (strcmp(argv[i], "--freq") == 0) {
             freq = (uint32_t)strtoul(argv[i + 1], NULL, 10);
+        } else if (strcmp(argv[i], "--profile") == 0) {
+            profile = atoi(argv[i + 1]) != 0;
         } else if (strcmp(argv[i], "--max-cycles") == 0) {
             max_cycles = strtoull(argv[i + 1], NULL, 10);
         } else {
@@ -242,9 +286,43 @@ int main(int argc, char **argv)
         avr->data[a] = paint;
     }
 
+    prof_sym_t *syms = NULL;
+    size_t n_syms = 0;
+    unsigned long long unattributed = 0;
+    if (profile) {
+        syms = calloc(fw.symbolcount + 1u, sizeof *syms);
+        for (uint32_t i = 0; syms != NULL && i < fw.symbolcount; ++i) {
+            /* Data symbols live at 0x800000 and above in the AVR ELF; the
+             * linker's absolute constants (__TEXT_REGION_LENGTH__ and the
+             * like) are sizes, not code. */
+            const char *name = fw.symbol[i]->symbol;
+            size_t len = strlen(name);
+            int linker_constant = len > 4 && strncmp(name, "__", 2) == 0 &&
+                                  strcmp(name + len - 2, "__") == 0;
+            if (fw.symbol[i]->addr < 0x800000u && !linker_constant) {
+                syms[n_syms].addr = fw.symbol[i]->addr;
+                syms[n_syms].name = fw.symbol[i]->symbol;
+                ++n_syms;
+            }
+        }
+        qsort(syms, n_syms, sizeof *syms, cmp_sym_addr);
+    }
+
     int state = cpu_Running;
     while (!r.done && state != cpu_Done && state != cpu_Crashed && avr->cycle < max_cycles) {
+        /* In raw mode one avr_run() call executes one instruction. */
+        uint32_t pc = avr->pc;
+        avr_cycle_count_t before = avr->cycle;
+        int was_in_step = r.in_step;
         state = avr_run(avr);
+        if (profile && (was_in_step || r.in_step)) {
+            prof_sym_t *sym = prof_find(syms, n_syms, pc);
+            if (sym != NULL) {
+                sym->cycles += avr->cycle - before;
+            } else {
+                unattributed += avr->cycle - before;
+            }
+        }
     }
     uint32_t lowest = avr->ramend + 1u;
     for (uint32_t a = heap_start; a <= avr->ramend; ++a) {
@@ -269,6 +347,16 @@ int main(int argc, char **argv)
         ok = 0;
     }
     print_json(&r, m, freq, avr, stack_peak);
+    if (profile) {
+        /* Appended as a second JSON line so the main object stays unchanged. */
+        qsort(syms, n_syms, sizeof *syms, cmp_sym_cycles);
+        printf("{\"profile\": [");
+        for (size_t i = 0; i < n_syms && syms[i].cycles > 0; ++i) {
+            printf("%s[\"%s\", %llu]", i ? ", " : "", syms[i].name, syms[i].cycles);
+        }
+        printf("], \"unattributed\": %llu}\n", unattributed);
+        free(syms);
+    }
     avr_terminate(avr);
     free(r.stream);
     free(r.cycles);
