@@ -130,8 +130,10 @@ void cfql_robot_fql_step_batch(cfql_robot_fql_t *robots, size_t n,
 
 #ifndef CFQL_SEEK_PRIOR_CQL_DEFAULT
 /* Default initial q-value of the phototactic seek action in the CFQL
- * robot, in the compact QL's fixed-point q units (docs/controller.md). */
-#define CFQL_SEEK_PRIOR_CQL_DEFAULT 256u
+ * robot, in the compact QL's fixed-point q units: one reward unit, the
+ * integer image of the float robots' bonus 1.0 (the other actions start at
+ * 0, the image of the float base -2 / (1 - gamma); docs/controller.md). */
+#define CFQL_SEEK_PRIOR_CQL_DEFAULT (1u << CFQL_Q_SHIFT)
 #endif
 
 /* ---- CFQL robot (integer only) ---------------------------------------- */
