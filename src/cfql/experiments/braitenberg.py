@@ -88,6 +88,17 @@ def braitenberg_wheels(sensors: np.ndarray, phototaxis: bool = True) -> tuple[in
     )
 
 
+def success_radius_m(arena: Any, params: Any) -> float:
+    """Distance (m) of the robot's centre from the light within which a stop counts as success.
+
+    The robot is "within the goal radius" (DESIGN.md §4) when any part of its body is, i.e. its
+    centre is within ``goal_radius_m + robot_radius_m``: the light sensors sit on the body's
+    edge, and the simulator's light table puts "both > 300" at about the goal radius from the
+    *sensors*.
+    """
+    return float(arena.goal_radius_m) + float(params.robot_radius_m)
+
+
 def _world(arena_path: str, seed: int) -> tuple[Any, Any, Any]:
     from cfql.sim import SimParams, World, load_arena
 
@@ -116,7 +127,8 @@ def braitenberg_navigate_run(arena_path: str, start: int, seed: int, max_steps: 
     """Navigate from start ``start`` (0-based) to the light with the Braitenberg controller.
 
     The run ends at the first step the stop behaviour is active, or after ``max_steps``
-    control steps; it succeeds (``reached``) when it stops within the goal radius of the light.
+    control steps; it succeeds (``reached``) when it stops with its body within the goal radius
+    of the light (see :func:`success_radius_m`).
 
     Returns:
         A dict shaped like ``run.json`` (see ``cfql.experiments.runs.navigate_run``).
@@ -137,7 +149,7 @@ def braitenberg_navigate_run(arena_path: str, start: int, seed: int, max_steps: 
         sensors_log.append([int(v) for v in s])
         if behaviour == "stop":
             lx, ly = arena.light_position_m
-            reached = math.hypot(x - lx, y - ly) <= float(arena.goal_radius_m)
+            reached = math.hypot(x - lx, y - ly) <= success_radius_m(arena, params)
             break
         if k == max_steps:
             break

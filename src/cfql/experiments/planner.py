@@ -296,32 +296,35 @@ def shortest_path(
 
 
 def _shape_to_obstacle(shape: object) -> Circle | Polygon:
-    """Convert one of ``cfql.sim``'s obstacle objects (duck-typed) to a planner shape."""
-    kind = getattr(shape, "shape", None) or type(shape).__name__.lower()
-    if hasattr(shape, "vertices_m") and "cyl" not in str(kind):
-        return Polygon(tuple((float(x), float(y)) for x, y in shape.vertices_m))
-    if "cyl" in str(kind) or "circle" in str(kind):
-        cx, cy = shape.center_m
-        return Circle(float(cx), float(cy), float(shape.radius_m))
-    if "box" in str(kind):
-        cx, cy = shape.center_m
-        sx, sy = shape.size_m
-        ang = getattr(shape, "angle_rad", None)
-        if ang is None:
-            ang = math.radians(float(getattr(shape, "angle_deg", 0.0)))
-        c, s = math.cos(ang), math.sin(ang)
-        corners = [(-sx / 2, -sy / 2), (sx / 2, -sy / 2), (sx / 2, sy / 2), (-sx / 2, sy / 2)]
-        return Polygon(tuple((cx + c * x - s * y, cy + s * x + c * y) for x, y in corners))
+    """Convert one of ``cfql.sim``'s obstacle objects to a planner shape.
+
+    Boxes and polygons expose ``vertices()`` (corners in metres); cylinders ``center_m`` and
+    ``radius_m``.
+    """
+    kind = str(getattr(shape, "shape", type(shape).__name__)).lower()
+    if kind == "cylinder":
+        cx, cy = shape.center_m  # type: ignore[attr-defined]
+        return Circle(float(cx), float(cy), float(shape.radius_m))  # type: ignore[attr-defined]
+    vertices = getattr(shape, "vertices", None)
+    if callable(vertices):
+        return Polygon(tuple((float(x), float(y)) for x, y in vertices()))
     raise TypeError(f"unknown obstacle shape {kind!r}")
 
 
-def scene_from_arena(arena: object) -> Scene:
-    """Build a planner :class:`Scene` from a loaded ``cfql.sim.Arena``."""
+def scene_from_arena(arena: object, goal_radius_m: float | None = None) -> Scene:
+    """Build a planner :class:`Scene` from a loaded ``cfql.sim.Arena``.
+
+    Args:
+        arena: The arena.
+        goal_radius_m: Radius (m) of the goal circle for the robot's centre; default the
+            arena's ``goal_radius_m``.
+    """
     obstacles: Sequence[object] = arena.obstacles  # type: ignore[attr-defined]
+    radius = arena.goal_radius_m if goal_radius_m is None else goal_radius_m  # type: ignore
     return Scene(
         width_m=float(arena.width_m),  # type: ignore[attr-defined]
         height_m=float(arena.height_m),  # type: ignore[attr-defined]
         obstacles=tuple(_shape_to_obstacle(o) for o in obstacles),
         goal_m=tuple(map(float, arena.light_position_m)),  # type: ignore[attr-defined]
-        goal_radius_m=float(arena.goal_radius_m),  # type: ignore[attr-defined]
+        goal_radius_m=float(radius),
     )

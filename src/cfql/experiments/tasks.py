@@ -108,15 +108,25 @@ def run_task(task: Task) -> dict[str, Any]:
 
 
 def _run_plan(task: Task) -> dict[str, Any]:
+    from cfql.experiments.braitenberg import success_radius_m
     from cfql.experiments.planner import scene_from_arena, shortest_path
     from cfql.sim import SimParams, load_arena
 
+    # The goal circle of the plan is the success region of a navigation run, so the ratio of
+    # a driven path to the plan compares like with like.
     arena = load_arena(task.arena)
+    params = SimParams()
     x, y, _ = arena.starts[task.start]
-    plan = shortest_path(scene_from_arena(arena), (x, y), float(SimParams().robot_radius_m))
+    scene = scene_from_arena(arena, success_radius_m(arena, params))
+    plan = shortest_path(scene, (x, y), float(params.robot_radius_m))
     if plan is None:
-        return {"reachable": False, "length_m": None, "waypoints": []}
-    return {"reachable": True, "length_m": plan.length_m, "waypoints": plan.waypoints}
+        return {"reachable": False, "length_m": None, "waypoints": [], "goal_radius_m": None}
+    return {
+        "reachable": True,
+        "length_m": plan.length_m,
+        "waypoints": plan.waypoints,
+        "goal_radius_m": scene.goal_radius_m,
+    }
 
 
 def _run_learn(task: Task, seed: int) -> dict[str, Any]:

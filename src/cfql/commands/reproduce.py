@@ -1,0 +1,148 @@
+"""``cfql reproduce``: every result of the paper over N seeds, with baselines and a report.
+
+Runs obstacle-avoidance learning (QL, FQL, CFQL, a Braitenberg avoider and a random policy),
+QL search-target learning, and navigation from each start of the arena (the three learners and
+the Braitenberg baseline), plus the shortest collision-free path from each start. Writes
+``metrics.json``, ``runs.json``, ``report.md``, ``report.html``, ``timing.json`` and
+``figures/`` (paper Figs 11-27, comparisons, GIF replays) into ``--out``. Results are identical,
+byte for byte, whatever ``--jobs`` and ``--executor``; only ``timing.json`` and the report's
+wall time differ between runs.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import shlex
+import sys
+from typing import Any
+
+from cfql.commands._common import output_dir, positive_int
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser(
+        "reproduce", help="reproduce every result of the paper over N seeds", description=__doc__
+    )
+    p.add_argument(
+        "--quick",
+        action="store_true",
+        help="3 seeds and a shorter navigation budget (finishes in a few minutes)",
+    )
+    p.add_argument(
+        "--seeds",
+        type=positive_int,
+        default=None,
+        help="seeds per experiment (default 20, --quick 3)",
+    )
+    p.add_argument(
+        "--jobs",
+        type=positive_int,
+        default=None,
+        help="local worker processes (default: all cores; 1 = in this process)",
+    )
+    p.add_argument(
+        "--executor",
+        choices=("local", "ray"),
+        default="local",
+        help="where tasks run (ray needs the [ray] extra)",
+    )
+    p.add_argument(
+        "--ray-address",
+        default=None,
+        help="address of a running Ray cluster (default: start a local Ray)",
+    )
+    p.add_argument("--out", default="results", help="output folder (default: results/)")
+    p.add_argument(
+        "--arena", default="reference", help="arena file or shipped arena name (default: reference)"
+    )
+    # Test and tuning knobs, hidden from --help: the paper's budgets are the defaults.
+    p.add_argument("--learn-steps", type=positive_int, default=None, help=argparse.SUPPRESS)
+    p.add_argument("--max-steps", type=positive_int, default=None, help=argparse.SUPPRESS)
+    p.set_defaults(func=run)
+
+
+def _progress() -> tuple[Any, Any, Any]:
+    """A tqdm bar on a terminal, nothing otherwise: (on_total, on_task, close)."""
+    if not sys.stderr.isatty():
+        return None, None, lambda: None
+    from tqdm import tqdm
+
+    holder: dict[str, Any] = {}
+
+    def on_total(n: int) -> None:
+        holder["bar"] = tqdm(total=n, desc="reproduce", unit="task", file=sys.stderr)
+
+    def on_task(_task: object) -> None:
+        holder["bar"].update(1)
+
+    def close() -> None:
+        if "bar" in holder:
+            holder["bar"].close()
+
+    return on_total, on_task, close
+
+
+def _command_line(args: argparse.Namespace) -> str:
+    """The command as given, rebuilt from the parsed options (for the report)."""
+    parts = ["cfql", "reproduce"]
+    if args.quick:
+        parts.append("--quick")
+    for opt in (
+        "seeds",
+        "jobs",
+        "executor",
+        "ray_address",
+        "out",
+        "arena",
+        "learn_steps",
+        "max_steps",
+    ):
+        v = getattr(args, opt)
+        if v is not None:
+            parts += ["--" + opt.replace("_", "-"), str(v)]
+    return " ".join(shlex.quote(p) for p in parts)
+
+
+def run(args: argparse.Namespace) -> int:
+    from cfql.errors import InputError
+    from cfql.experiments import pipeline as P
+    from cfql.sim.arena import resolve_arena
+
+    out = output_dir(args.out)
+    if args.ray_address and args.executor != "ray":
+        raise InputError("--ray-address needs --executor ray")
+    if args.executor == "ray" and args.jobs is not None:
+        raise InputError("--jobs applies to --executor local only (Ray uses the cluster's CPUs)")
+    arena = resolve_arena(args.arena)
+    if not arena.is_file():
+        raise InputError(f"--arena {args.arena}: no such file")
+    seeds = args.seeds or (P.QUICK_SEEDS if args.quick else P.DEFAULT_SEEDS)
+    cfg = P.ReproConfig(
+        arena=str(arena),
+        seeds=seeds,
+        learn_steps=args.learn_steps or P.LEARN_STEPS,
+        nav_max_steps=args.max_steps or (P.QUICK_NAV_MAX_STEPS if args.quick else P.NAV_MAX_STEPS),
+        quick=bool(args.quick),
+    )
+    on_total, on_task, close = _progress()
+    command = _command_line(args)
+    try:
+        metrics = P.reproduce(
+            cfg,
+            out,
+            executor=args.executor,
+            jobs=args.jobs,
+            ray_address=args.ray_address,
+            progress=on_task,
+            command=command,
+            on_total=on_total,
+        )
+    finally:
+        close()
+    met = sum(t["met"] for t in metrics["targets"])
+    print(
+        f"reproduce: {seeds} seeds, {met}/{len(metrics['targets'])} targets met -> "
+        f"{os.path.join(str(out), 'report.md')}"
+    )
+    return 0

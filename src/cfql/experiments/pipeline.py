@@ -1,0 +1,364 @@
+"""The whole reproduction: tasks → results → metrics, figures, replays and report.
+
+:func:`reproduce` is what ``cfql reproduce`` runs. It builds the task list from a
+:class:`ReproConfig`, runs it on the chosen executor, and writes into a staging folder next to
+``out`` that moves into place only when everything is written (:func:`cfql.fileio.staged_dir`),
+so an interrupted run leaves ``out`` as it was. Every output except ``timing.json`` and the
+"Run" section of the report is a function of the configuration alone.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import json
+import os
+import time
+from collections.abc import Callable
+from dataclasses import asdict, dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from cfql.errors import InputError
+from cfql.experiments import figures as F
+from cfql.experiments.executors import run_tasks
+from cfql.experiments.metrics import AVOID_AGENTS, NAV_AGENTS, build_metrics, group
+from cfql.experiments.planner import scene_from_arena
+from cfql.experiments.tasks import LEARNERS, Task
+from cfql.fileio import atomic_write_bytes, dumps_json, staged_dir
+
+#: Seeds of a full run and of ``--quick``.
+DEFAULT_SEEDS = 20
+QUICK_SEEDS = 3
+#: Learning iterations of the avoid and seek experiments (paper: 500 / 1000).
+LEARN_STEPS = 1000
+#: Navigation step budget (control steps of 32 ms) of a full run and of ``--quick``.
+NAV_MAX_STEPS = 6000
+QUICK_NAV_MAX_STEPS = 4000
+#: Start used for the GIF replays (0-based).
+REPLAY_START = 0
+
+
+@dataclass(frozen=True)
+class ReproConfig:
+    """What a reproduction runs.
+
+    Attributes:
+        arena: Path of the arena TOML file.
+        seeds: Seeds per experiment (N).
+        learn_steps: Iterations of each learning run (control steps).
+        nav_max_steps: Step budget of each navigation run (control steps of 32 ms).
+        quick: Whether this is a ``--quick`` run (recorded in the outputs).
+    """
+
+    arena: str
+    seeds: int = DEFAULT_SEEDS
+    learn_steps: int = LEARN_STEPS
+    nav_max_steps: int = NAV_MAX_STEPS
+    quick: bool = False
+
+
+def build_tasks(cfg: ReproConfig, n_starts: int) -> list[Task]:
+    """Every run of the reproduction, as independent tasks."""
+    tasks = [Task("plan", "planner", cfg.arena, start=s) for s in range(n_starts)]
+    for i in range(cfg.seeds):
+        for a in AVOID_AGENTS:
+            tasks.append(Task("learn", a, cfg.arena, "avoid", seed_index=i, steps=cfg.learn_steps))
+        tasks.append(Task("learn", "ql", cfg.arena, "seek", seed_index=i, steps=cfg.learn_steps))
+        for a in NAV_AGENTS:
+            for s in range(n_starts):
+                tasks.append(
+                    Task("navigate", a, cfg.arena, start=s, seed_index=i, steps=cfg.nav_max_steps)
+                )
+    return tasks
+
+
+def _pick(runs: list[dict[str, Any]], seed_index: int, start: int = -1) -> dict[str, Any]:
+    for r in runs:
+        if r["task"]["seed_index"] == seed_index and r["task"]["start"] == start:
+            return r
+    raise KeyError((seed_index, start))
+
+
+def make_figures(
+    results: list[dict[str, Any]], metrics: dict[str, Any], arena: Any, fig_dir: Path
+) -> dict[str, Any]:
+    """All figures into ``fig_dir``; returns the plotted numbers and each figure's caption."""
+    g = group(results)
+    scene = scene_from_arena(arena)
+    starts = [tuple(s) for s in arena.starts]
+    ag = metrics["agents"]
+    data: dict[str, Any] = {}
+    captions: dict[str, str] = {}
+    opt = {s: metrics["optimum"][f"start{s + 1}"]["waypoints"] for s in range(len(starts))}
+
+    def learn_run(agent: str, behaviour: str) -> tuple[dict[str, Any], int]:
+        idx = ag[agent][behaviour]["median_seed_index"]
+        return _pick(g[("learn", agent, behaviour)], idx)["result"], idx
+
+    paper_fig = {"ql": (11, 15), "fql": (18, 20), "cfql": (23, 25)}
+    for agent, (f_rew, f_traj) in paper_fig.items():
+        run, idx = learn_run(agent, "avoid")
+        n = 1000 if agent == "fql" else 500
+        lab = F.AGENT_LABELS[agent]
+        own = agent == "cfql"
+        name = f"fig{f_rew}_{agent}_avoid_rewards"
+        data[name] = F.rewards_figure(
+            fig_dir,
+            name,
+            run["rewards"][:n],
+            f"{lab} obstacle avoidance: reward per iteration (seed index {idx}, median seed)",
+            "reward (CFQL own scale)" if own else "reward (QL/FQL scale)",
+            [0, 1, 2] if own else [-1, 0, 1],
+        )
+        captions[name] = (
+            f"Paper Fig. {f_rew}: {lab} OA reward per iteration, first {n} "
+            f"iterations, median-seed run (seed index {idx})."
+        )
+        name = f"fig{f_rew + 1}_{agent}_avoid_accumulated"
+        series = {"paper scale (-1/0/+1)": run["rewards_paper_scale"][:n]}
+        if own:
+            series = {"CFQL own scale (0/1/2)": run["rewards"][:n], **series}
+        data[name] = F.accumulated_figure(
+            fig_dir,
+            name,
+            series,
+            f"{lab} obstacle avoidance: accumulated reward (seed index {idx}, median seed)",
+            "accumulated reward",
+        )
+        captions[name] = (
+            f"Paper Fig. {f_rew + 1}: {lab} accumulated OA reward, first {n} "
+            f"iterations, median-seed run (seed index {idx})."
+        )
+        for s in range(len(starts)):
+            idx_s = ag[agent]["navigation"]["per_start"][f"start{s + 1}"]["median_seed_index"]
+            nav = _pick(g[("navigate", agent, "")], idx_s, s)["result"]
+            name = f"fig{f_traj + s}_{agent}_trajectory_start{s + 1}"
+            outcome = "reached" if nav["reached"] else "NOT reached"
+            data[name] = F.trajectory_figure(
+                fig_dir,
+                name,
+                scene,
+                starts,
+                nav,
+                f"{lab} navigation from start {s + 1}: {outcome}, {nav['steps']} steps, "
+                f"{nav['path_length_m']:.2f} m (seed index {idx_s}, median seed)",
+                opt[s],
+            )
+            captions[name] = (
+                f"Paper Fig. {f_traj + s}: {lab} trajectory from start {s + 1}, "
+                f"median-seed run by steps (seed index {idx_s}); trail coloured by "
+                f"the active behaviour; dotted: shortest path."
+            )
+    run, idx = learn_run("ql", "seek")
+    data["fig13_ql_seek_rewards"] = F.rewards_figure(
+        fig_dir,
+        "fig13_ql_seek_rewards",
+        run["rewards_paper_scale"],
+        f"QL search target: reward per iteration (seed index {idx}, median seed)",
+        "reward (-2/-1/+2)",
+        [-2, -1, 2],
+    )
+    captions["fig13_ql_seek_rewards"] = (
+        f"Paper Fig. 13: QL search-target reward per iteration, "
+        f"1000 iterations, median-seed run (seed index {idx})."
+    )
+    data["fig14_ql_seek_accumulated"] = F.accumulated_figure(
+        fig_dir,
+        "fig14_ql_seek_accumulated",
+        {"seek reward": run["rewards_paper_scale"]},
+        f"QL search target: accumulated reward (seed index {idx}, median seed)",
+        "accumulated reward",
+    )
+    captions["fig14_ql_seek_accumulated"] = (
+        f"Paper Fig. 14: QL accumulated search-target reward, median-seed run (seed index {idx})."
+    )
+
+    curves = {
+        a: np.array([r["result"]["rewards_paper_scale"] for r in g[("learn", a, "avoid")]])
+        for a in AVOID_AGENTS
+    }
+    data["cmp_avoid_accumulated"] = F.band_figure(
+        fig_dir,
+        "cmp_avoid_accumulated",
+        curves,
+        f"Accumulated OA reward over {metrics['config']['seeds']} seeds (median, 95 % band)",
+        "accumulated reward (QL/FQL scale)",
+    )
+    captions["cmp_avoid_accumulated"] = (
+        "Accumulated obstacle-avoidance reward of every agent on "
+        "the QL/FQL scale: median over seeds and the band holding "
+        "the central 95 % of seeds at each iteration."
+    )
+    for s in range(len(starts)):
+        runs = {}
+        for a in NAV_AGENTS:
+            idx_s = ag[a]["navigation"]["per_start"][f"start{s + 1}"]["median_seed_index"]
+            runs[a] = _pick(g[("navigate", a, "")], idx_s, s)["result"]
+        name = f"cmp_trajectories_start{s + 1}"
+        data[name] = F.overlay_figure(
+            fig_dir,
+            name,
+            scene,
+            starts,
+            runs,
+            f"All agents from start {s + 1} (median-seed runs)",
+            opt[s],
+        )
+        captions[name] = (
+            f"Trajectories of every agent from start {s + 1}, each its median-seed "
+            f"run by steps; dotted: shortest collision-free path."
+        )
+    data["cmp_navigation_bars"] = F.bars_figure(
+        fig_dir, "cmp_navigation_bars", {a: ag[a]["navigation"] for a in NAV_AGENTS}
+    )
+    captions["cmp_navigation_bars"] = (
+        "Navigation over all starts and seeds: success rate "
+        "(Wilson 95 % CI), median path length / shortest path and "
+        "median turning of the runs that reached the target "
+        "(bootstrap 95 % CI)."
+    )
+    return {"data": data, "captions": captions}
+
+
+def make_replays(
+    results: list[dict[str, Any]],
+    metrics: dict[str, Any],
+    arena: Any,
+    fig_dir: Path,
+    robot_radius_m: float,
+) -> dict[str, str]:
+    """One GIF replay per learner from start ``REPLAY_START``; returns file → caption."""
+    from cfql.experiments.replay import write_gif
+
+    g = group(results)
+    scene = scene_from_arena(arena)
+    out = {}
+    for a in LEARNERS:
+        per = metrics["agents"][a]["navigation"]["per_start"][f"start{REPLAY_START + 1}"]
+        idx = per["median_seed_index"]
+        run = _pick(g[("navigate", a, "")], idx, REPLAY_START)["result"]
+        name = f"replay_{a}_start{REPLAY_START + 1}.gif"
+        write_gif(
+            fig_dir / name,
+            scene,
+            run,
+            robot_radius_m,
+            f"{F.AGENT_LABELS[a]} from start {REPLAY_START + 1}, seed index {idx}",
+        )
+        out[name] = (
+            f"{F.AGENT_LABELS[a]} navigating from start {REPLAY_START + 1} "
+            f"(median-seed run, seed index {idx})."
+        )
+    return out
+
+
+def run_summaries(results: list[dict[str, Any]]) -> list[dict[str, Any]]:
+    """Per-run scalars (no trajectories or reward lists), for ``runs.json``."""
+    out = []
+    for r in results:
+        res = r["result"]
+        row = {"key": r["key"], "seed": r["seed"], **{k: r["task"][k] for k in ("kind", "agent")}}
+        for k in (
+            "reached",
+            "steps",
+            "path_length_m",
+            "turning_rad",
+            "collisions",
+            "accumulated_paper_scale",
+            "length_m",
+        ):
+            if k in res:
+                row[k] = res[k]
+        out.append(row)
+    return out
+
+
+def _check_out(out: Path) -> None:
+    if out.exists() and not out.is_dir():
+        raise InputError(f"--out: {out} must be a directory (got an existing file)")
+    parent = out.parent if not out.exists() else out
+    while not parent.exists():
+        parent = parent.parent
+    if not parent.is_dir() or not os.access(parent, os.W_OK | os.X_OK):
+        raise InputError(f"--out: {out} is not writable (checked {parent})")
+
+
+def reproduce(
+    cfg: ReproConfig,
+    out: str | os.PathLike[str],
+    executor: str = "local",
+    jobs: int | None = None,
+    ray_address: str | None = None,
+    progress: Callable[[Task], None] | None = None,
+    command: str = "cfql reproduce",
+    on_total: Callable[[int], None] | None = None,
+) -> dict[str, Any]:
+    """Run the reproduction and write every output into ``out``; return the metrics.
+
+    Args:
+        cfg: What to run.
+        out: Output folder (created if missing; existing files not written are kept).
+        executor: ``"local"`` or ``"ray"``.
+        jobs: Local worker processes (default: all cores; 1 runs in this process).
+        ray_address: Ray cluster address (``None``: start a local Ray).
+        progress: Called with each finished task.
+        command: The command line, recorded in the report.
+        on_total: Called once with the number of tasks, before they run.
+    """
+    from cfql.experiments.report import write_report
+    from cfql.sim import SimParams, load_arena
+
+    t0 = time.monotonic()
+    out = Path(out)
+    _check_out(out)
+    if cfg.seeds < 1:
+        raise InputError(f"--seeds must be >= 1 (got {cfg.seeds})")
+    arena = load_arena(cfg.arena)
+    if not arena.starts:
+        raise InputError(f"{cfg.arena}: starts must hold at least one start (got none)")
+    tasks = build_tasks(cfg, len(arena.starts))
+    if on_total:
+        on_total(len(tasks))
+    existed = out.exists()
+    try:
+        results = run_tasks(
+            tasks, executor=executor, jobs=jobs, ray_address=ray_address, progress=progress
+        )
+        repo_root = Path(__file__).resolve().parents[3]
+        metrics = build_metrics(results, asdict(cfg), repo_root)
+        for s, plan in metrics["optimum"].items():
+            if not plan["reachable"]:
+                raise InputError(
+                    f"{cfg.arena}: starts[{int(s[5:]) - 1}] has no collision-free "
+                    f"path to the goal circle (got unreachable goal)"
+                )
+        with staged_dir(out) as stage:
+            fig_dir = stage / "figures"
+            fig_dir.mkdir()
+            figs = make_figures(results, metrics, arena, fig_dir)
+            replays = make_replays(
+                results, metrics, arena, fig_dir, float(SimParams().robot_radius_m)
+            )
+            atomic_write_bytes(fig_dir / "data.json", dumps_json(figs["data"]))
+            atomic_write_bytes(stage / "metrics.json", dumps_json(metrics))
+            atomic_write_bytes(stage / "runs.json", dumps_json(run_summaries(results)))
+            wall = time.monotonic() - t0
+            timing = {
+                "wall_time_s": round(wall, 1),
+                "tasks": len(tasks),
+                "executor": executor,
+                "jobs": jobs if jobs is not None else os.cpu_count(),
+                "command": command,
+            }
+            write_report(stage, metrics, figs["captions"], replays, timing)
+            atomic_write_bytes(
+                stage / "timing.json", (json.dumps(timing, indent=1) + "\n").encode()
+            )
+    except BaseException:
+        if not existed:
+            with contextlib.suppress(OSError):
+                out.rmdir()  # Only succeeds if still empty: nothing of ours is left behind.
+        raise
+    return metrics
