@@ -1,0 +1,301 @@
+/* Host tests of Compact FQL: integer membership closed forms (Fig. 7), the
+ * shift-add interpolation against exact arithmetic, a worked example, the
+ * saturating update under adversarial rewards, exploration, init. */
+#include <string.h>
+
+#include "cfql/cfql.h"
+#include "test_util.h"
+
+#define ONE ((long long)CFQL_CFQL_DEGREE_ONE)
+#define M ((long long)CFQL_CFQL_MF_MEDIUM)
+#define N ((long long)CFQL_CFQL_MF_NEAR)
+
+static void test_init_rejects(void)
+{
+    cfql_cfql_t s;
+    cfql_cfql_params_t p = cfql_cfql_default_params();
+    CHECK_EQ_INT(cfql_cfql_init(NULL, &p), CFQL_ERR_NULL);
+    CHECK_EQ_INT(cfql_cfql_init(&s, NULL), CFQL_ERR_NULL);
+    p.alpha_shift = 16;
+    CHECK_EQ_INT(cfql_cfql_init(&s, &p), CFQL_ERR_PARAM);
+    p = cfql_cfql_default_params();
+    p.gamma_shift = 200;
+    CHECK_EQ_INT(cfql_cfql_init(&s, &p), CFQL_ERR_PARAM);
+    p = cfql_cfql_default_params();
+    p.speed = 0;
+    CHECK_EQ_INT(cfql_cfql_init(&s, &p), CFQL_ERR_PARAM);
+    p = cfql_cfql_default_params();
+    p.speed = (uint8_t)(CFQL_SPEED_LIMIT + 1);
+    CHECK_EQ_INT(cfql_cfql_init(&s, &p), CFQL_ERR_PARAM);
+    p = cfql_cfql_default_params();
+    CHECK_EQ_INT(cfql_cfql_init(&s, &p), CFQL_OK);
+    CHECK_EQ_INT(s.has_last, 0);
+    CHECK_EQ_INT(s.q[8][2], p.q_init);
+}
+
+static void test_membership(void)
+{
+    long long ir;
+    uint8_t last = 0;
+    for (ir = 0; ir <= 65535; ++ir) {
+        uint8_t mu[3];
+        uint8_t pos = cfql_cfql_position((uint16_t)ir);
+        /* Closed forms: floor(ONE x / M) etc.; exact integers (Fig. 7). */
+        long long medium_up = (ir < M) ? (ir * ONE) / M : ONE;
+        long long near = (ir < M) ? 0 : ((ir < N) ? ((ir - M) * ONE) / (N - M) : ONE);
+        cfql_cfql_membership((uint16_t)ir, mu);
+        CHECK_EQ_INT(mu[0], (ir < M) ? ONE - medium_up : 0);
+        CHECK_EQ_INT(mu[1], (ir < M) ? medium_up : ONE - near);
+        CHECK_EQ_INT(mu[2], near);
+        CHECK_EQ_INT(mu[0] + mu[1] + mu[2], ONE);
+        CHECK(pos >= last);
+        CHECK(pos <= 2 * ONE);
+        last = pos;
+    }
+    CHECK_EQ_INT(cfql_cfql_position(0), 0);
+    CHECK_EQ_INT(cfql_cfql_position((uint16_t)M), ONE);
+    CHECK_EQ_INT(cfql_cfql_position((uint16_t)N), 2 * ONE);
+}
+
+/* Exact degrees of the cell rules for the reference computations. */
+static void exact_weights(uint16_t ir0, uint16_t ir1, long long w[9])
+{
+    uint8_t mu0[3];
+    uint8_t mu1[3];
+    int i;
+    cfql_cfql_membership(ir0, mu0);
+    cfql_cfql_membership(ir1, mu1);
+    for (i = 0; i < 9; ++i) {
+        w[i] = (long long)mu0[i / 3] * mu1[i % 3];
+    }
+}
+
+static void test_interpolation_exactness(void)
+{
+    cfql_cfql_t s;
+    cfql_cfql_params_t p = cfql_cfql_default_params();
+    cfql_rng_t rng;
+    double worst_v = 0.0;
+    double worst_w = 0.0;
+    int n;
+    p.epsilon = 0;
+    cfql_cfql_init(&s, &p);
+    cfql_rng_seed(&rng, 5u);
+    for (n = 0; n < 20000; ++n) {
+        uint16_t ir0 = (uint16_t)(cfql_rng_next(&rng) % 600u);
+        uint16_t ir1 = (uint16_t)(cfql_rng_next(&rng) % 600u);
+        long long w[9];
+        double v_exact = 0.0;
+        double left_exact = 0.0;
+        double right_exact = 0.0;
+        cfql_wheels_t wh;
+        int i;
+        int k;
+        for (i = 0; i < 9; ++i) {
+            for (k = 0; k < 3; ++k) {
+                s.q[i][k] = (uint16_t)cfql_rng_next(&rng);
+            }
+        }
+        exact_weights(ir0, ir1, w);
+        for (i = 0; i < 9; ++i) {
+            int best = 0;
+            for (k = 1; k < 3; ++k) {
+                if (s.q[i][k] > s.q[i][best]) {
+                    best = k;
+                }
+            }
+            v_exact += (double)w[i] * s.q[i][best];
+            /* Fig. 9 actions: left (0, v), forward (v, v), right (v, 0). */
+            left_exact += (best != 0) ? (double)w[i] * p.speed : 0.0;
+            right_exact += (best != 2) ? (double)w[i] * p.speed : 0.0;
+        }
+        v_exact /= (double)(ONE * ONE);
+        left_exact /= (double)(ONE * ONE);
+        right_exact /= (double)(ONE * ONE);
+        /* Three floored lerps: within 2 LSB of sum_i phi_i max_k q. */
+        CHECK_NEAR(cfql_cfql_value(&s, ir0, ir1), v_exact, 2.0);
+        wh = cfql_cfql_greedy(&s, ir0, ir1);
+        CHECK_NEAR(wh.left, left_exact, 2.0);
+        CHECK_NEAR(wh.right, right_exact, 2.0);
+        if (fabs(cfql_cfql_value(&s, ir0, ir1) - v_exact) > worst_v) {
+            worst_v = fabs(cfql_cfql_value(&s, ir0, ir1) - v_exact);
+        }
+        if (fabs(wh.left - left_exact) > worst_w) {
+            worst_w = fabs(wh.left - left_exact);
+        }
+    }
+    printf("worst |V - exact| = %.3f LSB, worst |left - exact| = %.3f units\n", worst_v,
+           worst_w);
+}
+
+static void test_worked_example(void)
+{
+    cfql_cfql_t s;
+    cfql_cfql_params_t p = cfql_cfql_default_params();
+    cfql_wheels_t w;
+    int rules[4] = {1, 2, 4, 5};
+    int i;
+    p.epsilon = 0;
+    cfql_cfql_init(&s, &p);
+    /* Default q_init is 1 / (1 - 7/8) reward units. */
+    CHECK_EQ_INT(p.q_init, 8u << CFQL_Q_SHIFT);
+    w = cfql_cfql_act(&s, 0, 0);
+    /* One rule fires (far, far); all q equal so it turns left: (0, v). */
+    CHECK_EQ_INT(w.left, 0);
+    CHECK_EQ_INT(w.right, p.speed);
+#if CFQL_CFQL_DEGREE_BITS == 4 && CFQL_CFQL_MF_MEDIUM_LOG2 == 7 && \
+    CFQL_CFQL_MF_NEAR_SPAN_LOG2 == 8 && CFQL_Q_SHIFT == 10
+    cfql_cfql_init(&s, &p);
+    /* ir0 = 64: far 8/16, medium 8/16; ir1 = 256: medium 8/16, near 8/16.
+     * Rules 1, 2, 4, 5 fire with phi = 1/4; all turn left: (0, 50). */
+    CHECK_EQ_INT(cfql_cfql_position(64), 8);
+    CHECK_EQ_INT(cfql_cfql_position(256), 24);
+    w = cfql_cfql_act(&s, 64, 256);
+    CHECK_EQ_INT(w.left, 0);
+    CHECK_EQ_INT(w.right, 50);
+    CHECK_EQ_INT(cfql_cfql_last_q(&s), 8192);
+    /* r = 2 in x' = (0, 0): target = 2048 + 8192 - 1024 = 9216,
+     * beta |e| = 1024 >> 3 = 128, 32 per rule: exactly FQL's 1/32 of a
+     * reward unit (test_fql.c) in fixed point. */
+    cfql_cfql_learn(&s, 2, 0, 0);
+    for (i = 0; i < 4; ++i) {
+        CHECK_EQ_INT(s.q[rules[i]][0], 8224);
+    }
+    CHECK_EQ_INT(s.q[0][0], 8192);
+    CHECK_EQ_INT(s.has_last, 0);
+    /* r = 0 in x' = x: target = 8224 - 1028 = 7196, beta |e| = 1028 >> 3 =
+     * 128, back to 8192 (FQL: 8192 - 0.125). */
+    cfql_cfql_act(&s, 64, 256);
+    CHECK_EQ_INT(cfql_cfql_value(&s, 64, 256), 8224);
+    cfql_cfql_learn(&s, 0, 64, 256);
+    for (i = 0; i < 4; ++i) {
+        CHECK_EQ_INT(s.q[rules[i]][0], 8192);
+    }
+    /* Rules 1, 2 turn right, 4, 5 go forward at ir0 = 32 (far 12/16):
+     * left = 50, right = 3/4 * 0 + 1/4 * 50 = 12.5, floored parts give 12. */
+    for (i = 0; i < 4; ++i) {
+        s.q[rules[i]][(i < 2) ? 2 : 1] = 9000;
+    }
+    w = cfql_cfql_greedy(&s, 32, 256);
+    CHECK_EQ_INT(w.left, 50);
+    CHECK_EQ_INT(w.right, 12);
+#endif
+}
+
+static void test_saturation(void)
+{
+    cfql_cfql_t s;
+    cfql_cfql_params_t p = cfql_cfql_default_params();
+    cfql_rng_t rng;
+    int n;
+    /* Top: q = 65535 everywhere, reward 255, alpha 1, gamma ~1. */
+    p.alpha_shift = 0;
+    p.gamma_shift = 15;
+    p.q_init = 65535u;
+    cfql_cfql_init(&s, &p);
+    for (n = 0; n < 1000; ++n) {
+        cfql_cfql_act(&s, (uint16_t)(n * 7 % 700), (uint16_t)(n * 13 % 700));
+        cfql_cfql_learn(&s, 255, (uint16_t)(n * 3 % 700), 5);
+    }
+    for (n = 0; n < 27; ++n) {
+        CHECK_EQ_INT((&s.q[0][0])[n], 65535u);
+    }
+    /* Bottom: reward 0 and gamma 0 drive q to 0, never below. */
+    p.gamma_shift = 0;
+    cfql_cfql_init(&s, &p);
+    for (n = 0; n < 1000; ++n) {
+        cfql_cfql_act(&s, (uint16_t)(n * 7 % 700), (uint16_t)(n * 13 % 700));
+        cfql_cfql_learn(&s, 0, (uint16_t)(n * 3 % 700), 5);
+    }
+    for (n = 0; n < 27; ++n) {
+        CHECK((&s.q[0][0])[n] < 1000u);
+    }
+    /* Adversarial: random shifts, q, rewards and inputs. Every update moves
+     * the remembered entries in the direction of the TD error, by shares that
+     * sum to beta |e| unless an entry hit a bound. */
+    cfql_rng_seed(&rng, 4242u);
+    for (n = 0; n < 100000; ++n) {
+        uint16_t before[27];
+        uint16_t ir0 = (uint16_t)(cfql_rng_next(&rng) % 800u);
+        uint16_t ir1 = (uint16_t)(cfql_rng_next(&rng) % 800u);
+        uint16_t nx0 = (uint16_t)(cfql_rng_next(&rng) % 800u);
+        uint16_t nx1 = (uint16_t)(cfql_rng_next(&rng) % 800u);
+        uint8_t r = (uint8_t)cfql_rng_next(&rng);
+        long long qa;
+        long long v;
+        long long target;
+        long long expect;
+        long long moved = 0;
+        int clamped = 0;
+        int i;
+        if ((n & 255) == 0) {
+            p.alpha_shift = (uint8_t)(cfql_rng_next(&rng) & 15u);
+            p.gamma_shift = (uint8_t)(cfql_rng_next(&rng) & 15u);
+            p.epsilon = (uint8_t)cfql_rng_next(&rng);
+            p.seed = cfql_rng_next(&rng);
+            cfql_cfql_init(&s, &p);
+            for (i = 0; i < 27; ++i) {
+                (&s.q[0][0])[i] = (uint16_t)cfql_rng_next(&rng);
+            }
+        }
+        cfql_cfql_act(&s, ir0, ir1);
+        qa = cfql_cfql_last_q(&s);
+        v = cfql_cfql_value(&s, nx0, nx1);
+        target = ((long long)r << CFQL_Q_SHIFT) + v - (v >> p.gamma_shift);
+        expect = (target >= qa ? target - qa : qa - target) >> p.alpha_shift;
+        expect = expect > 65535 ? 65535 : expect;
+        memcpy(before, &s.q[0][0], sizeof(before));
+        cfql_cfql_learn(&s, r, nx0, nx1);
+        for (i = 0; i < 27; ++i) {
+            long long d = (long long)(&s.q[0][0])[i] - before[i];
+            CHECK(target >= qa ? d >= 0 : d <= 0);
+            moved += d >= 0 ? d : -d;
+            clamped |= ((&s.q[0][0])[i] == 0u) || ((&s.q[0][0])[i] == 65535u);
+        }
+        CHECK(moved <= expect);
+        if (!clamped) {
+            CHECK_EQ_INT(moved, expect);
+        }
+    }
+}
+
+static void test_exploration(void)
+{
+    cfql_cfql_t s;
+    cfql_cfql_params_t p = cfql_cfql_default_params();
+    int seen[3] = {0, 0, 0};
+    int non_greedy = 0;
+    uint32_t state;
+    int n;
+    p.epsilon = 0;
+    cfql_cfql_init(&s, &p);
+    state = s.rng.state;
+    for (n = 0; n < 100; ++n) {
+        cfql_cfql_act(&s, (uint16_t)(n * 11), 40);
+    }
+    /* Greedy (epsilon 0) never draws. */
+    CHECK_EQ_INT(s.rng.state, state);
+    p.epsilon = 128;
+    cfql_cfql_init(&s, &p);
+    s.q[0][1] = 60000u;
+    for (n = 0; n < 4000; ++n) {
+        cfql_wheels_t w = cfql_cfql_act(&s, 0, 0);
+        int k = (w.left == 0) ? 0 : ((w.right == 0) ? 2 : 1);
+        seen[k] = 1;
+        non_greedy += k != 1;
+    }
+    /* Only rule 0 fires: non-greedy share = 1/2 * 2/3 = 1/3 (+-5 sigma). */
+    CHECK(seen[0] && seen[1] && seen[2]);
+    CHECK(non_greedy > 1184 && non_greedy < 1482);
+}
+
+int main(void)
+{
+    test_init_rejects();
+    test_membership();
+    test_interpolation_exactness();
+    test_worked_example();
+    test_saturation();
+    test_exploration();
+    CFQL_TEST_END();
+}
