@@ -156,7 +156,7 @@ def trajectory_figure(
     traj = _subsample(run["trajectory"])
     xy = np.array([[p[1], p[2]] for p in traj])
     beh = [p[4] for p in traj]
-    fig, ax = plt.subplots(figsize=(5.2, 5.2), layout="constrained")
+    fig, ax = plt.subplots(figsize=(5.2, 6.0), layout="constrained")
     draw_scene(ax, scene, starts)
     if optimum:
         o = np.asarray(optimum)
@@ -166,8 +166,8 @@ def trajectory_figure(
     ax.add_collection(LineCollection(segs, colors=colours, linewidths=2.0, zorder=4))
     for b, c in BEHAVIOUR_COLOURS.items():
         ax.plot([], [], color=c, lw=2, label=b)
-    ax.plot([xy[-1, 0]], [xy[-1, 1]], "s", color="k", ms=5, zorder=6)
-    ax.legend(loc="lower right", fontsize=8, framealpha=0.9)
+    ax.plot([xy[-1, 0]], [xy[-1, 1]], "s", color="k", ms=5, zorder=6, label="end")
+    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.1), ncol=3, fontsize=8)
     ax.set_title(title, fontsize=9)
     save(fig, out_dir, name)
     return {"xy": np.round(xy, 6).tolist(), "behaviour": beh}
@@ -206,7 +206,7 @@ def overlay_figure(
     optimum: list[list[float]] | None,
 ) -> dict[str, Any]:
     """Trajectories of all agents from one start, overlaid, with the shortest path."""
-    fig, ax = plt.subplots(figsize=(5.4, 5.4), layout="constrained")
+    fig, ax = plt.subplots(figsize=(5.4, 6.2), layout="constrained")
     draw_scene(ax, scene, starts)
     data = {}
     if optimum:
@@ -225,7 +225,7 @@ def overlay_figure(
             label=f"{AGENT_LABELS[agent]} ({mark})",
         )
         data[agent] = np.round(xy, 6).tolist()
-    ax.legend(loc="lower right", fontsize=8, framealpha=0.9)
+    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.1), ncol=2, fontsize=8)
     ax.set_title(title, fontsize=9)
     save(fig, out_dir, name)
     return data
@@ -255,7 +255,7 @@ def bars_figure(out_dir: Path, name: str, nav: dict[str, dict[str, Any]]) -> dic
             hi.append(max(ci[1] - v, 0.0))
         x = np.arange(len(agents))
         ax.bar(x, vals, yerr=[lo, hi], capsize=4, color=[AGENT_COLOURS[a] for a in agents])
-        ax.set_xticks(x, [AGENT_LABELS[a] for a in agents])
+        ax.set_xticks(x, [AGENT_LABELS[a] for a in agents], fontsize=8, rotation=20)
         ax.set_ylabel(label)
         if key == "ratio":
             ax.axhline(1.0, color="k", lw=0.8)

@@ -143,7 +143,7 @@ def make_figures(
                 starts,
                 nav,
                 f"{lab} navigation from start {s + 1}: {outcome}, {nav['steps']} steps, "
-                f"{nav['path_length_m']:.2f} m (seed index {idx_s}, median seed)",
+                f"{nav['path_length_m']:.2f} m\n(seed index {idx_s}, the median seed by steps)",
                 opt[s],
             )
             captions[name] = (

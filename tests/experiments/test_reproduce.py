@@ -1,0 +1,156 @@
+"""`cfql reproduce` end to end on a tiny configuration: outputs, determinism, bad input, interrupts."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from cfql.cli import main
+
+# A tiny configuration through the hidden test knobs: 2 seeds, 60 learning iterations,
+# 200-step navigation budget. Everything else is the real pipeline.
+TINY = ["reproduce", "--seeds", "2", "--learn-steps", "60", "--max-steps", "200"]
+DETERMINISTIC = ["metrics.json", "runs.json", "figures/data.json"]
+
+
+def _expected_files() -> list[str]:
+    names = ["metrics.json", "runs.json", "report.md", "report.html", "timing.json",
+             "figures/data.json"]
+    paper = {11: "ql_avoid_rewards", 12: "ql_avoid_accumulated", 13: "ql_seek_rewards",
+             14: "ql_seek_accumulated", 18: "fql_avoid_rewards", 19: "fql_avoid_accumulated",
+             23: "cfql_avoid_rewards", 24: "cfql_avoid_accumulated"}
+    for first, agent in ((15, "ql"), (20, "fql"), (25, "cfql")):
+        for s in range(3):
+            paper[first + s] = f"{agent}_trajectory_start{s + 1}"
+    stems = [f"fig{n}_{v}" for n, v in sorted(paper.items())]
+    stems += ["cmp_avoid_accumulated", "cmp_navigation_bars"]
+    stems += [f"cmp_trajectories_start{s}" for s in (1, 2, 3)]
+    for stem in stems:
+        names += [f"figures/{stem}.png", f"figures/{stem}.svg"]
+    names += [f"figures/replay_{a}_start1.gif" for a in ("ql", "fql", "cfql")]
+    return names
+
+
+@pytest.fixture(scope="module")
+def tiny_run(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    out = tmp_path_factory.mktemp("repro") / "results"
+    assert main([*TINY, "--jobs", "1", "--out", str(out)]) == 0
+    return out
+
+
+def test_every_output_is_written(tiny_run: Path) -> None:
+    for name in _expected_files():
+        assert (tiny_run / name).is_file(), name
+        assert (tiny_run / name).stat().st_size > 0, name
+    for gif in tiny_run.glob("figures/*.gif"):
+        assert gif.stat().st_size < 1_500_000
+    assert not list(tiny_run.parent.glob(".results.*"))  # No staging folder left behind.
+
+
+def test_metrics_follow_the_contract(tiny_run: Path) -> None:
+    m = json.loads((tiny_run / "metrics.json").read_text())
+    for a in ("ql", "fql", "cfql"):
+        acc = m["agents"][a]["avoid"]["accumulated_paper_scale"]
+        assert set(acc) >= {"median", "mean", "ci95"}
+        assert acc["ci95"][0] <= acc["median"] <= acc["ci95"][1]
+        nav = m["agents"][a]["navigation"]
+        assert 0.0 <= nav["success_rate"] <= 1.0
+        for k in ("steps", "path_length_m", "turning_rad"):
+            assert isinstance(nav[k]["median"], float)
+        assert nav["runs"] == 2 * 3
+    assert m["agents"]["ql"]["seek"]["iterations"] == 60
+    assert "avoid" in m["agents"]["random"] and "navigation" in m["agents"]["braitenberg"]
+    assert all(p["reachable"] and p["length_m"] > 0 for p in m["optimum"].values())
+    assert len(m["targets"]) >= 10
+    for t in m["targets"]:
+        assert set(t) == {"name", "value", "op", "threshold", "met"}
+    # The random policy's accumulated reward is recomputed from runs.json.
+    runs = json.loads((tiny_run / "runs.json").read_text())
+    rnd = sorted(r["accumulated_paper_scale"] for r in runs
+                 if r["agent"] == "random" and r["kind"] == "learn")
+    assert m["agents"]["random"]["avoid"]["accumulated_paper_scale"]["median"] == sum(rnd) / 2
+    assert "wall" not in (tiny_run / "metrics.json").read_text()
+
+
+def test_report_has_tables_claims_and_embedded_images(tiny_run: Path) -> None:
+    md = (tiny_run / "report.md").read_text()
+    assert "Paper's claims beside our measurements" in md and "Where we do not" in md
+    assert "| target | value | threshold | met |" in md and "Wall time" in md
+    html = (tiny_run / "report.html").read_text()
+    assert html.count("data:image/png;base64,") == 27 and html.count("data:image/gif") == 3
+    assert "src='figures/" not in html
+
+
+def test_two_workers_give_identical_bytes(tiny_run: Path, tmp_path: Path) -> None:
+    out = tmp_path / "again"
+    assert main([*TINY, "--jobs", "2", "--out", str(out)]) == 0
+    for name in DETERMINISTIC:
+        assert (out / name).read_bytes() == (tiny_run / name).read_bytes(), name
+
+
+@pytest.mark.slow
+def test_ray_gives_identical_bytes(tiny_run: Path, tmp_path: Path) -> None:
+    pytest.importorskip("ray")
+    out = tmp_path / "ray"
+    assert main([*TINY, "--executor", "ray", "--out", str(out)]) == 0
+    for name in DETERMINISTIC:
+        assert (out / name).read_bytes() == (tiny_run / name).read_bytes(), name
+
+
+def test_interrupted_run_leaves_out_untouched(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    from cfql.experiments import pipeline
+
+    out = tmp_path / "results"
+    out.mkdir()
+    (out / "metrics.json").write_text("old\n")
+
+    def boom(*args: object, **kwargs: object) -> None:
+        raise RuntimeError("injected failure while writing replays")
+
+    monkeypatch.setattr(pipeline, "make_replays", boom)
+    with pytest.raises(RuntimeError, match="injected"):
+        main([*TINY, "--seeds", "1", "--jobs", "1", "--out", str(out)])
+    assert sorted(p.name for p in out.iterdir()) == ["metrics.json"]
+    assert (out / "metrics.json").read_text() == "old\n"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["results"]
+    fresh = tmp_path / "fresh"
+    with pytest.raises(RuntimeError, match="injected"):
+        main([*TINY, "--seeds", "1", "--jobs", "1", "--out", str(fresh)])
+    assert not fresh.exists()
+
+
+@pytest.mark.parametrize(
+    ("args", "needle"),
+    [
+        (["--seeds", "0"], "--seeds"),
+        (["--seeds", "many"], "--seeds"),
+        (["--jobs", "0"], "--jobs"),
+        (["--executor", "slurm"], "--executor"),
+        (["--ray-address", "10.0.0.1:6379"], "--ray-address"),
+        (["--executor", "ray", "--jobs", "2"], "--jobs"),
+        (["--arena", "no/such/arena.toml"], "arena.toml"),
+        (["--out", "FILE"], "--out"),
+        (["--out", "FILE/sub"], "--out"),
+        (["--bogus"], "--bogus"),
+    ],
+)
+def test_bad_options_exit_2_with_one_line(args: list[str], needle: str, tmp_path: Path) -> None:
+    f = tmp_path / "file.txt"
+    f.write_text("x")
+    args = [str(f) if a == "FILE" else a.replace("FILE", str(f)) for a in args]
+    if "--out" not in args:
+        args += ["--out", str(tmp_path / "out")]
+    proc = subprocess.run([sys.executable, "-m", "cfql", "reproduce", *args],
+                          capture_output=True, text=True, timeout=60)
+    assert proc.returncode == 2, proc.stderr
+    lines = proc.stderr.strip().splitlines()
+    assert len(lines) == 1 and needle in lines[0], proc.stderr
+    assert "Traceback" not in proc.stderr
+    assert not (tmp_path / "out").exists()
+    assert f.read_text() == "x"
