@@ -1,0 +1,29 @@
+"""The 2D robot simulator: arenas, Webots-faithful sensors and kinematics, rendering.
+
+Public API::
+
+    from cfql.sim import load_arena, Arena, SimParams, World, render_arena
+    arena = load_arena("arenas/reference.toml")
+    world = World(arena, n_robots=1, params=SimParams(), rng=np.random.default_rng(0))
+    readings = world.sense()          # (N, 4) uint16
+    collided = world.step([[50, 50]])  # (N,) bool
+
+See docs/simulator.md for the models and their Webots sources.
+"""
+
+from cfql.sim.arena import Arena, Box, Cylinder, Polygon, load_arena, resolve_arena
+from cfql.sim.params import SimParams
+from cfql.sim.render import render_arena
+from cfql.sim.world import World
+
+__all__ = [
+    "Arena",
+    "Box",
+    "Cylinder",
+    "Polygon",
+    "SimParams",
+    "World",
+    "load_arena",
+    "render_arena",
+    "resolve_arena",
+]

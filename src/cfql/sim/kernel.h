@@ -1,0 +1,85 @@
+/*
+ * kernel.h - the simulator's compiled inner loop: sensors and kinematics of
+ * many independent robots in one static scene, one call per control step.
+ *
+ * The scene (obstacle primitives, uniform grid, robot and sensor constants)
+ * is built once in Python (cfql/sim/scene.py) and owned by Python; the kernel
+ * only reads it. The kernel has no random generator: noise arrives as arrays
+ * drawn in NumPy from the injected numpy.random.Generator, so determinism is
+ * decided in one place. Robots never interact: each row of the pose array is
+ * a world of its own.
+ */
+#ifndef CFQL_SIM_KERNEL_H
+#define CFQL_SIM_KERNEL_H
+
+#include <stdint.h>
+
+typedef struct {
+    /* Walls and obstacle edges: rows of (ax, ay, ex, ey, inv_len2), e = b - a. */
+    int32_t n_seg;
+    const double *seg;
+    /* Cylinders: rows of (cx, cy, r). */
+    int32_t n_circ;
+    const double *circ;
+    /* Uniform grid over the arena. Cell k lists every primitive that can be
+     * within margin (body radius + IR range) of a robot centre in the cell:
+     * items[start[k] .. start[k+1]), an item i >= 0 is segment i, an item
+     * i < 0 is circle (-1 - i). */
+    int32_t grid_nx, grid_ny;
+    double grid_inv_cell;
+    const int32_t *cell_start;
+    const int32_t *cell_items;
+    /* Obstacles for light occlusion: bounding circles (cx, cy, r) and their
+     * primitives (kind 0 = segments / 1 = circle, first index, count). */
+    int32_t n_obs;
+    const double *obs_bound;
+    const int32_t *obs_prims;
+    /* Robot body and wheels (SI units; speed_unit in rad/s per unit). */
+    double radius, wheel_radius, axle, dt, speed_unit, slip_noise;
+    int32_t speed_limit;
+    /* Sensor directions relative to the heading: cos and sin, left then right. */
+    double ir_cos[2], ir_sin[2], light_cos[2], light_sin[2];
+    /* Webots lookup tables, rows (input, output, noise). */
+    int32_t ir_rows;
+    const double *ir_table;
+    int32_t light_rows;
+    const double *light_table;
+    /* Point light: position, intensity, ambient, attenuation (a1, a2, a3). */
+    double light_x, light_y, light_intensity, light_ambient;
+    double att[3];
+    double adc_max;
+} cfql_sim_scene_t;
+
+/* Poses are rows (x, y, theta); cs holds rows (cos theta, sin theta), kept
+ * by the kernel so that a step costs one cos/sin pair and sensing none.
+ * cfql_sim_headings fills cs from the poses (after a reset). */
+void cfql_sim_headings(int32_t n, const double *pose, double *cs);
+
+/* Noise arrives as raw 32-bit random words drawn in NumPy; the kernel turns
+ * them into uniform or normal deviates without any state of its own. */
+
+/* Senses n robots: out[4i..4i+3] = ir_left, ir_right, light_left,
+ * light_right. noise is NULL (noise off) or n x 4 random words, one per
+ * reading, turned into standard normal deviates for Webots' relative noise. */
+void cfql_sim_sense(const cfql_sim_scene_t *scene, int32_t n, const double *pose,
+                    const double *cs, const uint32_t *noise, uint16_t *out);
+
+/* Steps n robots by one control period. wheels holds n (left, right) speed
+ * commands; slip is NULL or n x 2 random words for each wheel's slip. A pose whose body would
+ * overlap a wall or obstacle is left unchanged, collided[i] set to 1 and
+ * collisions[i] incremented. */
+void cfql_sim_step(const cfql_sim_scene_t *scene, int32_t n, double *pose, double *cs,
+                   const int16_t *wheels, const uint32_t *slip, uint8_t *collided,
+                   int64_t *collisions);
+
+/* overlap[i] = 1 when the body at pose i overlaps a wall or obstacle edge. */
+void cfql_sim_overlap(const cfql_sim_scene_t *scene, int32_t n, const double *pose,
+                      uint8_t *overlap);
+
+/* out[i] = the standard normal deviate the kernel makes of bits[i]. */
+void cfql_sim_normals(int32_t n, const uint32_t *bits, double *out);
+
+/* Number of threads the kernel uses for large batches (1 without OpenMP). */
+int32_t cfql_sim_threads(void);
+
+#endif /* CFQL_SIM_KERNEL_H */

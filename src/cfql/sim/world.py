@@ -1,0 +1,226 @@
+"""A batch of independent simulated robots in one arena.
+
+``World.sense`` and ``World.step`` are each one call into the compiled kernel
+for all robots. Robots do not see or hit one another: a World with N robots is
+N copies of the same single-robot world, stepped together for speed.
+
+Randomness: every noise value is drawn in NumPy from the injected
+``numpy.random.Generator``, in blocks of several steps (one NumPy call costs
+microseconds, so drawing per step would dominate small batches). The same
+seed and the same calls give the same trajectory, bit for bit.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from cfql.sim.arena import Arena
+from cfql.sim.params import SimParams
+from cfql.sim.scene import Scene
+
+#: Target number of random values drawn per NumPy call.
+_BLOCK_VALUES = 1 << 16
+
+
+class _Draws:
+    """Blocks of raw 32-bit random words for ``n`` robots, consumed one step at a time.
+
+    The words come from ``rng.bit_generator.random_raw`` (the injected Generator's own
+    bit stream); the kernel turns them into uniform (slip) or normal (sensor noise)
+    deviates, so the number of words per step is fixed and C holds no random state.
+    """
+
+    def __init__(self, rng: np.random.Generator, n: int, k: int) -> None:
+        self.rng, self.shape = rng, (n, k)
+        self.steps = max(1, min(64, _BLOCK_VALUES // (n * k)))
+        self.buf = np.empty((0, n, k), dtype=np.uint32)
+        self.pos = 0
+
+    def next(self) -> np.ndarray:
+        """The next (n, k) C-contiguous uint32 array of random words."""
+        if self.pos >= len(self.buf):
+            count = self.steps * self.shape[0] * self.shape[1]
+            raw = self.rng.bit_generator.random_raw((count + 1) // 2)
+            words = np.ascontiguousarray(raw, dtype=np.uint64).view(np.uint32)[:count]
+            self.buf = words.reshape(self.steps, *self.shape)
+            self.pos = 0
+        out = self.buf[self.pos]
+        self.pos += 1
+        return out
+
+
+class World:
+    """N robots in one arena, stepped and sensed in the compiled kernel.
+
+    Args:
+        arena: The validated arena (:func:`cfql.sim.load_arena`).
+        n_robots: Number of independent robots N.
+        params: Robot and sensor parameters (default :class:`SimParams`).
+        rng: Source of all noise; required when ``params`` has any noise on.
+
+    Attributes:
+        arena, params, n_robots: As given.
+    """
+
+    def __init__(self, arena: Arena, n_robots: int = 1, params: SimParams | None = None,
+                 rng: np.random.Generator | None = None) -> None:
+        if int(n_robots) < 1:
+            raise ValueError(f"n_robots must be >= 1 (got {n_robots})")
+        self.arena, self.n_robots = arena, int(n_robots)
+        self.params = params if params is not None else SimParams()
+        if rng is None and self.params.noisy:
+            raise ValueError("World needs rng=numpy.random.Generator when any noise is on "
+                             "(use SimParams.noiseless() for a noise-free world)")
+        self.rng = rng
+        self._setup()
+        self.reset_to_start(0) if arena.starts else None
+
+    def _setup(self) -> None:
+        from cfql.sim._kernel import ffi, lib
+
+        n, p = self.n_robots, self.params
+        self._ffi, self._lib = ffi, lib
+        self._scene = Scene(self.arena, p)
+        self._pose = np.zeros((n, 3), dtype=np.float64)
+        self._cs = np.zeros((n, 2), dtype=np.float64)  # cos, sin of each heading.
+        self._sensors = np.zeros((n, 4), dtype=np.uint16)
+        self._collided = np.zeros(n, dtype=np.uint8)
+        self._collisions = np.zeros(n, dtype=np.int64)
+        self._p_pose = ffi.cast("double *", ffi.from_buffer(self._pose))
+        self._p_cs = ffi.cast("double *", ffi.from_buffer(self._cs))
+        self._p_sensors = ffi.cast("uint16_t *", ffi.from_buffer(self._sensors))
+        self._p_collided = ffi.cast("uint8_t *", ffi.from_buffer(self._collided))
+        self._p_collisions = ffi.cast("int64_t *", ffi.from_buffer(self._collisions))
+        sensor_noise = any(r[2] > 0 for r in p.ir_table + p.light_table)
+        self._noise = _Draws(self.rng, n, 4) if sensor_noise else None
+        self._slip = _Draws(self.rng, n, 2) if p.slip_noise else None
+
+    # Pickling: the cffi scene is rebuilt from the arena and parameters.
+    def __getstate__(self) -> dict[str, Any]:
+        state = {k: v for k, v in self.__dict__.items() if not k.startswith("_")}
+        state["pose"], state["collisions"] = self._pose.copy(), self._collisions.copy()
+        state["draws"] = (self._noise, self._slip)
+        return state
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        pose, coll = state.pop("pose"), state.pop("collisions")
+        noise, slip = state.pop("draws")
+        self.__dict__.update(state)
+        self._setup()
+        self._pose[:] = pose
+        self._lib.cfql_sim_headings(self.n_robots, self._p_pose, self._p_cs)
+        self._collisions[:] = coll
+        self._noise, self._slip = noise, slip
+        for d in (noise, slip):
+            if d is not None:
+                d.rng = self.rng
+
+    # ------------------------------------------------------------------ state
+
+    @property
+    def poses(self) -> np.ndarray:
+        """(N, 3) float64 copy of [x_m, y_m, heading_rad] (heading in (-pi, pi])."""
+        return self._pose.copy()
+
+    @property
+    def collisions(self) -> np.ndarray:
+        """(N,) int64 copy of the running count of collision events since the last reset."""
+        return self._collisions.copy()
+
+    def overlapping(self, poses: np.ndarray) -> np.ndarray:
+        """(M,) bool: does the body at each pose overlap a wall or an obstacle?"""
+        q = np.ascontiguousarray(poses, dtype=np.float64).reshape(-1, 3)
+        out = np.zeros(len(q), dtype=np.uint8)
+        self._lib.cfql_sim_overlap(self._scene.cdata, len(q),
+                                   self._ffi.cast("double *", self._ffi.from_buffer(q)),
+                                   self._ffi.cast("uint8_t *", self._ffi.from_buffer(out)))
+        inside = np.array([any(o.contains(x, y) for o in self.arena.obstacles)
+                           for x, y in q[:, :2]], dtype=bool)
+        return out.astype(bool) | inside
+
+    def reset(self, poses: Any) -> None:
+        """Place the robots and zero the collision counts.
+
+        Args:
+            poses: (N, 3) [x_m, y_m, heading_rad] (or (3,) when N == 1); each body must
+                be inside the arena and clear of obstacles.
+
+        Raises:
+            ValueError: Wrong shape, non-finite values, or a body overlapping something.
+        """
+        q = np.array(poses, dtype=np.float64)
+        if q.shape == (3,) and self.n_robots == 1:
+            q = q.reshape(1, 3)
+        if q.shape != (self.n_robots, 3):
+            raise ValueError(f"poses must have shape ({self.n_robots}, 3) (got {q.shape})")
+        if not np.all(np.isfinite(q)):
+            raise ValueError("poses must be finite")
+        r = self.params.robot_radius_m
+        out = ((q[:, 0] < r) | (q[:, 0] > self.arena.width_m - r)
+               | (q[:, 1] < r) | (q[:, 1] > self.arena.height_m - r))
+        bad = np.flatnonzero(out | self.overlapping(q))
+        if bad.size:
+            i = int(bad[0])
+            raise ValueError(f"poses[{i}] = {q[i].tolist()} puts the body in a wall or obstacle")
+        wrap = (q[:, 2] > np.pi) | (q[:, 2] <= -np.pi)
+        q[wrap, 2] = np.mod(q[wrap, 2] + np.pi, 2 * np.pi) - np.pi
+        self._pose[:] = q
+        self._lib.cfql_sim_headings(self.n_robots, self._p_pose, self._p_cs)
+        self._collisions[:] = 0
+        self._collided[:] = 0
+
+    def reset_to_start(self, k: int | Any = 0) -> None:
+        """Put robot i at ``arena.starts[k]`` (or ``arena.starts[k[i]]`` for a sequence)."""
+        idx = np.broadcast_to(np.asarray(k, dtype=np.int64), (self.n_robots,))
+        if np.any((idx < 0) | (idx >= len(self.arena.starts))):
+            raise ValueError(f"start index must be in 0..{len(self.arena.starts) - 1} (got {k})")
+        starts = np.asarray(self.arena.starts, dtype=np.float64)
+        self.reset(starts[idx])
+
+    # ------------------------------------------------------------------ stepping
+
+    def sense(self) -> np.ndarray:
+        """(N, 4) uint16 readings [ir_left, ir_right, light_left, light_right] (a new array)."""
+        ffi = self._ffi
+        if self._noise is not None:
+            z = self._noise.next()
+            pz = ffi.cast("uint32_t *", ffi.from_buffer(z))
+        else:
+            pz = ffi.NULL
+        self._lib.cfql_sim_sense(self._scene.cdata, self.n_robots, self._p_pose, self._p_cs, pz,
+                                 self._p_sensors)
+        return self._sensors.copy()
+
+    def step(self, wheels: Any) -> np.ndarray:
+        """Advance every robot by ``params.dt_s`` seconds.
+
+        Args:
+            wheels: (N, 2) integer wheel commands [left, right] in speed units
+                (1 unit = ``params.speed_unit_rad_s``); clamped to +-``params.speed_limit``.
+
+        Returns:
+            (N,) bool: True where the move was refused because the body would have
+            overlapped a wall or obstacle (a collision event; the pose is unchanged).
+        """
+        w = np.asarray(wheels)
+        if w.dtype != np.int16:
+            if w.dtype.kind not in "iu":
+                raise TypeError(f"wheels must be integer speed units (got dtype {w.dtype})")
+            w = np.clip(w, -32768, 32767).astype(np.int16)
+        if w.shape == (2,) and self.n_robots == 1:
+            w = w.reshape(1, 2)
+        if w.shape != (self.n_robots, 2):
+            raise ValueError(f"wheels must have shape ({self.n_robots}, 2) (got {w.shape})")
+        w = np.ascontiguousarray(w)
+        ffi = self._ffi
+        if self._slip is not None:
+            sl = self._slip.next()
+            ps = ffi.cast("uint32_t *", ffi.from_buffer(sl))
+        else:
+            ps = ffi.NULL
+        self._lib.cfql_sim_step(self._scene.cdata, self.n_robots, self._p_pose, self._p_cs,
+                                ffi.cast("int16_t *", ffi.from_buffer(w)), ps,
+                                self._p_collided, self._p_collisions)
+        return self._collided.astype(bool)

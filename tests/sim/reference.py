@@ -1,0 +1,222 @@
+"""A plain-Python reference of the simulator's sensors and kinematics (test oracle).
+
+One robot at a time, every primitive checked (no grid, no bounding circles),
+built directly from the arena's shapes. The arithmetic follows the models in
+docs/simulator.md in the same order as src/cfql/sim/kernel.c, so with the
+same inputs the compiled kernel must give exactly the same integers and
+poses equal to rounding.
+"""
+
+from __future__ import annotations
+
+import math
+
+from cfql.sim.arena import Arena, Cylinder
+from cfql.sim.params import SimParams
+
+_A = (-3.969683028665376e01, 2.209460984245205e02, -2.759285104469687e02,
+      1.383577518672690e02, -3.066479806614716e01, 2.506628277459239e00)
+_B = (-5.447609879822406e01, 1.615858368580409e02, -1.556989798598866e02,
+      6.680131188771972e01, -1.328068155288572e01)
+_C = (-7.784894002430293e-03, -3.223964580411365e-01, -2.400758277161838e00,
+      -2.549732539343734e00, 4.374664141464968e00, 2.938163982698783e00)
+_D = (7.784695709041462e-03, 3.224671290700398e-01, 2.445134137142996e00,
+      3.754408661907416e00)
+
+
+def unit(word: int) -> float:
+    """Uniform deviate in (0, 1) from a 32-bit word."""
+    return (float(word) + 0.5) * (1.0 / 4294967296.0)
+
+
+def normal(word: int) -> float:
+    """Standard normal deviate from a 32-bit word (Acklam's inverse normal CDF)."""
+    p = unit(word)
+    if p < 0.02425 or p > 0.97575:
+        tail = p if p < 0.5 else 1.0 - p
+        q = math.sqrt(-2.0 * math.log(tail))
+        x = ((((((_C[0] * q + _C[1]) * q + _C[2]) * q + _C[3]) * q + _C[4]) * q + _C[5])
+             / ((((_D[0] * q + _D[1]) * q + _D[2]) * q + _D[3]) * q + 1.0))
+        return x if p < 0.5 else -x
+    q = p - 0.5
+    r = q * q
+    return ((((((_A[0] * r + _A[1]) * r + _A[2]) * r + _A[3]) * r + _A[4]) * r + _A[5]) * q
+            / (((((_B[0] * r + _B[1]) * r + _B[2]) * r + _B[3]) * r + _B[4]) * r + 1.0))
+
+
+def lookup(table: tuple, x: float) -> tuple[float, float]:
+    """Webots lookup table: (output, noise) at input x, interpolated and clamped."""
+    if x <= table[0][0]:
+        return table[0][1], table[0][2]
+    for r0, r1 in zip(table, table[1:], strict=False):
+        if x < r1[0]:
+            f = (x - r0[0]) / (r1[0] - r0[0])
+            return r0[1] + (r1[1] - r0[1]) * f, r0[2] + (r1[2] - r0[2]) * f
+    return table[-1][1], table[-1][2]
+
+
+class Reference:
+    """The simulator for one robot, in plain Python (see module docstring)."""
+
+    def __init__(self, arena: Arena, params: SimParams) -> None:
+        self.arena, self.p = arena, params
+        w, h = arena.width_m, arena.height_m
+        walls = [((0.0, 0.0), (w, 0.0)), ((w, 0.0), (w, h)), ((w, h), (0.0, h)),
+                 ((0.0, h), (0.0, 0.0))]
+        self.walls = [self._seg(a, b) for a, b in walls]
+        self.obstacle_segs: list[list[tuple]] = []
+        self.circles: list[tuple[float, float, float]] = []
+        for o in arena.obstacles:
+            if isinstance(o, Cylinder):
+                self.circles.append((o.center_m[0], o.center_m[1], o.radius_m))
+            else:
+                self.obstacle_segs.append([self._seg(a, b) for a, b in o.edges()])
+        self.segs = self.walls + [s for group in self.obstacle_segs for s in group]
+
+    @staticmethod
+    def _seg(a: tuple, b: tuple) -> tuple:
+        ex, ey = b[0] - a[0], b[1] - a[1]
+        return a[0], a[1], ex, ey, 1.0 / (ex * ex + ey * ey)
+
+    @staticmethod
+    def _dist2(sg: tuple, px: float, py: float) -> float:
+        t = ((px - sg[0]) * sg[2] + (py - sg[1]) * sg[3]) * sg[4]
+        t = min(1.0, max(0.0, t))
+        dx = sg[0] + t * sg[2] - px
+        dy = sg[1] + t * sg[3] - py
+        return dx * dx + dy * dy
+
+    def overlaps(self, x: float, y: float) -> bool:
+        """Does a body centred at (x, y) overlap a wall or obstacle (touching allowed)?"""
+        r = self.p.robot_radius_m
+        if any(self._dist2(sg, x, y) < r * r for sg in self.segs):
+            return True
+        for cx, cy, cr in self.circles:
+            dx, dy = x - cx, y - cy
+            if dx * dx + dy * dy < (r + cr) * (r + cr):
+                return True
+        return any(o.contains(x, y) for o in self.arena.obstacles)
+
+    def ray(self, ox: float, oy: float, ux: float, uy: float, tmax: float) -> float:
+        """Distance along the unit ray to the first wall/obstacle, or tmax."""
+        best = tmax
+        for sg in self.segs:
+            denom = ux * sg[3] - uy * sg[2]
+            if abs(denom) < 1e-15:
+                continue
+            wx, wy = sg[0] - ox, sg[1] - oy
+            t = (wx * sg[3] - wy * sg[2]) / denom
+            q = (wx * uy - wy * ux) / denom
+            if t >= 0.0 and t < best and 0.0 <= q <= 1.0:
+                best = t
+        for cx, cy, cr in self.circles:
+            mx, my = ox - cx, oy - cy
+            b = mx * ux + my * uy
+            cc = mx * mx + my * my - cr * cr
+            if cc <= 0.0:
+                return 0.0
+            disc = b * b - cc
+            if disc < 0.0:
+                continue
+            t = -b - math.sqrt(disc)
+            if 0.0 <= t < best:
+                best = t
+        return best
+
+    def occluded(self, px: float, py: float) -> bool:
+        """Does any obstacle cut the segment from (px, py) to the light?"""
+        lx, ly = self.arena.light_position_m
+        ex, ey = lx - px, ly - py
+        inv = 1.0 / (ex * ex + ey * ey)
+        seg = (px, py, ex, ey, inv)
+        for cx, cy, cr in self.circles:
+            if self._dist2(seg, cx, cy) < cr * cr:
+                return True
+        for group in self.obstacle_segs:
+            for sg in group:
+                denom = ex * sg[3] - ey * sg[2]
+                if abs(denom) < 1e-15:
+                    continue
+                wx, wy = sg[0] - px, sg[1] - py
+                u = (wx * sg[3] - wy * sg[2]) / denom
+                q = (wx * ey - wy * ex) / denom
+                if 0.0 <= u <= 1.0 and 0.0 <= q <= 1.0:
+                    return True
+        return False
+
+    def irradiance(self, px: float, py: float, nx: float, ny: float) -> float:
+        """Webots LightSensor irradiance at (px, py) with outward normal (nx, ny)."""
+        a = self.arena
+        lx, ly = a.light_position_m[0] - px, a.light_position_m[1] - py
+        d2 = lx * lx + ly * ly
+        d = math.sqrt(d2)
+        ndotl = nx * lx + ny * ly
+        direct = 0.0
+        if ndotl > 0.0 and not self.occluded(px, py):
+            direct = a.light_intensity * (ndotl / d)
+        att = a.light_attenuation
+        return (a.light_ambient + direct) / (att[0] + att[1] * d + att[2] * d2)
+
+    def adc(self, value: float, noise: float, word: int | None) -> int:
+        v = value
+        if word is not None and value != 0.0 and noise != 0.0:
+            v = value * (1.0 + noise * normal(word))
+        v = math.floor(v + 0.5)
+        return int(min(max(v, 0.0), float(self.p.adc_max)))
+
+    def sense(self, pose: tuple, words: tuple | None = None) -> list[int]:
+        """[ir_left, ir_right, light_left, light_right] at pose (x, y, theta)."""
+        x, y, th = pose
+        c, s = math.cos(th), math.sin(th)
+        p, r = self.p, self.p.robot_radius_m
+        out = []
+        for i, ang in enumerate(p.ir_angles_deg):
+            ca, sa = math.cos(math.radians(ang)), math.sin(math.radians(ang))
+            ux, uy = c * ca - s * sa, s * ca + c * sa
+            dist = self.ray(x + r * ux, y + r * uy, ux, uy, p.ir_table[-1][0])
+            v, nz = lookup(p.ir_table, dist)
+            out.append(self.adc(v, nz, None if words is None else words[i]))
+        for i, ang in enumerate(p.light_angles_deg):
+            ca, sa = math.cos(math.radians(ang)), math.sin(math.radians(ang))
+            nx, ny = c * ca - s * sa, s * ca + c * sa
+            e = self.irradiance(x + r * nx, y + r * ny, nx, ny)
+            v, nz = lookup(p.light_table, e)
+            out.append(self.adc(v, nz, None if words is None else words[2 + i]))
+        return out
+
+    def step(self, pose: tuple, wheels: tuple, words: tuple | None = None
+             ) -> tuple[tuple[float, float, float], bool]:
+        """(new pose, collided) after one control step with wheel commands (left, right)."""
+        p = self.p
+        x, y, th = pose
+        lim = p.speed_limit
+        wl = float(max(-lim, min(lim, int(wheels[0])))) * p.speed_unit_rad_s
+        wr = float(max(-lim, min(lim, int(wheels[1])))) * p.speed_unit_rad_s
+        if words is not None:
+            wl = wl * (1.0 + p.slip_noise * (2.0 * unit(words[0]) - 1.0))
+            wr = wr * (1.0 + p.slip_noise * (2.0 * unit(words[1]) - 1.0))
+        v = p.wheel_radius_m * (wl + wr) * 0.5
+        om = p.wheel_radius_m * (wr - wl) / p.axle_length_m
+        dth = om * p.dt_s
+        h = 0.5 * dth
+        if abs(h) < 0.1:
+            h2 = h * h
+            sinc = 1.0 - h2 * (1.0 / 6.0) * (1.0 - h2 * (1.0 / 20.0) * (
+                1.0 - h2 * (1.0 / 42.0) * (1.0 - h2 * (1.0 / 72.0))))
+            ch = 1.0 - h2 * 0.5 * (1.0 - h2 * (1.0 / 12.0) * (
+                1.0 - h2 * (1.0 / 30.0) * (1.0 - h2 * (1.0 / 56.0))))
+        else:
+            sinc, ch = math.sin(h) / h, math.cos(h)
+        sh = h * sinc
+        c, s = math.cos(th), math.sin(th)
+        cm, sm = c * ch - s * sh, s * ch + c * sh
+        chord = v * p.dt_s * sinc
+        nx, ny = x + chord * cm, y + chord * sm
+        nth = th + dth
+        if nth > math.pi:
+            nth -= 2.0 * math.pi
+        elif nth <= -math.pi:
+            nth += 2.0 * math.pi
+        if self.overlaps(nx, ny):
+            return (x, y, th), True
+        return (nx, ny, nth if dth != 0.0 else th), False
