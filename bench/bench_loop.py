@@ -1,0 +1,69 @@
+"""Throughput of the whole control loop: simulator + controllers, in robot-steps per second.
+
+One loop step is ``world.sense()`` -> one ``RobotBatch.step()`` call for all robots (the C
+subsumption controllers with online learning) -> ``world.step(wheels)``. Robots are spread over
+the arena's starts, in navigation mode, with the default sensor and slip noise on.
+
+Usage::
+
+    python bench/bench_loop.py                    # 1024 robots, 400 steps, every agent
+    python bench/bench_loop.py --robots 1 --steps 3000 --agents cfql
+
+Prints, per agent, the whole-loop figure and the split between the controller call and the
+simulator calls (sense + step). Timings are wall-clock (time.perf_counter), best of --repeat runs.
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+import numpy as np
+
+from cfql.controller import AGENTS, RobotBatch
+from cfql.sim import SimParams, World, load_arena
+
+
+def run(agent: str, arena_path: str, n: int, steps: int, seed: int) -> tuple[float, float, float]:
+    """One timed run; returns (total_s, controller_s, simulator_s) for ``steps`` loop steps."""
+    arena = load_arena(arena_path)
+    world = World(arena, n, SimParams(), rng=np.random.default_rng(seed))
+    world.reset_to_start(np.arange(n) % len(arena.starts))
+    robots = RobotBatch(agent, n, list(range(seed, seed + n)))
+    t_ctrl = t_sim = 0.0
+    t0 = time.perf_counter()
+    for _ in range(steps):
+        a = time.perf_counter()
+        sensors = world.sense()
+        b = time.perf_counter()
+        wheels, _, _ = robots.step(sensors)
+        c = time.perf_counter()
+        world.step(wheels)
+        d = time.perf_counter()
+        t_sim += (b - a) + (d - c)
+        t_ctrl += c - b
+    return time.perf_counter() - t0, t_ctrl, t_sim
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--robots", type=int, default=1024)
+    ap.add_argument("--steps", type=int, default=400)
+    ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--arena", default="arenas/reference.toml")
+    ap.add_argument("--agents", nargs="+", default=list(AGENTS), choices=AGENTS)
+    args = ap.parse_args()
+    print(f"whole loop, {args.robots} robots x {args.steps} steps, best of {args.repeat}")
+    print(f"{'agent':6s} {'robot-steps/s':>14s} {'controller':>14s} {'simulator':>14s}"
+          f" {'ctrl share':>10s}")
+    for agent in args.agents:
+        best = min((run(agent, args.arena, args.robots, args.steps, 1000 * r)
+                    for r in range(args.repeat)), key=lambda t: t[0])
+        total, ctrl, sim = best
+        rs = args.robots * args.steps
+        print(f"{agent:6s} {rs / total:14.3e} {rs / ctrl:14.3e} {rs / sim:14.3e}"
+              f" {ctrl / total:10.1%}")
+
+
+if __name__ == "__main__":
+    main()
