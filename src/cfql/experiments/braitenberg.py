@@ -88,23 +88,14 @@ def braitenberg_wheels(sensors: np.ndarray, phototaxis: bool = True) -> tuple[in
     )
 
 
-def success_radius_m(arena: Any, params: Any) -> float:
-    """Distance (m) of the robot's centre from the light within which a stop counts as success.
-
-    The robot is "within the goal radius" (DESIGN.md §4) when any part of its body is, i.e. its
-    centre is within ``goal_radius_m + robot_radius_m``: the light sensors sit on the body's
-    edge, and the simulator's light table puts "both > 300" at about the goal radius from the
-    *sensors*.
-    """
-    return float(arena.goal_radius_m) + float(params.robot_radius_m)
-
-
 def _world(arena_path: str, seed: int) -> tuple[Any, Any, Any]:
     from cfql.sim import SimParams, World, load_arena
 
     arena = load_arena(arena_path)
     params = SimParams()
-    world = World(arena, n_robots=1, params=params, rng=np.random.default_rng(seed))
+    # The same noise stream as ``cfql.experiments.runs`` gives the learners for this seed.
+    rng = np.random.default_rng(np.random.SeedSequence(seed, spawn_key=(1,)))
+    world = World(arena, n_robots=1, params=params, rng=rng)
     return arena, params, world
 
 
@@ -126,46 +117,45 @@ def path_metrics(trajectory: list[list[Any]]) -> tuple[float, float]:
 def braitenberg_navigate_run(arena_path: str, start: int, seed: int, max_steps: int) -> dict:
     """Navigate from start ``start`` (0-based) to the light with the Braitenberg controller.
 
-    The run ends at the first step the stop behaviour is active, or after ``max_steps``
-    control steps; it succeeds (``reached``) when it stops with its body within the goal radius
-    of the light (see :func:`success_radius_m`).
+    Same semantics as ``cfql.experiments.runs.navigate_run``: the run succeeds (``reached``) at
+    the first step where the stop behaviour is active with the robot's centre within
+    ``arena.goal_radius_m`` of the light; otherwise it ends after ``max_steps`` control steps
+    (a stop outside the goal circle leaves the robot standing until the budget runs out).
 
     Returns:
-        A dict shaped like ``run.json`` (see ``cfql.experiments.runs.navigate_run``).
+        A dict shaped like ``run.json``.
     """
     arena, params, world = _world(arena_path, seed)
     world.reset_to_start(start)
     dt = float(params.dt_s)
+    lx, ly = arena.light_position_m
     trajectory: list[list[Any]] = []
     sensors_log: list[list[int]] = []
     reached = False
-    steps = 0
     wheels = np.zeros((1, 2), dtype=np.int16)
-    for k in range(max_steps + 1):
+    for k in range(max_steps):
         s = world.sense()[0]
         left, right, behaviour = braitenberg_wheels(s)
         x, y, h = (float(v) for v in world.poses[0])
-        trajectory.append([k * dt, x, y, h, behaviour])
+        trajectory.append([round(k * dt, 6), round(x, 6), round(y, 6), round(h, 6), behaviour])
         sensors_log.append([int(v) for v in s])
-        if behaviour == "stop":
-            lx, ly = arena.light_position_m
-            reached = math.hypot(x - lx, y - ly) <= success_radius_m(arena, params)
-            break
-        if k == max_steps:
+        if behaviour == "stop" and math.hypot(x - lx, y - ly) <= float(arena.goal_radius_m):
+            reached = True
             break
         wheels[0] = (left, right)
         world.step(wheels)
-        steps += 1
     length, turning = path_metrics(trajectory)
     return {
         "agent": "braitenberg",
-        "arena": str(arena_path),
+        "arena": arena.name,
+        "arena_file": str(arena_path),
         "start": int(start),
         "seed": int(seed),
+        "max_steps": int(max_steps),
         "reached": bool(reached),
-        "steps": steps,
-        "path_length_m": length,
-        "turning_rad": turning,
+        "steps": len(trajectory),
+        "path_length_m": round(length, 6),
+        "turning_rad": round(turning, 6),
         "collisions": int(world.collisions[0]),
         "trajectory": trajectory,
         "sensors": sensors_log,
@@ -173,15 +163,17 @@ def braitenberg_navigate_run(arena_path: str, start: int, seed: int, max_steps: 
 
 
 def braitenberg_avoid_run(arena_path: str, steps: int, seed: int) -> dict:
-    """The avoid task with the Braitenberg avoider driving every step, from start 0.
+    """The avoid task with the Braitenberg avoider driving every step.
 
-    The reward of step t is the paper's OA reward of the IR readings after the step's action.
+    As in ``cfql.experiments.runs.learn_run``, the run starts from start ``seed % len(starts)``
+    and the reward of iteration t is the paper's OA reward of the IR readings after its action.
 
     Returns:
         A dict shaped like ``learn.json`` (see ``cfql.experiments.runs.learn_run``).
     """
-    _, _, world = _world(arena_path, seed)
-    world.reset_to_start(0)
+    arena, _, world = _world(arena_path, seed)
+    k = seed % len(arena.starts)
+    world.reset_to_start(k)
     rewards: list[int] = []
     wheels = np.zeros((1, 2), dtype=np.int16)
     s = world.sense()[0]
@@ -194,7 +186,9 @@ def braitenberg_avoid_run(arena_path: str, steps: int, seed: int) -> dict:
     return {
         "agent": "braitenberg",
         "behaviour": "avoid",
-        "arena": str(arena_path),
+        "arena": arena.name,
+        "arena_file": str(arena_path),
+        "start": int(k),
         "seed": int(seed),
         "steps": int(steps),
         "rewards": rewards,

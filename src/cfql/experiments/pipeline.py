@@ -35,7 +35,7 @@ QUICK_SEEDS = 3
 LEARN_STEPS = 1000
 #: Navigation step budget (control steps of 32 ms) of a full run and of ``--quick``.
 NAV_MAX_STEPS = 6000
-QUICK_NAV_MAX_STEPS = 4000
+QUICK_NAV_MAX_STEPS = 6000
 #: Start used for the GIF replays (0-based).
 REPLAY_START = 0
 

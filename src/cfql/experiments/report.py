@@ -30,6 +30,10 @@ def _f(v: Any, nd: int = 1) -> str:
     return f"{v:.{nd}f}"
 
 
+def _unit(v: float | None, nd: int, unit: str) -> str:
+    return "n/a (no run reached)" if v is None else f"{v:.{nd}f} {unit}"
+
+
 def _ci(s: dict[str, Any] | None, nd: int = 1) -> str:
     if not s:
         return "n/a"
@@ -83,14 +87,14 @@ def _claims(m: dict[str, Any]) -> list[list[str]]:
     rows.append(
         [
             "FQL gives the shortest paths, CFQL next, QL last",
-            ", ".join(f"{AGENT_LABELS[a]} {_f(v, 2)} m" for a, v in lens.items()),
+            ", ".join(f"{AGENT_LABELS[a]} {_unit(v, 2, 'm')}" for a, v in lens.items()),
             "agree" if order_ok else "disagree",
         ]
     )
     rows.append(
         [
             "FQL gives the smoothest paths, CFQL next, QL last",
-            ", ".join(f"{AGENT_LABELS[a]} {_f(v, 1)} rad" for a, v in turns.items()),
+            ", ".join(f"{AGENT_LABELS[a]} {_unit(v, 1, 'rad')}" for a, v in turns.items()),
             "agree" if turn_ok else "disagree",
         ]
     )

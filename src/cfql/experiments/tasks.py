@@ -108,16 +108,15 @@ def run_task(task: Task) -> dict[str, Any]:
 
 
 def _run_plan(task: Task) -> dict[str, Any]:
-    from cfql.experiments.braitenberg import success_radius_m
     from cfql.experiments.planner import scene_from_arena, shortest_path
     from cfql.sim import SimParams, load_arena
 
-    # The goal circle of the plan is the success region of a navigation run, so the ratio of
-    # a driven path to the plan compares like with like.
+    # The goal circle of the plan is the success region of a navigation run (the robot's
+    # centre within the arena's goal radius), so path ratios compare like with like.
     arena = load_arena(task.arena)
     params = SimParams()
     x, y, _ = arena.starts[task.start]
-    scene = scene_from_arena(arena, success_radius_m(arena, params))
+    scene = scene_from_arena(arena)
     plan = shortest_path(scene, (x, y), float(params.robot_radius_m))
     if plan is None:
         return {"reachable": False, "length_m": None, "waypoints": [], "goal_radius_m": None}

@@ -1,0 +1,199 @@
+"""Single runs: one learning experiment (``cfql learn``) or one navigation run (``cfql navigate``).
+
+Each run is a pure function of its arguments: the simulator's noise comes from a NumPy generator
+seeded with ``SeedSequence(seed, spawn_key=(1,))`` and the controller's three xorshift generators
+from ``SeedSequence(seed)`` (:func:`cfql.controller.component_seeds`), so the same arguments give
+the same bytes out.
+
+Iteration semantics (the paper's "iteration" is one control step): at iteration ``t`` the
+controller reads the sensors ``x_t``, the active behaviour acts, the simulator advances one
+control step (32 ms), and the reward of that action is the reward of ``x_{t+1}``, which the
+controller also learns from at its next step. A run of N iterations therefore makes N + 1
+controller steps (the last one only learns; its action is not applied).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+
+from cfql.controller import BEHAVIOURS, RobotBatch
+from cfql.policy import Policy
+from cfql.sim import SimParams, World, load_arena
+
+#: Learning agents, plus the uniformly random action baseline of the avoid task.
+LEARN_AGENTS = ("ql", "fql", "cfql", "random")
+#: Spawn key of the simulator's noise stream (the controller uses the root SeedSequence).
+_SIM_SPAWN_KEY = (1,)
+
+
+def _world(arena_path: str, seed: int, params: SimParams | None) -> tuple[Any, World]:
+    arena = load_arena(arena_path)
+    rng = np.random.default_rng(np.random.SeedSequence(seed, spawn_key=_SIM_SPAWN_KEY))
+    return arena, World(arena, n_robots=1, params=params or SimParams(), rng=rng)
+
+
+def _robot(agent: str, mode: str, seed: int) -> RobotBatch:
+    if agent == "random":
+        # The QL robot's own three actions, chosen uniformly: epsilon = 1 explores at every step.
+        return RobotBatch("ql", 1, [seed], mode=mode, avoid_epsilon=1.0, seek_epsilon=1.0)
+    return RobotBatch(agent, 1, [seed], mode=mode)
+
+
+def learn_run(
+    arena_path: str,
+    agent: str,
+    behaviour: str,
+    steps: int,
+    seed: int,
+    start: int | None = None,
+    params: SimParams | None = None,
+) -> dict[str, Any]:
+    """One learning experiment: the ``behaviour`` drives and learns at every step.
+
+    Args:
+        arena_path: Arena TOML file.
+        agent: ``"ql"``, ``"fql"``, ``"cfql"`` or ``"random"`` (uniformly random actions).
+        behaviour: ``"avoid"`` (obstacle avoidance) or ``"seek"`` (search target).
+        steps: Iterations (control steps), >= 1.
+        seed: Run seed.
+        start: Start pose index; default ``seed % len(arena.starts)``, so seeds cover the starts.
+        params: Simulator parameters (default :class:`SimParams`).
+
+    Returns:
+        The ``learn.json`` content (DESIGN.md §4) plus ``"policy"``: the learned
+        :class:`~cfql.policy.Policy` (``None`` for the random baseline).
+    """
+    if agent not in LEARN_AGENTS:
+        raise ValueError(f"agent must be one of {LEARN_AGENTS} (got {agent!r})")
+    if behaviour not in ("avoid", "seek"):
+        raise ValueError(f"behaviour must be avoid or seek (got {behaviour!r})")
+    if steps < 1:
+        raise ValueError(f"steps must be >= 1 (got {steps})")
+    arena, world = _world(arena_path, seed, params)
+    k = seed % len(arena.starts) if start is None else start
+    world.reset_to_start(k)
+    robot = _robot(agent, behaviour, seed)
+    own_key, paper_key = f"reward_{behaviour}", f"reward_{behaviour}_paper"
+    rewards: list[int] = []
+    rewards_paper: list[int] = []
+    # Iteration 0 acts; the reward of each action arrives with the next sensors.
+    wheels, _, _ = robot.step(world.sense())
+    for _ in range(steps):
+        world.step(wheels)
+        wheels, _, _ = robot.step(world.sense())
+        info = robot.last_info()
+        rewards.append(int(info[own_key][0]))
+        rewards_paper.append(int(info[paper_key][0]))
+    learner = "ql" if agent == "random" else agent
+    result: dict[str, Any] = {
+        "agent": agent,
+        "behaviour": behaviour,
+        "arena": arena.name,
+        "arena_file": str(arena_path),
+        "start": int(k),
+        "seed": int(seed),
+        "steps": int(steps),
+        "rewards": rewards,
+        "rewards_paper_scale": rewards_paper,
+        "accumulated": int(sum(rewards)),
+        "accumulated_paper_scale": int(sum(rewards_paper)),
+        "collisions": int(world.collisions[0]),
+    }
+    result["policy"] = (
+        None
+        if agent == "random"
+        else Policy(
+            learner,
+            {w: robot.get_q(w, 0) for w in ("avoid", "seek")},
+            {"arena": arena.name, "behaviour": behaviour, "seed": int(seed), "steps": int(steps)},
+        )
+    )
+    return result
+
+
+def _wrap(a: float) -> float:
+    return (a + math.pi) % (2.0 * math.pi) - math.pi
+
+
+def navigate_run(
+    arena_path: str,
+    agent: str,
+    start: int,
+    seed: int,
+    max_steps: int,
+    policy: Policy | None = None,
+    params: SimParams | None = None,
+) -> dict[str, Any]:
+    """The full subsumption controller from ``arena.starts[start]``, learning online.
+
+    The run succeeds (``reached``) at the first step where the stop behaviour is active with the
+    robot's centre within ``arena.goal_radius_m`` of the light; otherwise it ends after
+    ``max_steps`` control steps.
+
+    Returns:
+        The ``run.json`` content (DESIGN.md §4): trajectory rows ``[t_s, x_m, y_m, heading_rad,
+        behaviour]`` (the pose the controller saw and the behaviour it chose there), sensor rows
+        ``[ir_left, ir_right, light_left, light_right]``, ``path_length_m``, ``turning_rad``.
+    """
+    if agent not in ("ql", "fql", "cfql"):
+        raise ValueError(f"agent must be ql, fql or cfql (got {agent!r})")
+    if max_steps < 1:
+        raise ValueError(f"max_steps must be >= 1 (got {max_steps})")
+    arena, world = _world(arena_path, seed, params)
+    world.reset_to_start(start)
+    robot = _robot(agent, "navigate", seed)
+    if policy is not None:
+        if policy.agent != agent:
+            raise ValueError(f"policy is for {policy.agent!r}, not {agent!r}")
+        for which, table in policy.tables.items():
+            robot.set_q(which, table, 0)
+    dt = world.params.dt_s
+    lx, ly = arena.light_position_m
+    goal2 = arena.goal_radius_m**2
+    trajectory: list[list[Any]] = []
+    sensor_rows: list[list[int]] = []
+    reached = False
+    path = turning = 0.0
+    prev: np.ndarray | None = None
+    for t in range(max_steps):
+        pose = world.poses[0]
+        if prev is not None:
+            path += math.hypot(pose[0] - prev[0], pose[1] - prev[1])
+            turning += abs(_wrap(pose[2] - prev[2]))
+        prev = pose
+        sensors = world.sense()
+        wheels, behaviours, _ = robot.step(sensors)
+        name = BEHAVIOURS[int(behaviours[0])]
+        trajectory.append(
+            [
+                round(t * dt, 6),
+                round(float(pose[0]), 6),
+                round(float(pose[1]), 6),
+                round(float(pose[2]), 6),
+                name,
+            ]
+        )
+        sensor_rows.append([int(v) for v in sensors[0]])
+        if name == "stop" and (pose[0] - lx) ** 2 + (pose[1] - ly) ** 2 <= goal2:
+            reached = True
+            break
+        world.step(wheels)
+    return {
+        "agent": agent,
+        "arena": arena.name,
+        "arena_file": str(arena_path),
+        "start": int(start),
+        "seed": int(seed),
+        "max_steps": int(max_steps),
+        "policy": None if policy is None else policy.meta,
+        "reached": reached,
+        "steps": len(trajectory),
+        "path_length_m": round(path, 6),
+        "turning_rad": round(turning, 6),
+        "collisions": int(world.collisions[0]),
+        "trajectory": trajectory,
+        "sensors": sensor_rows,
+    }
