@@ -1,0 +1,320 @@
+/*
+ * test_soak.c - saturation soak of the two integer learners (issue 7): 10^6
+ * steps of CFQL and of compact QL under each adversarial reward stream
+ * (always maximal, always minimal, alternating, and the out-of-design
+ * maximum 255 that drives q-values into UINT16_MAX), with IR / input values
+ * drawn from the extremes 0, 1023 and 65535 plus the reward thresholds.
+ *
+ * After every single update the test checks that no q-value wrapped:
+ *  - compact QL: the updated entry equals a 64-bit shadow of the integer
+ *    eq. (1) (target = r 2^Q + best - floor(best / 2^g), step
+ *    floor(|e| / 2^a), clamped to 0..UINT16_MAX); no other entry changes;
+ *    under the maximal reward the table's minimum never falls (while it is
+ *    below the fixed point 4 * 2^Q / (1 - gamma), every target is at least
+ *    r 2^Q + gamma min >= min, and an update lands between the old value
+ *    and its target), under reward 0 the table's maximum never rises (every
+ *    target is gamma best <= max); single entries are not monotone, because
+ *    the random transitions reach next states of different values; and
+ *    every entry stays within the documented range
+ *    [0, 4 * 2^Q / (1 - gamma)] = [0, 32768] for the documented rewards;
+ *  - CFQL: each chosen entry of a firing rule lies between its old value and
+ *    a 64-bit shadow of FQL's update q_i + (e / 2^a) phi_i (exact rational
+ *    phi_i, clamped to 0..UINT16_MAX) up to 8 units of integer rounding; no
+ *    other entry changes; wheel commands stay within 0..speed (Fig. 9).
+ *    FQL's per-rule update is not monotone under a constant reward (the TD
+ *    error mixes rules), so monotonicity is not asserted for CFQL; its
+ *    excursion above 2 * 2^Q / (1 - gamma) is printed instead.
+ * The test prints, per learner and stream, the q range reached.
+ */
+#include <stdint.h>
+#include <stdio.h>
+#include <string.h>
+
+#include "cfql/cfql.h"
+#include "cfql/cql.h"
+
+#define SOAK_STEPS 1000000L
+#define SOAK_TOL 8
+
+static long soak_failures = 0;
+
+#define SOAK_CHECK(cond, ...)                                             \
+    do {                                                                  \
+        if (!(cond)) {                                                    \
+            if (soak_failures < 10) {                                     \
+                fprintf(stderr, "%s:%d: ", __FILE__, __LINE__);           \
+                fprintf(stderr, __VA_ARGS__);                             \
+                fputc('\n', stderr);                                      \
+            }                                                             \
+            ++soak_failures;                                              \
+        }                                                                 \
+    } while (0)
+
+typedef enum { STREAM_MAX = 0, STREAM_MIN = 1, STREAM_ALT = 2, STREAM_HUGE = 3 } soak_stream_t;
+
+static const char *const stream_names[4] = {"max", "min", "alternating", "255"};
+
+/* Extreme sensor values: the ADC ends, the uint16 end and both sides of the
+ * reward thresholds. */
+static uint16_t soak_sensor(cfql_rng_t *rng)
+{
+    static const uint16_t values[8] = {0u, 1023u, 65535u, 100u, 101u, 300u, 301u, 0u};
+    return values[cfql_rng_next(rng) >> 29];
+}
+
+static uint8_t soak_reward(soak_stream_t stream, long t, uint8_t max)
+{
+    switch (stream) {
+    case STREAM_MAX:
+        return max;
+    case STREAM_MIN:
+        return 0u;
+    case STREAM_ALT:
+        return (t & 1L) ? max : 0u;
+    default:
+        return 255u;
+    }
+}
+
+static uint16_t table_min(const uint16_t *q, unsigned n)
+{
+    uint16_t m = UINT16_MAX;
+    unsigned i;
+    for (i = 0; i < n; ++i) {
+        m = (q[i] < m) ? q[i] : m;
+    }
+    return m;
+}
+
+static uint16_t table_max(const uint16_t *q, unsigned n)
+{
+    uint16_t m = 0u;
+    unsigned i;
+    for (i = 0; i < n; ++i) {
+        m = (q[i] > m) ? q[i] : m;
+    }
+    return m;
+}
+
+/* ---- compact QL ------------------------------------------------------- */
+
+static uint16_t cql_shadow(const uint16_t q[CFQL_STATES][CFQL_ACTIONS], uint8_t a_shift,
+                           uint8_t g_shift, uint8_t s, uint8_t a, uint8_t r, uint8_t next)
+{
+    int64_t best = q[next][0];
+    int64_t e;
+    int64_t v;
+    best = (q[next][1] > best) ? q[next][1] : best;
+    best = (q[next][2] > best) ? q[next][2] : best;
+    e = ((int64_t)r << CFQL_Q_SHIFT) + best - (best >> g_shift) - (int64_t)q[s][a];
+    v = (int64_t)q[s][a] + ((e >= 0) ? (e >> a_shift) : -((-e) >> a_shift));
+    return (uint16_t)((v < 0) ? 0 : ((v > UINT16_MAX) ? UINT16_MAX : v));
+}
+
+static void soak_cql(soak_stream_t stream, uint16_t q_init)
+{
+    cfql_cql_params_t p = cfql_cql_default_params(100u, 300u);
+    cfql_cql_t s;
+    cfql_cql_t before;
+    cfql_rng_t rng;
+    /* The documented range: up to the return of the largest reward, or
+     * q_init when the table starts above it. */
+    const int64_t documented =
+        ((int64_t)q_init > ((int64_t)4 << (CFQL_Q_SHIFT + p.gamma_shift))) ? (int64_t)q_init
+                                                                : ((int64_t)4 << (CFQL_Q_SHIFT + p.gamma_shift));
+    uint16_t lo = UINT16_MAX;
+    uint16_t hi = 0u;
+    long t;
+    p.epsilon = 64u; /* Explore a quarter of the time so every entry is hit. */
+    p.q_init = q_init;
+    cfql_rng_seed(&rng, 12345u + (uint32_t)stream);
+    SOAK_CHECK(cfql_cql_init(&s, &p) == CFQL_OK, "cql init failed");
+    for (t = 0; t < SOAK_STEPS; ++t) {
+        uint16_t in0 = soak_sensor(&rng);
+        uint16_t in1 = soak_sensor(&rng);
+        uint8_t r = soak_reward(stream, t, 4u);
+        uint8_t next;
+        uint8_t i;
+        uint8_t k;
+        uint16_t want;
+        (void)cfql_cql_act(&s, soak_sensor(&rng), soak_sensor(&rng));
+        before = s;
+        next = cfql_cql_state(&s, in0, in1);
+        cfql_cql_learn(&s, r, in0, in1);
+        want = cql_shadow(before.q, p.alpha_shift, p.gamma_shift, before.last_state,
+                          before.last_action, r, next);
+        if (stream == STREAM_MAX || stream == STREAM_HUGE) {
+            SOAK_CHECK(table_min(&s.q[0][0], 27u) >= table_min(&before.q[0][0], 27u),
+                       "cql %s t=%ld: the table minimum fell under the maximal reward",
+                       stream_names[stream], t);
+        }
+        if (stream == STREAM_MIN) {
+            SOAK_CHECK(table_max(&s.q[0][0], 27u) <= table_max(&before.q[0][0], 27u),
+                       "cql %s t=%ld: the table maximum rose under reward 0",
+                       stream_names[stream], t);
+        }
+        for (i = 0; i < CFQL_STATES; ++i) {
+            for (k = 0; k < CFQL_ACTIONS; ++k) {
+                uint16_t now = s.q[i][k];
+                uint16_t old = before.q[i][k];
+                if (i == before.last_state && k == before.last_action) {
+                    SOAK_CHECK(now == want, "cql %s t=%ld: q[%u][%u] %u -> %u, shadow %u",
+                               stream_names[stream], t, i, k, old, now, want);
+                } else {
+                    SOAK_CHECK(now == old, "cql %s t=%ld: q[%u][%u] changed", stream_names[stream],
+                               t, i, k);
+                }
+                if (stream != STREAM_HUGE) {
+                    SOAK_CHECK((int64_t)now <= documented,
+                               "cql %s t=%ld: q[%u][%u] = %u above the documented range",
+                               stream_names[stream], t, i, k, now);
+                }
+                lo = (now < lo) ? now : lo;
+                hi = (now > hi) ? now : hi;
+            }
+        }
+    }
+    printf("soak: compact QL, reward %-11s q_init %5u: %ld steps, q in [%u, %u]\n",
+           stream_names[stream], q_init, SOAK_STEPS, lo, hi);
+}
+
+/* ---- CFQL ------------------------------------------------------------- */
+
+#define ONE ((int64_t)CFQL_CFQL_DEGREE_ONE)
+
+static void cfql_degrees(uint16_t ir, int64_t mu[3])
+{
+    mu[0] = 0;
+    mu[1] = 0;
+    mu[2] = 0;
+    if (ir < CFQL_CFQL_MF_MEDIUM) {
+        mu[1] = ir >> (CFQL_CFQL_MF_MEDIUM_LOG2 - CFQL_CFQL_DEGREE_BITS);
+        mu[0] = ONE - mu[1];
+    } else if (ir < CFQL_CFQL_MF_NEAR) {
+        mu[2] = (ir - CFQL_CFQL_MF_MEDIUM) >> (CFQL_CFQL_MF_NEAR_SPAN_LOG2 - CFQL_CFQL_DEGREE_BITS);
+        mu[1] = ONE - mu[2];
+    } else {
+        mu[2] = ONE;
+    }
+}
+
+/* Firing strengths times ONE^2 of the 9 rules (Table 1), exactly. */
+static void cfql_weights(uint16_t ir0, uint16_t ir1, int64_t w[CFQL_RULES])
+{
+    int64_t m0[3];
+    int64_t m1[3];
+    unsigned a;
+    unsigned b;
+    cfql_degrees(ir0, m0);
+    cfql_degrees(ir1, m1);
+    for (a = 0; a < 3u; ++a) {
+        for (b = 0; b < 3u; ++b) {
+            w[3u * a + b] = m0[a] * m1[b];
+        }
+    }
+}
+
+static void soak_cfql(soak_stream_t stream, uint16_t q_init)
+{
+    cfql_cfql_params_t p = cfql_cfql_default_params();
+    cfql_cfql_t s;
+    cfql_cfql_t before;
+    cfql_rng_t rng;
+    uint16_t lo = UINT16_MAX;
+    uint16_t hi = 0u;
+    long t;
+    p.epsilon = 64u;
+    p.q_init = q_init;
+    cfql_rng_seed(&rng, 777u + (uint32_t)stream);
+    SOAK_CHECK(cfql_cfql_init(&s, &p) == CFQL_OK, "cfql init failed");
+    for (t = 0; t < SOAK_STEPS; ++t) {
+        uint16_t x0 = soak_sensor(&rng);
+        uint16_t x1 = soak_sensor(&rng);
+        uint16_t y0 = soak_sensor(&rng);
+        uint16_t y1 = soak_sensor(&rng);
+        uint8_t r = soak_reward(stream, t, 2u);
+        int64_t w_act[CFQL_RULES];
+        int64_t w_next[CFQL_RULES];
+        int choice[CFQL_RULES];
+        int64_t q_a = 0;
+        int64_t v_next = 0;
+        int64_t e;
+        unsigned base;
+        unsigned i;
+        unsigned j;
+        cfql_wheels_t wh = cfql_cfql_act(&s, x0, x1);
+        SOAK_CHECK(wh.left >= 0 && wh.right >= 0 && wh.left <= p.speed && wh.right <= p.speed,
+                   "cfql t=%ld: wheels (%d, %d)", t, wh.left, wh.right);
+        before = s;
+        cfql_weights(x0, x1, w_act);
+        cfql_weights(y0, y1, w_next);
+        /* The chosen k_i of the firing rules, from has_last (cfql/cfql.h). */
+        base = ((before.last_pos[0] > ONE) ? 3u : 0u) + ((before.last_pos[1] > ONE) ? 1u : 0u);
+        for (i = 0; i < CFQL_RULES; ++i) {
+            choice[i] = -1;
+        }
+        for (j = 0; j < 4u; ++j) {
+            unsigned rule = base + (((j & 2u) != 0u) ? 3u : 0u) + (((j & 1u) != 0u) ? 1u : 0u);
+            if (w_act[rule] > 0) {
+                choice[rule] = (int)((before.has_last >> (2u * j)) & 3u) - 1;
+            }
+        }
+        for (i = 0; i < CFQL_RULES; ++i) {
+            int64_t m = before.q[i][0];
+            m = (before.q[i][1] > m) ? before.q[i][1] : m;
+            m = (before.q[i][2] > m) ? before.q[i][2] : m;
+            v_next += w_next[i] * m;
+            if (choice[i] >= 0) {
+                q_a += w_act[i] * before.q[i][choice[i]];
+            }
+        }
+        e = (((int64_t)r << CFQL_Q_SHIFT) * ONE * ONE) + v_next - (v_next >> p.gamma_shift) - q_a;
+        cfql_cfql_learn(&s, r, y0, y1);
+        for (i = 0; i < CFQL_RULES; ++i) {
+            unsigned k;
+            for (k = 0; k < CFQL_ACTIONS; ++k) {
+                int64_t old = before.q[i][k];
+                int64_t now = s.q[i][k];
+                if (choice[i] == (int)k) {
+                    int64_t shadow = old + (e * w_act[i]) / ((ONE * ONE * ONE * ONE) << p.alpha_shift);
+                    int64_t a;
+                    int64_t b;
+                    shadow = (shadow < 0) ? 0 : ((shadow > UINT16_MAX) ? UINT16_MAX : shadow);
+                    a = (old < shadow) ? old : shadow;
+                    b = (old > shadow) ? old : shadow;
+                    SOAK_CHECK(now >= a - SOAK_TOL && now <= b + SOAK_TOL,
+                               "cfql %s t=%ld: q[%u][%u] %lld -> %lld, shadow %lld",
+                               stream_names[stream], t, i, k, (long long)old, (long long)now,
+                               (long long)shadow);
+                } else {
+                    SOAK_CHECK(now == old, "cfql %s t=%ld: q[%u][%u] changed", stream_names[stream],
+                               t, i, k);
+                }
+                lo = (s.q[i][k] < lo) ? s.q[i][k] : lo;
+                hi = (s.q[i][k] > hi) ? s.q[i][k] : hi;
+            }
+        }
+    }
+    printf("soak: CFQL,       reward %-11s q_init %5u: %ld steps, q in [%u, %u] (2 / (1 - gamma) = %d)\n",
+           stream_names[stream], q_init, SOAK_STEPS, lo, hi, 2 << (CFQL_Q_SHIFT + p.gamma_shift));
+}
+
+int main(void)
+{
+    unsigned stream;
+    for (stream = 0; stream < 4u; ++stream) {
+        soak_cql((soak_stream_t)stream, cfql_cql_default_params(0u, 1u).q_init);
+        soak_cfql((soak_stream_t)stream, cfql_cfql_default_params().q_init);
+    }
+    /* Start at the top of the range: the minimal reward must walk every
+     * entry down from UINT16_MAX without wrapping below 0 on the way. */
+    soak_cql(STREAM_MIN, UINT16_MAX);
+    soak_cfql(STREAM_MIN, UINT16_MAX);
+    soak_cfql(STREAM_ALT, UINT16_MAX);
+    if (soak_failures != 0) {
+        fprintf(stderr, "soak: %ld check(s) failed\n", soak_failures);
+        return 1;
+    }
+    printf("soak: all checks passed\n");
+    return 0;
+}
