@@ -57,7 +57,8 @@ int cfql_cfql_init(cfql_cfql_t *s, const cfql_cfql_params_t *p)
     for (i = 0; i < (uint8_t)(CFQL_RULES * CFQL_ACTIONS); ++i) {
         q[i] = p->q_init;
     }
-    cfql_rng_seed(&s->rng, p->seed);
+    s->rng = cfql_cfql_rng_seed(p->seed);
+    s->last_q = 0u;
     s->epsilon = p->epsilon;
     s->speed = p->speed;
     s->shifts = (uint8_t)(p->alpha_shift | (uint8_t)(p->gamma_shift << 4));
@@ -84,7 +85,7 @@ uint8_t cfql_cfql_position(uint16_t ir)
 }
 
 /* Segment (0 or 1) and upper-set degree of a position. */
-static uint8_t cfql_split(uint8_t pos, uint8_t *t)
+CFQL_INLINE uint8_t cfql_split(uint8_t pos, uint8_t *t)
 {
     if (pos <= CFQL_ONE) {
         *t = pos;
@@ -106,7 +107,7 @@ void cfql_cfql_membership(uint16_t ir, uint8_t mu[3])
     mu[seg + 1u] = t;
 }
 
-static cfql_cell_t cfql_cell(uint8_t pos0, uint8_t pos1)
+CFQL_INLINE cfql_cell_t cfql_cell(uint8_t pos0, uint8_t pos1)
 {
     cfql_cell_t c;
     c.off = 0u;
@@ -120,21 +121,12 @@ static cfql_cell_t cfql_cell(uint8_t pos0, uint8_t pos1)
     return c;
 }
 
-/* Flat offset of firing rule j of a cell (j = 2a + b). */
-static uint8_t cfql_rule_offset(const cfql_cell_t *c, uint8_t j)
-{
-    uint8_t off = c->off;
-    if ((j & 2u) != 0u) {
-        off = (uint8_t)(off + 9u);
-    }
-    if ((j & 1u) != 0u) {
-        off = (uint8_t)(off + 3u);
-    }
-    return off;
-}
+/* Flat q offset of firing rule j = 2a + b relative to the cell's first rule:
+ * +9 for input 0's upper set (3 rules down), +3 for input 1's (1 rule). */
+#define CFQL_RULE_STEP(j) ((((j) & 2u) ? 9u : 0u) + (((j) & 1u) ? 3u : 0u))
 
 /* Whether firing rule j of a cell has a non-zero firing strength. */
-static uint8_t cfql_rule_fires(const cfql_cell_t *c, uint8_t j)
+CFQL_INLINE uint8_t cfql_rule_fires(const cfql_cell_t *c, uint8_t j)
 {
     uint8_t t0_ok = ((j & 2u) != 0u) ? (uint8_t)(c->t0 != 0u) : (uint8_t)(c->t0 != CFQL_ONE);
     uint8_t t1_ok = ((j & 1u) != 0u) ? (uint8_t)(c->t1 != 0u) : (uint8_t)(c->t1 != CFQL_ONE);
@@ -143,11 +135,16 @@ static uint8_t cfql_rule_fires(const cfql_cell_t *c, uint8_t j)
 
 /* floor(d * t / ONE) for t in 0..ONE by shift-add over the D bits of t,
  * least significant first: acc = floor((acc + bit d) / 2) at each step,
- * which nests to the exact floor without needing a 17-bit intermediate. */
+ * which nests to the exact floor without needing a 17-bit intermediate.
+ * The ends t = 0 and t = ONE (an input in a flat part of its sets) are
+ * the common case and cost nothing. */
 static uint16_t cfql_scale(uint16_t d, uint8_t t)
 {
     uint16_t acc = 0u;
     uint8_t i;
+    if (t == 0u) {
+        return 0u;
+    }
     if (t >= CFQL_ONE) {
         return d;
     }
@@ -163,7 +160,7 @@ static uint16_t cfql_scale(uint16_t d, uint8_t t)
 }
 
 /* a + (b - a) t / ONE without a sign: the lerp between two rules. */
-static uint16_t cfql_lerp(uint16_t a, uint16_t b, uint8_t t)
+CFQL_INLINE uint16_t cfql_lerp(uint16_t a, uint16_t b, uint8_t t)
 {
     if (b >= a) {
         return (uint16_t)(a + cfql_scale((uint16_t)(b - a), t));
@@ -171,12 +168,24 @@ static uint16_t cfql_lerp(uint16_t a, uint16_t b, uint8_t t)
     return (uint16_t)(a - cfql_scale((uint16_t)(a - b), t));
 }
 
-/* sum_j phi_j v[j] for a cell: the bilinear interpolation equal to FQL's
+/* sum_j phi_j v_j for a cell: the bilinear interpolation equal to FQL's
  * weighted sum with product t-norm (lerp along input 1, then input 0). */
-static uint16_t cfql_bilinear(const uint16_t v[4], const cfql_cell_t *c)
+static uint16_t cfql_bilinear(uint16_t v0, uint16_t v1, uint16_t v2, uint16_t v3,
+                              const cfql_cell_t *c)
 {
-    uint16_t lower = cfql_lerp(v[0], v[1], c->t1);
-    uint16_t upper = cfql_lerp(v[2], v[3], c->t1);
+    uint16_t lower;
+    uint16_t upper;
+    /* An input in a flat part of its sets (t = 0 or ONE) needs no lerp. */
+    if (c->t1 == 0u) {
+        lower = v0;
+        upper = v2;
+    } else if (c->t1 >= CFQL_ONE) {
+        lower = v1;
+        upper = v3;
+    } else {
+        lower = cfql_lerp(v0, v1, c->t1);
+        upper = cfql_lerp(v2, v3, c->t1);
+    }
     return cfql_lerp(lower, upper, c->t0);
 }
 
@@ -191,31 +200,25 @@ static void cfql_split4(uint16_t x, const cfql_cell_t *c, uint16_t part[4])
     part[2] = (uint16_t)(upper - part[3]);
 }
 
-static uint8_t cfql_argmax(const uint16_t *row)
+CFQL_INLINE uint8_t cfql_argmax(const uint16_t *row)
 {
-    uint8_t best = 0u;
-    if (row[1] > row[best]) {
-        best = 1u;
-    }
-    if (row[2] > row[best]) {
-        best = 2u;
-    }
-    return best;
+    uint8_t best = (row[1] > row[0]) ? 1u : 0u;
+    return (row[2] > row[best]) ? 2u : best;
 }
 
-/* x >> n for a run-time n as a loop of one-bit shifts. */
-static uint32_t cfql_shr32(uint32_t x, uint8_t n)
+/* q-value of a row for a choice code (k + 1), or the row's largest for 0. */
+CFQL_INLINE uint16_t cfql_pick(const uint16_t *row, uint8_t code)
 {
-    while (n != 0u) {
-        x >>= 1;
-        --n;
+    if (code == 0u) {
+        return row[cfql_argmax(row)];
     }
-    return x;
+    return row[code - 1u];
 }
 
 /* The global action of a cell for packed choices: rule j contributes
  * v phi_j to the left wheel unless it turns left (0, v) and to the right
- * wheel unless it turns right (v, 0) (Fig. 9). */
+ * wheel unless it turns right (v, 0) (Fig. 9). When the 4 rules agree the
+ * blend is that action itself. */
 static cfql_wheels_t cfql_wheels(const cfql_cfql_t *s, const cfql_cell_t *c, uint8_t packed)
 {
     uint16_t part[4];
@@ -223,9 +226,15 @@ static cfql_wheels_t cfql_wheels(const cfql_cfql_t *s, const cfql_cell_t *c, uin
     uint16_t left = 0u;
     uint16_t right = 0u;
     uint8_t j;
+    uint8_t code = (uint8_t)(packed & 3u);
+    if (packed == (uint8_t)(code | (code << 2) | (code << 4) | (code << 6))) {
+        w.left = (code == (uint8_t)(CFQL_ACTION_LEFT + 1)) ? 0 : (int16_t)s->speed;
+        w.right = (code == (uint8_t)(CFQL_ACTION_RIGHT + 1)) ? 0 : (int16_t)s->speed;
+        return w;
+    }
     cfql_split4(s->speed, c, part);
     for (j = 0; j < 4u; ++j) {
-        uint8_t code = (uint8_t)(packed & 3u); /* k + 1 */
+        code = (uint8_t)(packed & 3u);
         if (code != (uint8_t)(CFQL_ACTION_LEFT + 1)) {
             left = (uint16_t)(left + part[j]);
         }
@@ -239,39 +248,86 @@ static cfql_wheels_t cfql_wheels(const cfql_cfql_t *s, const cfql_cell_t *c, uin
     return w;
 }
 
-/* Chooses the 4 rules' actions (greedy when explore is 0) and returns them
- * packed as k + 1, rule j in bits 2j..2j+1. */
-/* The PRNG draws of CFQL in one place (one copy of xorshift in flash). */
-static uint32_t cfql_draw(cfql_rng_t *rng)
+/* sum_j phi_j q_j over a cell, where q_j is the q-value of rule j's
+ * remembered choice (packed as in has_last) or, for packed = 0, its largest
+ * q-value. One helper for V(x) and Q(x, A) keeps the flash small. */
+static uint16_t cfql_cell_sum(const cfql_cfql_t *s, const cfql_cell_t *c, uint8_t packed)
 {
-    return cfql_rng_next(rng);
+    const uint16_t *row = &s->q[0][0] + c->off;
+    return cfql_bilinear(cfql_pick(row, (uint8_t)(packed & 3u)),
+                         cfql_pick(row + 3, (uint8_t)((packed >> 2) & 3u)),
+                         cfql_pick(row + 9, (uint8_t)((packed >> 4) & 3u)),
+                         cfql_pick(row + 12, (uint8_t)(packed >> 6)), c);
 }
 
-/* A uniform random action 0..2: two bits of a draw, 3 rejected. */
-static uint8_t cfql_random_action(cfql_rng_t *rng)
+uint16_t cfql_cfql_rng_seed(uint32_t seed)
+{
+    uint16_t x = (uint16_t)(seed ^ (seed >> 16));
+    /* Zero is the one fixed point of xorshift. */
+    return (x == 0u) ? (uint16_t)0xACE1u : x;
+}
+
+uint16_t cfql_cfql_rng_next(uint16_t *state)
+{
+    /* 16-bit xorshift with the full-period triple (7, 9, 8): on an 8-bit
+     * MCU the 9 and 8 are byte moves plus one bit shift. */
+    uint16_t x = *state;
+    x ^= (uint16_t)(x << 7);
+    x ^= (uint16_t)(x >> 9);
+    x ^= (uint16_t)(x << 8);
+    *state = x;
+    return x;
+}
+
+/* A uniform random action 0..2: the top two bits of a draw, 3 rejected. */
+static uint8_t cfql_random_action(uint16_t *rng)
 {
     for (;;) {
-        uint8_t v = (uint8_t)(cfql_draw(rng) >> 30);
+        uint8_t v = (uint8_t)(cfql_cfql_rng_next(rng) >> 14);
         if (v < 3u) {
             return v;
         }
     }
 }
 
+/* The 2-bit code (k + 1) of action k at the slot whose low bit is one. */
+CFQL_INLINE uint8_t cfql_code_at(uint8_t k, uint8_t one)
+{
+    if (k == 0u) {
+        return one;
+    }
+    if (k == 1u) {
+        return (uint8_t)(one << 1);
+    }
+    return (uint8_t)(one | (uint8_t)(one << 1));
+}
+
+/* Chooses the 4 rules' actions (greedy unless explore) and returns them
+ * packed as k + 1, rule j in bits 2j..2j+1. */
 static uint8_t cfql_choose(cfql_cfql_t *s, const cfql_cell_t *c, uint8_t explore)
 {
-    const uint16_t *q = &s->q[0][0];
-    /* One draw gives the 4 rules' exploration bytes (epsilon is in 1/256). */
-    uint32_t r = explore ? cfql_draw(&s->rng) : 0u;
-    uint8_t packed = 0u;
+    const uint16_t *row = &s->q[0][0] + c->off;
+    uint8_t packed = (uint8_t)((cfql_argmax(row) + 1u) | ((cfql_argmax(row + 3) + 1u) << 2) |
+                               ((cfql_argmax(row + 9) + 1u) << 4) |
+                               ((cfql_argmax(row + 12) + 1u) << 6));
+    uint16_t r = 0u;
+    uint8_t one = 1u;
     uint8_t j;
+    if (!explore) {
+        return packed;
+    }
     for (j = 0; j < 4u; ++j) {
-        uint8_t k = cfql_argmax(q + cfql_rule_offset(c, j));
-        if (explore && ((uint8_t)r < s->epsilon) && cfql_rule_fires(c, j)) {
-            k = cfql_random_action(&s->rng);
+        /* Two exploration bytes per draw (epsilon is in 1/256). */
+        if ((j & 1u) == 0u) {
+            r = cfql_cfql_rng_next(&s->rng);
         }
-        r >>= 8;
-        packed = (uint8_t)((packed >> 2) | (uint8_t)((k + 1u) << 6));
+        if (((uint8_t)r < s->epsilon) && cfql_rule_fires(c, j)) {
+            uint8_t k = cfql_random_action(&s->rng);
+            packed = (uint8_t)((packed & (uint8_t)~(uint8_t)(one | (uint8_t)(one << 1))) |
+                               cfql_code_at(k, one));
+        }
+        r = (uint16_t)(r >> 8);
+        one = (uint8_t)(one << 2);
     }
     return packed;
 }
@@ -283,33 +339,17 @@ cfql_wheels_t cfql_cfql_act(cfql_cfql_t *s, uint16_t ir0, uint16_t ir1)
     s->last_pos[1] = cfql_cfql_position(ir1);
     c = cfql_cell(s->last_pos[0], s->last_pos[1]);
     s->has_last = cfql_choose(s, &c, s->epsilon != 0u);
+    /* Q(x, A) = sum_i phi_i q[i][k_i], kept for learn() as in FQL. */
+    s->last_q = cfql_cell_sum(s, &c, s->has_last);
     return cfql_wheels(s, &c, s->has_last);
 }
 
 cfql_wheels_t cfql_cfql_greedy(const cfql_cfql_t *s, uint16_t ir0, uint16_t ir1)
 {
     cfql_cell_t c = cfql_cell(cfql_cfql_position(ir0), cfql_cfql_position(ir1));
-    /* Greedy choice never touches the PRNG, so the cast is safe. */
+    /* A greedy choice never touches the PRNG, so the cast is safe. */
     uint8_t packed = cfql_choose((cfql_cfql_t *)s, &c, 0u);
     return cfql_wheels(s, &c, packed);
-}
-
-/* sum_j phi_j q_j over a cell, where q_j is the q-value of rule j's
- * remembered choice (packed as in has_last) or, for packed = 0, its largest
- * q-value. One helper for V(x) and Q(x, A) keeps the flash small. */
-static uint16_t cfql_cell_sum(const cfql_cfql_t *s, const cfql_cell_t *c, uint8_t packed)
-{
-    const uint16_t *q = &s->q[0][0];
-    uint16_t v[4];
-    uint8_t use_max = (uint8_t)(packed == 0u);
-    uint8_t j;
-    for (j = 0; j < 4u; ++j) {
-        const uint16_t *row = q + cfql_rule_offset(c, j);
-        uint8_t k = use_max ? cfql_argmax(row) : (uint8_t)((packed & 3u) - 1u);
-        v[j] = row[k];
-        packed = (uint8_t)(packed >> 2);
-    }
-    return cfql_bilinear(v, c);
 }
 
 uint16_t cfql_cfql_value(const cfql_cfql_t *s, uint16_t ir0, uint16_t ir1)
@@ -321,56 +361,73 @@ uint16_t cfql_cfql_value(const cfql_cfql_t *s, uint16_t ir0, uint16_t ir1)
 
 uint16_t cfql_cfql_last_q(const cfql_cfql_t *s)
 {
-    cfql_cell_t c;
-    if (s->has_last == 0u) {
-        return 0u;
+    return (s->has_last == 0u) ? (uint16_t)0u : s->last_q;
+}
+
+/* Saturating q += d (increase) or q -= d: never wraps. */
+CFQL_INLINE void cfql_saturate(uint16_t *q, uint16_t d, uint8_t increase)
+{
+    if (increase) {
+        uint16_t room = (uint16_t)(UINT16_MAX - *q);
+        *q = (d > room) ? (uint16_t)UINT16_MAX : (uint16_t)(*q + d);
+    } else {
+        *q = (*q < d) ? (uint16_t)0u : (uint16_t)(*q - d);
     }
-    c = cfql_cell(s->last_pos[0], s->last_pos[1]);
-    /* Q(x, A) = sum_i phi_i q[i][k_i]. */
-    return cfql_cell_sum(s, &c, s->has_last);
 }
 
 void cfql_cfql_learn(cfql_cfql_t *s, uint8_t reward, uint16_t ir0, uint16_t ir1)
 {
-    uint16_t *q = &s->q[0][0];
+    uint16_t *row = &s->q[0][0];
     cfql_cell_t c;
     uint16_t part[4];
     uint16_t value;
+    uint16_t discount;
+    uint16_t q_a;
+    uint16_t reward_q;
     uint32_t target;
-    uint32_t q_a;
-    uint32_t magnitude;
+    uint32_t error;
+    uint16_t magnitude;
     uint8_t increase;
     uint8_t packed = s->has_last;
-    uint8_t j;
-    if (packed == 0u) {
+    uint8_t n;
+    /* Every 2-bit slot of a remembered act() is 1..3; anything else (e.g. a
+     * caller wrote has_last = 1) is treated as nothing remembered. */
+    if ((uint8_t)((packed | (packed >> 1)) & 0x55u) != 0x55u) {
+        s->has_last = 0u;
         return;
     }
     c = cfql_cell(cfql_cfql_position(ir0), cfql_cfql_position(ir1));
     value = cfql_cell_sum(s, &c, 0u);
     c = cfql_cell(s->last_pos[0], s->last_pos[1]);
-    q_a = cfql_cell_sum(s, &c, packed);
-    /* r + gamma V(x') with gamma = 1 - 2^-gamma_shift: V - (V >> g). */
-    target = ((uint32_t)reward << CFQL_Q_SHIFT) + value -
-             cfql_shr32(value, (uint8_t)(s->shifts >> 4));
-    /* The TD error e = target - Q(x, A) as (magnitude, sign). */
+    q_a = s->last_q;
+    /* r + gamma V(x') with gamma = 1 - 2^-gamma_shift: V - (V >> g); a
+     * run-time shift count is a loop of one-bit shifts. */
+    discount = value;
+    for (n = (uint8_t)(s->shifts >> 4); n != 0u; --n) {
+        discount = (uint16_t)(discount >> 1);
+    }
+    /* The reward in fixed point, 16 bits (saturated) so no 32-bit shift is
+     * needed; the contract's rewards are 0..2. */
+    if (reward > (UINT16_MAX >> CFQL_Q_SHIFT)) {
+        reward_q = (uint16_t)UINT16_MAX;
+    } else {
+        reward_q = (uint16_t)((unsigned)reward << CFQL_Q_SHIFT);
+    }
+    target = (uint32_t)reward_q + (uint16_t)(value - discount);
+    /* The TD error e = target - Q(x, A) as (magnitude, sign); |e| is clamped
+     * to 16 bits before the rate shift (a larger step saturates anyway). */
     increase = (uint8_t)(target >= q_a);
-    magnitude = increase ? (target - q_a) : (q_a - target);
-    magnitude = cfql_shr32(magnitude, (uint8_t)(s->shifts & 15u));
-    if (magnitude > UINT16_MAX) {
-        magnitude = UINT16_MAX;
+    error = increase ? (target - q_a) : (uint32_t)(q_a - target);
+    magnitude = (error > UINT16_MAX) ? (uint16_t)UINT16_MAX : (uint16_t)error;
+    for (n = (uint8_t)(s->shifts & 15u); n != 0u; --n) {
+        magnitude = (uint16_t)(magnitude >> 1);
     }
     /* q[i][k_i] += beta e phi_i(x): the 4 shares of beta |e|. */
-    cfql_split4((uint16_t)magnitude, &c, part);
-    for (j = 0; j < 4u; ++j) {
-        uint16_t *cell = q + cfql_rule_offset(&c, j) + (uint8_t)((packed & 3u) - 1u);
-        uint16_t d = part[j];
-        if (increase) {
-            uint16_t room = (uint16_t)(UINT16_MAX - *cell);
-            *cell = (d > room) ? (uint16_t)UINT16_MAX : (uint16_t)(*cell + d);
-        } else {
-            *cell = (*cell < d) ? (uint16_t)0u : (uint16_t)(*cell - d);
-        }
-        packed = (uint8_t)(packed >> 2);
-    }
+    cfql_split4(magnitude, &c, part);
+    row += c.off;
+    cfql_saturate(row + ((packed & 3u) - 1u), part[0], increase);
+    cfql_saturate(row + 3 + (((packed >> 2) & 3u) - 1u), part[1], increase);
+    cfql_saturate(row + 9 + (((packed >> 4) & 3u) - 1u), part[2], increase);
+    cfql_saturate(row + 12 + ((packed >> 6) - 1u), part[3], increase);
     s->has_last = 0u;
 }

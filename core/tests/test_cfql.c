@@ -163,6 +163,11 @@ static void test_worked_example(void)
     }
     CHECK_EQ_INT(s.q[0][0], 8192);
     CHECK_EQ_INT(s.has_last, 0);
+    /* A has_last with an empty slot is forgotten, not applied. */
+    s.has_last = 1u;
+    cfql_cfql_learn(&s, 2, 0, 0);
+    CHECK_EQ_INT(s.has_last, 0);
+    CHECK_EQ_INT(s.q[1][0], 8224);
     /* r = 0 in x' = x: target = 8224 - 1028 = 7196, beta |e| = 1028 >> 3 =
      * 128, back to 8192 (FQL: 8192 - 0.125). */
     cfql_cfql_act(&s, 64, 256);
@@ -241,9 +246,12 @@ static void test_saturation(void)
         cfql_cfql_act(&s, ir0, ir1);
         qa = cfql_cfql_last_q(&s);
         v = cfql_cfql_value(&s, nx0, nx1);
-        target = ((long long)r << CFQL_Q_SHIFT) + v - (v >> p.gamma_shift);
-        expect = (target >= qa ? target - qa : qa - target) >> p.alpha_shift;
-        expect = expect > 65535 ? 65535 : expect;
+        /* The fixed-point reward saturates at 16 bits. */
+        target = ((long long)r << CFQL_Q_SHIFT);
+        target = (target > 65535 ? 65535 : target) + v - (v >> p.gamma_shift);
+        /* |e| is clamped to 16 bits, then shifted by alpha. */
+        expect = (target >= qa ? target - qa : qa - target);
+        expect = (expect > 65535 ? 65535 : expect) >> p.alpha_shift;
         memcpy(before, &s.q[0][0], sizeof(before));
         cfql_cfql_learn(&s, r, nx0, nx1);
         for (i = 0; i < 27; ++i) {
@@ -265,16 +273,16 @@ static void test_exploration(void)
     cfql_cfql_params_t p = cfql_cfql_default_params();
     int seen[3] = {0, 0, 0};
     int non_greedy = 0;
-    uint32_t state;
+    uint16_t state;
     int n;
     p.epsilon = 0;
     cfql_cfql_init(&s, &p);
-    state = s.rng.state;
+    state = s.rng;
     for (n = 0; n < 100; ++n) {
         cfql_cfql_act(&s, (uint16_t)(n * 11), 40);
     }
     /* Greedy (epsilon 0) never draws. */
-    CHECK_EQ_INT(s.rng.state, state);
+    CHECK_EQ_INT(s.rng, state);
     p.epsilon = 128;
     cfql_cfql_init(&s, &p);
     s.q[0][1] = 60000u;
@@ -289,8 +297,27 @@ static void test_exploration(void)
     CHECK(non_greedy > 1184 && non_greedy < 1482);
 }
 
+static void test_rng16(void)
+{
+    uint16_t x = 1u;
+    long period = 0;
+    /* xorshift16 (7, 9, 8) has the full period 2^16 - 1 and never hits 0. */
+    do {
+        cfql_cfql_rng_next(&x);
+        ++period;
+        if (x == 0u) {
+            break;
+        }
+    } while (x != 1u && period < 70000);
+    CHECK_EQ_INT(period, 65535);
+    CHECK(cfql_cfql_rng_seed(0u) != 0u);
+    CHECK(cfql_cfql_rng_seed(0x00010001u) != 0u);
+    CHECK_EQ_INT(cfql_cfql_rng_seed(0x12345678u), 0x1234u ^ 0x5678u);
+}
+
 int main(void)
 {
+    test_rng16();
     test_init_rejects();
     test_membership();
     test_interpolation_exactness();

@@ -23,8 +23,10 @@
  * - The TD error is kept as (magnitude, sign); the update splits
  *   |e| >> alpha_shift into the 4 products |e| phi_i with the same
  *   shift-add, and every q-value saturates at 0 and UINT16_MAX.
- * - Exploration: one xorshift32 draw per act(); byte j of it below epsilon
- *   makes firing rule j explore.
+ * - Exploration: a 16-bit xorshift (shifts 7, 9, 8; period 65535), two
+ *   bytes per draw; byte j below epsilon makes firing rule j explore. It
+ *   is cheaper on an 8-bit MCU than xorshift32 and saves 2 bytes of state,
+ *   which hold Q(x, A) so learn() need not recompute it.
  * - q-values are fixed point with 1 reward unit = 2^CFQL_Q_SHIFT and start
  *   at q_init; the default q_init = 2^CFQL_Q_SHIFT / (1 - gamma) makes CFQL
  *   with the +1-shifted rewards the exact affine image of FQL started at 0.
@@ -92,16 +94,17 @@ typedef struct {
                              (default 2^CFQL_Q_SHIFT << gamma_shift, see above). */
 } cfql_cfql_params_t;
 
-/* 64 bytes on AVR (no padding there): 54 of q-values, 4 of PRNG, 3 of
- * parameters, 3 of memory. The PRNG comes first so no host ABI pads it. */
+/* 64 bytes on AVR (no padding there): 54 of q-values, 2 of PRNG, 3 of
+ * parameters, 5 of memory. */
 typedef struct {
-    cfql_rng_t rng;                       /* Exploration PRNG. */
     uint16_t q[CFQL_RULES][CFQL_ACTIONS]; /* Fixed-point q-values. */
-    uint8_t epsilon;                      /* From the parameters. */
-    uint8_t speed;                        /* From the parameters. */
-    uint8_t shifts;                       /* alpha_shift | gamma_shift << 4. */
-    uint8_t last_pos[2];                  /* Quantised inputs of the last act(),
-                                             see cfql_cfql_position(). */
+    uint16_t rng;         /* xorshift16 state (7, 9, 8), never 0: exploration. */
+    uint16_t last_q;      /* Q(x, A) of the last act(), fixed point. */
+    uint8_t epsilon;      /* From the parameters. */
+    uint8_t speed;        /* From the parameters. */
+    uint8_t shifts;       /* alpha_shift | gamma_shift << 4. */
+    uint8_t last_pos[2];  /* Quantised inputs of the last act(), see
+                             cfql_cfql_position(). */
     /* 0 when nothing is remembered (after init() and learn()); otherwise the
      * 4 per-rule choices k of the last act(), 2 bits each (firing rule j in
      * bits 2j..2j+1), stored as k + 1 so the byte is never 0. Setting it to
@@ -130,5 +133,9 @@ void cfql_cfql_membership(uint16_t ir, uint8_t mu[3]);
 uint16_t cfql_cfql_value(const cfql_cfql_t *s, uint16_t ir0, uint16_t ir1);
 /* Q(x, A) of the remembered act() (0 if nothing is remembered). */
 uint16_t cfql_cfql_last_q(const cfql_cfql_t *s);
+/* The exploration PRNG: seeding (a 32-bit seed folded to a non-zero 16-bit
+ * state) and one xorshift16 step, exposed for tests and oracles. */
+uint16_t cfql_cfql_rng_seed(uint32_t seed);
+uint16_t cfql_cfql_rng_next(uint16_t *state);
 
 #endif /* CFQL_CFQL_H */

@@ -11,6 +11,15 @@
 #include <stddef.h>
 #include <stdint.h>
 
+/* Small helpers that must be inlined to keep a learning step fast on an
+ * 8-bit MCU: at -Os gcc otherwise calls them, and a call with its register
+ * saves costs more than the helper's body. Plain static inline elsewhere. */
+#if defined(__GNUC__)
+#define CFQL_INLINE static inline __attribute__((always_inline))
+#else
+#define CFQL_INLINE static inline
+#endif
+
 /* Status codes: 0 is success, errors are negative. */
 typedef enum {
     CFQL_OK = 0,
