@@ -14,7 +14,7 @@ step; CFQL, the integer QL and the CFQL controller must match or the run fails.
 
 Host part: ns per step of the same step files compiled with the host ``gcc -O2`` (median of
 repeats), ns per step through the Python bindings (``cfql.learners``) when they exist, and
-simulator throughput from ``bench/bench_sim.py`` when it exists.
+whole-loop and simulator throughput from ``bench/bench_loop.py`` when it exists.
 """
 
 from __future__ import annotations
@@ -24,6 +24,7 @@ import hashlib
 import json
 import os
 import platform
+import re
 import statistics
 import subprocess
 import sys
@@ -253,9 +254,16 @@ def mcu_bench(trace: Path, names: tuple[str, ...] = NAMES) -> dict[str, Any]:
             if proc.returncode != 0:
                 if mcu == "atmega328p":
                     raise BenchError(f"{mcu}/{name} does not build:\n{proc.stderr[-2000:]}")
-                overflow = "overflow" in proc.stderr or "will not fit" in proc.stderr
-                result[mcu][name] = {"fits": False, "reason": "does not fit" if overflow
-                                     else proc.stderr.strip().splitlines()[-1][:200]}
+                big = BUILD / "avr" / mcu / "oversize" / f"fw_{name}.elf"
+                if make(big, keep_going=True).returncode == 0:
+                    need, need_ram = footprint(big)
+                    result[mcu][name] = {"fits": False, "flash_bytes": need,
+                                         "ram_bytes": need_ram,
+                                         "reason": f"needs {need} B flash of "
+                                                   f"{MCU_LIMITS[mcu][0]} (link fails)"}
+                else:
+                    result[mcu][name] = {"fits": False, "reason": "does not build: " + (
+                        proc.stderr.strip().splitlines() or ["?"])[-1][:200]}
                 continue
             flash, ram = footprint(firmware_path(mcu, name))
             flash_max, ram_max = MCU_LIMITS[mcu]
@@ -271,13 +279,17 @@ def mcu_bench(trace: Path, names: tuple[str, ...] = NAMES) -> dict[str, Any]:
             except BenchError as exc:
                 if mcu == "atmega328p":
                     raise
+                # Typically the stack running into .bss past the end of a small SRAM.
+                crash = re.search(r"state (\d+), (\d+) cycles", str(exc))
+                when = f" after {crash.group(2)} cycles" if crash else ""
                 result[mcu][name] = {"fits": False, "flash_bytes": flash, "ram_bytes": ram,
-                                     "reason": "emulation failed: "
-                                               + str(exc).splitlines()[-1][:200]}
+                                     "reason": f"crashed in emulation{when}: {ram} B static RAM "
+                                               f"leaves {ram_max - ram} B of SRAM for the stack"}
     check_bit_exact(result, trace, names)
     for mcu in MCUS:
         for fig in result[mcu].values():
             fig.pop("_outputs_hex", None)
+    result["targets"] = targets(result)
     return result
 
 
@@ -328,18 +340,30 @@ def host_python_speed(trace: Path) -> dict[str, Any]:
     return python_speed(trace)
 
 
-def sim_throughput() -> dict[str, Any]:
-    """Simulator throughput from bench/bench_sim.py (the simulator's own benchmark)."""
-    script = BENCH / "bench_sim.py"
-    if not script.exists():
-        return {"skipped": "bench/bench_sim.py does not exist yet"}
-    proc = subprocess.run([sys.executable, str(script), "--json"], capture_output=True, text=True)
-    if proc.returncode != 0:
-        return {"skipped": f"bench/bench_sim.py failed: {proc.stderr.strip()[-300:]}"}
+def sim_throughput(robots: int = 256, steps: int = 200, repeat: int = 3) -> dict[str, Any]:
+    """Whole-loop and simulator throughput from ``bench/bench_loop.py``'s ``run()``.
+
+    Robot-steps per second of the whole loop (sense, controller batch step, world step), of
+    the controller call alone and of the simulator calls alone; best of ``repeat`` runs.
+    """
+    if not (BENCH / "bench_loop.py").exists():
+        return {"skipped": "bench/bench_loop.py does not exist"}
+    sys.path.insert(0, str(BENCH))
     try:
-        return json.loads(proc.stdout)
-    except json.JSONDecodeError:
-        return {"output": proc.stdout.strip()[-2000:]}
+        from bench_loop import run  # noqa: PLC0415
+    except ImportError as exc:
+        return {"skipped": f"bench/bench_loop.py cannot be imported: {exc}"}
+    out: dict[str, Any] = {"robots": robots, "steps": steps, "best_of": repeat,
+                           "arena": "arenas/reference.toml"}
+    for agent in ("ql", "fql", "cfql"):
+        total, ctrl, sim = min((run(agent, str(ROOT / "arenas" / "reference.toml"), robots,
+                                    steps, 1000 * r) for r in range(repeat)),
+                               key=lambda t: t[0])
+        n = robots * steps
+        out[agent] = {"loop_robot_steps_per_s": round(n / total),
+                      "controller_robot_steps_per_s": round(n / ctrl),
+                      "simulator_robot_steps_per_s": round(n / sim)}
+    return out
 
 
 def ratios(mcu: dict[str, Any], host: dict[str, Any]) -> dict[str, Any]:
@@ -355,6 +379,37 @@ def ratios(mcu: dict[str, Any], host: dict[str, Any]) -> dict[str, Any]:
         out["fql_over_cfql_ns_median_host_c"] = round(
             c["fql"]["ns_per_step_median"] / c["cfql"]["ns_per_step_median"], 2)
     return out
+
+
+def targets(mcu: dict[str, Any]) -> list[dict[str, Any]]:
+    """The issue's targets with the measured figure and whether each is met."""
+    a = mcu["atmega328p"]
+    t85 = mcu["attiny85"].get("controller_cfql", {})
+    cf, fq, ctl = a.get("cfql", {}), a.get("fql", {}), a.get("controller_cfql", {})
+    rows = []
+
+    def add(what: str, measured: Any, met: bool) -> None:
+        rows.append({"target": what, "measured": measured, "met": bool(met)})
+
+    if cf:
+        add("CFQL step <= 1000 cycles median (ATmega328P)", cf["cycles_per_step_median"],
+            cf["cycles_per_step_median"] <= 1000)
+        add("CFQL step <= 2000 cycles max (ATmega328P)", cf["cycles_per_step_max"],
+            cf["cycles_per_step_max"] <= 2000)
+        add("CFQL learning state <= 64 B", cf["state_bytes"], cf["state_bytes"] <= 64)
+    if cf and fq:
+        ratio = round(fq["cycles_per_step_median"] / cf["cycles_per_step_median"], 2)
+        add("CFQL >= 10x fewer cycles than FQL (median, ATmega328P)", ratio, ratio >= 10)
+    if ctl:
+        add("CFQL controller <= 4096 B flash (ATmega328P)", ctl["flash_bytes"],
+            ctl["flash_bytes"] <= 4096)
+        add("CFQL controller <= 256 B static RAM (ATmega328P)", ctl["ram_bytes"],
+            ctl["ram_bytes"] <= 256)
+    if t85:
+        add("CFQL controller fits the ATtiny85 (8 KB flash, 512 B RAM incl. stack)",
+            f"{t85.get('flash_bytes')} B flash, {t85.get('ram_bytes')} B + "
+            f"{t85.get('stack_peak_bytes', '?')} B stack", t85.get("fits", False))
+    return rows
 
 
 def print_table(mcu: dict[str, Any]) -> None:
@@ -390,7 +445,11 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--trace", type=Path, default=DEFAULT_TRACE, help="trace CSV")
     ap.add_argument("--out", type=Path, default=RESULTS, help="results folder")
     ap.add_argument("--mcu-only", action="store_true", help="skip the host benchmarks")
+    ap.add_argument("--docs", type=Path, default=ROOT / "docs" / "benchmarks.md",
+                    help="Markdown file whose generated part is rewritten (after a full run)")
     args = ap.parse_args(argv)
+    if args.out.resolve() != RESULTS.resolve() and args.docs == ROOT / "docs" / "benchmarks.md":
+        args.docs = None  # A scratch run must not rewrite the committed table.
     if not args.trace.is_file():
         print(f"run_bench: {args.trace}: trace file not found", file=sys.stderr)
         return 2
@@ -400,6 +459,8 @@ def main(argv: list[str] | None = None) -> int:
         write_json(args.out / "mcu.json", mcu)
         profile = mcu_profile(args.trace.resolve())
         write_json(args.out / "mcu_profile.json", {"atmega328p_cycles_per_step": profile})
+        for t in mcu["targets"]:
+            print(f"target {'met    ' if t['met'] else 'NOT met'} {t['target']}: {t['measured']}")
         if not args.mcu_only:
             host: dict[str, Any] = {"machine": machine_info(), "command":
                                     "python3 bench/run_bench.py"}
@@ -411,6 +472,13 @@ def main(argv: list[str] | None = None) -> int:
                 print(f"host C  {name:<16} {r['ns_per_step_median']:>9.1f} ns/step")
             print(json.dumps(host["ratios"]))
             write_json(args.out / "host.json", host)
+            if args.docs is not None:
+                from render_docs import update_docs  # noqa: PLC0415
+
+                text = update_docs(args.docs, mcu, host, profile)
+                from cfql.fileio import atomic_write_bytes  # noqa: PLC0415
+
+                atomic_write_bytes(args.docs, text.encode())
     except BenchError as exc:
         print(f"run_bench: {exc}", file=sys.stderr)
         return 1

@@ -242,7 +242,7 @@ def bars_figure(out_dir: Path, name: str, nav: dict[str, dict[str, Any]]) -> dic
     ]
     data: dict[str, Any] = {}
     for ax, (label, key) in zip(axes, panels, strict=True):
-        vals, lo, hi = [], [], []
+        vals, lo, hi, missing = [], [], [], []
         for a in agents:
             n = nav[a]
             if key == "success":
@@ -250,6 +250,8 @@ def bars_figure(out_dir: Path, name: str, nav: dict[str, dict[str, Any]]) -> dic
             else:
                 s = n["path_length_ratio"] if key == "ratio" else n["turning_rad_reached"]
                 v, ci = (s["median"], s["ci95"]) if s else (0.0, [0.0, 0.0])
+                if not s:
+                    missing.append(len(vals))
             vals.append(v)
             lo.append(max(v - ci[0], 0.0))
             hi.append(max(ci[1] - v, 0.0))
@@ -257,13 +259,16 @@ def bars_figure(out_dir: Path, name: str, nav: dict[str, dict[str, Any]]) -> dic
         ax.bar(x, vals, yerr=[lo, hi], capsize=4, color=[AGENT_COLOURS[a] for a in agents])
         ax.set_xticks(x, [AGENT_LABELS[a] for a in agents], fontsize=8, rotation=20)
         ax.set_ylabel(label)
+        for i in missing:
+            ax.text(i, 0, "none\nreached", ha="center", va="bottom", fontsize=8)
         if key == "ratio":
             ax.axhline(1.0, color="k", lw=0.8)
             ax.axhline(1.5, color="k", lw=0.8, ls="--")
         if key == "success":
             ax.set_ylim(0, 105)
             ax.axhline(95, color="k", lw=0.8, ls="--")
-        data[key] = dict(zip(agents, vals, strict=True))
+        data[key] = {a: (None if i in missing else v) for i, (a, v) in enumerate(zip(agents, vals,
+                                                                                       strict=True))}
     fig.suptitle(
         "Navigation over all starts and seeds (bars: median or rate; whiskers: 95 % CI)",
         fontsize=10,

@@ -271,7 +271,21 @@ def build_blocks(
     fp = m.get("footprint")
     if fp:
         b.append(("h", 2, "Footprint on the MCU (bench/results/mcu.json)"))
-        b.append(("code", _json_block(fp)))
+        cols = ("state_bytes", "ram_bytes", "flash_bytes", "cycles_per_step_median",
+                "cycles_per_step_max", "us_per_step_median", "fits")
+        rows = []
+        for mcu, builds in sorted(fp.items()):
+            if not isinstance(builds, dict):
+                continue
+            for build, d in sorted(builds.items()):
+                if isinstance(d, dict) and any(c in d for c in cols):
+                    rows.append([mcu, build, *(_f(d.get(c), 1) for c in cols)])
+        if rows:
+            b.append(("table", ["MCU", "build", "state (B)", "RAM (B)", "flash (B)",
+                                "median cycles/step", "max cycles/step", "median us/step",
+                                "fits"], rows))
+        else:
+            b.append(("code", _json_block(fp)))
     b.append(("h", 2, "Figures"))
     for name, cap in captions.items():
         b.append(("img", f"figures/{name}.png", cap))
