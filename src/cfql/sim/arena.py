@@ -253,10 +253,6 @@ def _check_simple(c: _Checker, fld: str, verts: list[Point]) -> None:
     for i in range(n):
         if verts[i] == verts[(i + 1) % n]:
             raise c.fail(f"{fld}[{i}]", "must differ from the next vertex", list(verts[i]))
-    area2 = sum(verts[i][0] * verts[(i + 1) % n][1] - verts[(i + 1) % n][0] * verts[i][1]
-                for i in range(n))
-    if abs(area2) < 1e-12:
-        raise c.fail(fld, "must enclose a non-zero area", [list(v) for v in verts])
     edges = [(verts[i], verts[(i + 1) % n]) for i in range(n)]
     for i in range(n):
         for j in range(i + 1, n):
@@ -265,6 +261,10 @@ def _check_simple(c: _Checker, fld: str, verts: list[Point]) -> None:
             if segments_intersect(*edges[i], *edges[j]):
                 raise c.fail(fld, f"must be a simple polygon, but edges {i} and {j} cross",
                              [list(v) for v in verts])
+    area2 = sum(verts[i][0] * verts[(i + 1) % n][1] - verts[(i + 1) % n][0] * verts[i][1]
+                for i in range(n))
+    if abs(area2) < 1e-12:
+        raise c.fail(fld, "must enclose a non-zero area", [list(v) for v in verts])
 
 
 def _obstacle(c: _Checker, raw: Any, fld: str, w: float, h: float) -> Obstacle:

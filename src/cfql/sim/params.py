@@ -20,21 +20,25 @@ Table = tuple[tuple[float, float, float], ...]
 # 0.05 * (1 - 100/1023) = 4.51 cm, the paper's "far" threshold.
 DEFAULT_IR_TABLE: Table = ((0.0, 1023.0, 0.0), (0.05, 0.0, 0.01))
 
-# Rising light table (irradiance -> ADC value). Irradiance is in units of the
-# light's intensity per square metre (attenuation 1/(a1 + a3 d^2)). The row at
-# E = 27.0 -> 300 puts the paper's stop rule "both light > 300" at about
-# 0.15 m from the light for a robot facing it (the goal radius of the
-# reference arena); the logarithmic spacing of the lower rows keeps readings
-# distinct and left/right different over the whole 1 m arena, where the
-# irradiance falls to about 0.2. See docs/simulator.md for the derivation.
+# Rising light table (irradiance -> ADC value). Irradiance E is in units of
+# the light's intensity per square metre (attenuation 1/(a1 + a3 d^2) with the
+# arena defaults a1 = 0.001, a3 = 1, ambient 0.05). A robot facing the light
+# from 0.15 m (the reference goal radius, measured from the body centre) has
+# E = 35.05 on its weaker light sensor, so the row E = 35.1 -> 300 makes the
+# paper's stop rule "both light > 300" hold only closer than about 0.15 m.
+# Below that row the output is logarithmic in E (about 42 units per factor
+# of 3), so readings stay non-zero and differ left to right across a whole
+# 1 m arena, where E falls to about 0.03. See docs/simulator.md.
 DEFAULT_LIGHT_TABLE: Table = (
     (0.0, 0.0, 0.0),
-    (0.05, 20.0, 0.01),
-    (0.2, 50.0, 0.01),
-    (1.0, 100.0, 0.01),
-    (3.0, 150.0, 0.01),
-    (9.0, 220.0, 0.01),
-    (27.0, 300.0, 0.01),
+    (0.01, 5.0, 0.01),
+    (0.03, 40.0, 0.01),
+    (0.1, 85.0, 0.01),
+    (0.3, 127.0, 0.01),
+    (1.0, 169.0, 0.01),
+    (3.0, 212.0, 0.01),
+    (10.0, 254.0, 0.01),
+    (35.1, 300.0, 0.01),
     (100.0, 500.0, 0.01),
     (1000.0, 1023.0, 0.01),
 )

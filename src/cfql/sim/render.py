@@ -81,7 +81,7 @@ def render_arena(arena: Arena, out_png: str | os.PathLike[str],
                             zorder=5))
         ax.plot([sx, sx + 2 * robot_radius_m * math.cos(th)],
                 [sy, sy + 2 * robot_radius_m * math.sin(th)], color="#2b5797", lw=2, zorder=5)
-        ax.annotate(f"S{i}", (sx, sy), xytext=(6, 6), textcoords="offset points",
+        ax.annotate(f"S{i}", (sx, sy), xytext=(-10, -20), textcoords="offset points",
                     fontsize=10, color="#2b5797", weight="bold", zorder=7)
 
     used: set[str] = set()

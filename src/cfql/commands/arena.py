@@ -1,0 +1,55 @@
+"""``cfql arena``: check an arena file, or draw it to a PNG.
+
+``cfql arena check FILE`` validates FILE fully and prints a one-line summary
+(exit 0), or prints one line naming the bad field (exit 2).
+``cfql arena show FILE --out PNG`` draws walls, obstacles, the light, the goal
+circle and the start poses.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    """Add the ``arena`` command and its ``check`` / ``show`` sub-commands."""
+    p = sub.add_parser("arena", help="check or draw an arena file", description=__doc__)
+    actions = p.add_subparsers(dest="arena_command", metavar="ACTION",
+                               parser_class=type(p))
+    actions.required = True
+    check = actions.add_parser("check", help="validate an arena file and summarise it",
+                               description="Validate an arena TOML file (DESIGN.md §4).")
+    check.add_argument("file", help="arena TOML file")
+    check.set_defaults(func=run_check)
+    show = actions.add_parser("show", help="draw an arena to a PNG",
+                              description="Draw an arena (obstacles, light, goal, starts).")
+    show.add_argument("file", help="arena TOML file")
+    show.add_argument("--out", required=True, help="output PNG file")
+    show.add_argument("--title", help="figure title (default: the arena name)")
+    show.set_defaults(func=run_show)
+
+
+def run_check(args: argparse.Namespace) -> int:
+    """Validate ``args.file`` and print its summary."""
+    from cfql.sim.arena import load_arena
+
+    arena = load_arena(args.file)
+    print(f"{args.file}: ok ({arena.summary()})")
+    return 0
+
+
+def run_show(args: argparse.Namespace) -> int:
+    """Render ``args.file`` to ``args.out``."""
+    from cfql.errors import InputError
+    from cfql.sim.arena import load_arena
+    from cfql.sim.render import render_arena
+
+    if not str(args.out).lower().endswith(".png"):
+        raise InputError(f"--out {args.out}: must be a .png file")
+    if os.path.isdir(args.out):
+        raise InputError(f"--out {args.out}: is a folder, not a file")
+    arena = load_arena(args.file)
+    render_arena(arena, args.out, title=args.title)
+    print(f"wrote {args.out}")
+    return 0
