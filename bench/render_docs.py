@@ -73,11 +73,13 @@ def render(mcu: dict[str, Any], host: dict[str, Any], profile: dict[str, Any]) -
     else:
         lines += [f"Median of {py['repeats']} replays of the trace; the batch holds "
                   f"{py['batch_robots']} robots.", "",
-                  "| controller | `Robot.step` ns/step | `RobotBatch.step` ns per robot-step |",
+                  "| step | `Robot.step` ns/step | `RobotBatch.step` ns per robot-step |",
                   "|---|---:|---:|"]
-        for name in ("controller_ql", "controller_fql", "controller_cfql"):
+        for name in ("controller_ql", "controller_fql", "controller_cfql",
+                     "avoid_ql", "avoid_fql", "avoid_cfql"):
             if name in py:
-                lines.append(f"| {LABELS[name]} | {py[name]['robot_ns_per_step']} | "
+                label = LABELS.get(name, f"{name[6:].upper()} learner (avoid mode)")
+                lines.append(f"| {label} | {py[name]['robot_ns_per_step']} | "
                              f"{py[name]['batch_ns_per_robot_step']} |")
     sim = host.get("sim", {})
     lines += ["", "### Simulator throughput", ""]

@@ -8,6 +8,11 @@ recorded trace, divided by the number of (robot) steps, in nanoseconds:
   cost of the binding dominates).
 - ``batch_ns_per_robot_step``: ``RobotBatch(agent, N).step(X)`` with N robots all given the
   trace's reading (one C call per step for all robots), per robot and step.
+
+Rows ``controller_AGENT`` use navigation mode (the whole controller); rows ``avoid_AGENT``
+use ``mode="avoid"``, where the obstacle-avoidance learner (QL, FQL or CFQL) drives and
+learns at every step: the learner's step through the bindings, plus the robot wrapper's
+few comparisons (there is no separate learner binding yet).
 """
 
 from __future__ import annotations
@@ -52,18 +57,19 @@ def python_speed(trace: Path, repeats: int = REPEATS) -> dict[str, Any]:
     rows = [x for x in xs]
     batches = [np.ascontiguousarray(np.broadcast_to(x, (BATCH, 4))) for x in xs]
     out: dict[str, Any] = {"repeats": repeats, "trace_steps": len(xs), "batch_robots": BATCH}
-    for agent in AGENTS:
-        def single(agent: str = agent) -> None:
-            robot = Robot(agent, seed=0)
+    for mode, agent in [(m, a) for m in ("navigate", "avoid") for a in AGENTS]:
+        def single(agent: str = agent, mode: str = mode) -> None:
+            robot = Robot(agent, mode=mode, seed=0)
             for x in rows:
                 robot.step(x)
 
-        def batch(agent: str = agent) -> None:
-            robots = RobotBatch(agent, BATCH, seeds=list(range(BATCH)))
+        def batch(agent: str = agent, mode: str = mode) -> None:
+            robots = RobotBatch(agent, BATCH, seeds=list(range(BATCH)), mode=mode)
             for x in batches:
                 robots.step(x)
 
-        out[f"controller_{agent}"] = {
+        key = f"controller_{agent}" if mode == "navigate" else f"avoid_{agent}"
+        out[key] = {
             "robot_ns_per_step": round(_median_ns(single, repeats) / len(xs), 1),
             "batch_ns_per_robot_step": round(_median_ns(batch, repeats) / (len(xs) * BATCH), 2),
         }
