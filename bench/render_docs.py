@@ -51,7 +51,8 @@ def render(mcu: dict[str, Any], host: dict[str, Any], profile: dict[str, Any]) -
              f"sha256 `{b['trace_sha256'][:16]}…`). Host: {m.get('cpu', '?')}, "
              f"{m.get('cores', '?')} cores, {m.get('os', '?')}; {m.get('gcc', '?')}; "
              f"{m.get('avr_gcc', '?')}; libsimavr {m.get('libsimavr', '?')}; "
-             f"Python {m.get('python', '?')}.",
+             f"Python {m.get('python', '?')}; 1-minute load average when the host part "
+             f"started: {m.get('load_average_1min_at_start', '?')}.",
              "",
              "Empty-step overhead subtracted from every cycle count: "
              + ", ".join(f"{k} {v} cycles" for k, v in b["overhead_cycles"].items()) + ".",

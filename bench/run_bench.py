@@ -218,6 +218,8 @@ def machine_info() -> dict[str, Any]:
         "gcc": tool_version(["gcc", "--version"]),
         "avr_gcc": tool_version(["avr-gcc", "--version"]),
         "libsimavr": simavr,
+        # Other work on a shared machine slows the host figures; this says how busy it was.
+        "load_average_1min_at_start": round(os.getloadavg()[0], 2),
     }
 
 
