@@ -33,6 +33,25 @@ def render_arena(arena: Arena, out_png: str | os.PathLike[str],
     Args:
         arena: The arena to draw.
         out_png: Output file; written atomically (never half-written).
+        trajectories, behaviours, title, robot_radius_m: As in :func:`render_png`.
+
+    Raises:
+        InputError: Inconsistent trajectories/behaviours or an unwritable output folder.
+    """
+    out = os.fspath(out_png)
+    parent = os.path.dirname(out) or "."
+    if not os.path.isdir(parent):
+        raise InputError(f"{out}: output folder {parent} does not exist")
+    atomic_write_bytes(out, render_png(arena, trajectories, behaviours, title, robot_radius_m))
+
+
+def render_png(arena: Arena, trajectories: Sequence[Any] | None = None,
+               behaviours: Sequence[Any] | None = None,
+               title: str | None = None, robot_radius_m: float = 0.0285) -> bytes:
+    """The picture of :func:`render_arena` as PNG bytes.
+
+    Args:
+        arena: The arena to draw.
         trajectories: Optional list of (T, 2) or (T, 3) arrays of [x_m, y_m(, heading_rad)].
         behaviours: Optional list (one per trajectory) of (T,) arrays of behaviour names in
             ``{"avoid", "stop", "seek", "wander"}``; segment t..t+1 takes the colour of t.
@@ -40,7 +59,7 @@ def render_arena(arena: Arena, out_png: str | os.PathLike[str],
         robot_radius_m: Radius in metres of the start-pose markers.
 
     Raises:
-        InputError: Inconsistent trajectories/behaviours or an unwritable output folder.
+        InputError: Inconsistent trajectories/behaviours.
     """
     import matplotlib
 
@@ -51,10 +70,6 @@ def render_arena(arena: Arena, out_png: str | os.PathLike[str],
     from matplotlib.patches import Circle, Rectangle
     from matplotlib.patches import Polygon as MplPolygon
 
-    out = os.fspath(out_png)
-    parent = os.path.dirname(out) or "."
-    if not os.path.isdir(parent):
-        raise InputError(f"{out}: output folder {parent} does not exist")
     trajectories = list(trajectories or [])
     if behaviours is not None and len(behaviours) != len(trajectories):
         raise InputError(f"render: {len(behaviours)} behaviour lists for "
@@ -130,4 +145,4 @@ def render_arena(arena: Arena, out_png: str | os.PathLike[str],
     fig.tight_layout()
     buf = io.BytesIO()
     fig.savefig(buf, format="png")
-    atomic_write_bytes(out, buf.getvalue())
+    return buf.getvalue()

@@ -97,6 +97,16 @@ class World:
         self._noise = _Draws(self.rng, n, 4) if sensor_noise else None
         self._slip = _Draws(self.rng, n, 2) if p.slip_noise else None
 
+    def reseed(self, rng: np.random.Generator) -> None:
+        """Take all further noise from ``rng`` (drops any buffered draws of the old one)."""
+        if rng is None and self.params.noisy:
+            raise ValueError("World.reseed needs a numpy.random.Generator when noise is on")
+        self.rng = rng
+        if self._noise is not None:
+            self._noise = _Draws(rng, self.n_robots, 4)
+        if self._slip is not None:
+            self._slip = _Draws(rng, self.n_robots, 2)
+
     # Pickling: the cffi scene is rebuilt from the arena and parameters.
     def __getstate__(self) -> dict[str, Any]:
         state = {k: v for k, v in self.__dict__.items() if not k.startswith("_")}
