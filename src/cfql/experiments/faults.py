@@ -1,0 +1,413 @@
+"""Sensor faults: how each learner copes with noisier sensors and broken ones (issue 7).
+
+For each learner (QL, FQL, CFQL) and each condition below, two batched experiments run over the
+same seeds, with the controller learning online exactly as in ``cfql navigate`` / ``cfql learn``:
+
+* **navigation** — the full subsumption controller from each of the arena's starts, for at most
+  ``nav_steps`` control steps; a run succeeds when the stop behaviour is active with the robot's
+  centre within the goal radius of the light (the rule of
+  :func:`cfql.experiments.runs.navigate_run`);
+* **obstacle avoidance** — the OA behaviour drives and learns for ``avoid_steps`` iterations
+  (paper Figs. 11-12, 18-19, 23-24), start ``seed % len(starts)`` as in ``cfql learn``.
+
+Conditions (the fault sits between ``World.sense()`` and the controller step, so the simulator
+stays truthful and only the controller's view is damaged):
+
+=====================  ==========================================================================
+``noise_x1``           default :class:`~cfql.sim.SimParams` noise (IR / light lookup-table noise
+                       column and wheel slip), the reference condition
+``noise_x2``           every noise field scaled by 2 (slip capped at 0.95)
+``noise_x5``           every noise field scaled by 5 (slip capped at 0.95)
+``ir_left_stuck_0``    the left IR sensor always reads 0 (a dead or disconnected sensor)
+``ir_left_stuck_max``  the left IR sensor always reads ``adc_max`` = 1023 (a shorted sensor)
+``light_left_dead``    the left light sensor always reads 0
+=====================  ==========================================================================
+
+Measures: navigation success rate and collisions per run; accumulated OA reward over the avoid
+run, on the QL/FQL scale (``-1/0/+1``, DESIGN.md §2) and computed from the **true** IR readings,
+so a controller that is blind to an obstacle is not credited for it; and collisions in that run.
+Rewards the controller *learns from* come from the damaged readings, as on a real robot.
+
+Which learner degrades least: for each learner, the mean over the five non-reference conditions of
+the drop from ``noise_x1`` in success rate (percentage points) and in median accumulated OA reward.
+The verdict uses the *relative* drop, ``1 - mean(success under a fault) / success under
+noise_x1``, so a learner is not favoured for having little to lose: among the learners that
+succeed at all under ``noise_x1``, the smallest relative drop wins, ties broken by the smaller
+reward drop; if no learner succeeds under ``noise_x1``, the smallest reward drop decides.
+
+All randomness comes from ``numpy.random.SeedSequence(seed)`` streams: the simulator's noise
+generator of a condition is the same for every learner (common random numbers), and robot ``i``
+uses controller seed ``i``, so the result is a pure function of (arena, seeds, budgets).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, replace
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from cfql.controller import BEHAVIOURS, RobotBatch
+from cfql.sim import SimParams, World, load_arena
+
+Table = tuple[tuple[float, float, float], ...]
+
+LEARNERS = ("ql", "fql", "cfql")
+CONDITIONS = (
+    "noise_x1",
+    "noise_x2",
+    "noise_x5",
+    "ir_left_stuck_0",
+    "ir_left_stuck_max",
+    "light_left_dead",
+)
+#: Human-readable labels of the conditions, for the table and the figure.
+LABELS = {
+    "noise_x1": "noise ×1 (default)",
+    "noise_x2": "noise ×2",
+    "noise_x5": "noise ×5",
+    "ir_left_stuck_0": "left IR stuck at 0",
+    "ir_left_stuck_max": "left IR stuck at 1023",
+    "light_left_dead": "left light dead (0)",
+}
+_STOP = BEHAVIOURS.index("stop")
+#: Spawn key of the simulator noise streams of this experiment.
+_SPAWN = 7
+
+
+@dataclass(frozen=True)
+class FaultsConfig:
+    """What ``cfql faults`` runs.
+
+    Attributes:
+        arena: Arena TOML file.
+        seeds: Seeds per learner and condition (robot ``i`` uses seed ``i``).
+        nav_steps: Step budget of each navigation run (control steps of 32 ms).
+        avoid_steps: Iterations of each obstacle-avoidance run (paper: 1000).
+        base_seed: Root of the simulator noise streams.
+        quick: Whether this is a ``--quick`` run (recorded in the output).
+    """
+
+    arena: str
+    seeds: int = 20
+    nav_steps: int = 6000
+    avoid_steps: int = 1000
+    base_seed: int = 0
+    quick: bool = False
+
+
+def scaled_noise(params: SimParams, factor: float) -> SimParams:
+    """``params`` with every noise field multiplied by ``factor``.
+
+    Scales the relative-noise column of the IR and light lookup tables and the wheel slip
+    (capped at 0.95 because :class:`SimParams` requires slip < 1).
+    """
+    def scale(table: Table) -> Table:
+        return tuple((x, y, n * factor) for x, y, n in table)
+
+    return replace(
+        params,
+        slip_noise=min(params.slip_noise * factor, 0.95),
+        ir_table=scale(params.ir_table),
+        light_table=scale(params.light_table),
+    )
+
+
+def sim_params(condition: str, base: SimParams | None = None) -> SimParams:
+    """Simulator parameters of a condition (noise scaled for ``noise_x*``, else the defaults)."""
+    base = base or SimParams()
+    factor = {"noise_x2": 2.0, "noise_x5": 5.0}.get(condition, 1.0)
+    return scaled_noise(base, factor) if factor != 1.0 else base
+
+
+def fault_transform(condition: str, adc_max: int = 1023) -> Callable[[np.ndarray], np.ndarray]:
+    """The function that damages an ``(n, 4)`` reading ``[ir_l, ir_r, light_l, light_r]``.
+
+    Returns a function that returns a new array and never modifies its argument.
+    """
+    if condition not in CONDITIONS:
+        raise ValueError(f"condition must be one of {CONDITIONS} (got {condition!r})")
+    column, value = {
+        "ir_left_stuck_0": (0, 0),
+        "ir_left_stuck_max": (0, adc_max),
+        "light_left_dead": (2, 0),
+    }.get(condition, (None, None))
+
+    def damage(sensors: np.ndarray) -> np.ndarray:
+        out = np.array(sensors, dtype=np.uint16, copy=True)
+        if column is not None:
+            out[:, column] = value
+        return out
+
+    return damage
+
+
+def _noise_rng(cfg: FaultsConfig, condition: str, experiment: int) -> np.random.Generator:
+    key = (_SPAWN, CONDITIONS.index(condition), experiment)
+    return np.random.default_rng(np.random.SeedSequence(cfg.base_seed, spawn_key=key))
+
+
+def _oa_reward_true(sensors: np.ndarray) -> np.ndarray:
+    """The paper's OA reward (+1 / 0 / -1, threshold 100) of the true IR readings, per robot."""
+    far = (sensors[:, 0] <= 100).astype(np.int64) + (sensors[:, 1] <= 100).astype(np.int64)
+    return far - 1
+
+
+def _check_outputs(agent: str, wheels: np.ndarray, behaviours: np.ndarray, limit: int) -> None:
+    # "The controller keeps running": every step must give a legal command and behaviour.
+    if wheels.shape[1] != 2 or np.abs(wheels.astype(np.int64)).max(initial=0) > limit:
+        raise RuntimeError(f"{agent}: wheel command beyond +-{limit} under a sensor fault")
+    if behaviours.max(initial=0) >= len(BEHAVIOURS):
+        raise RuntimeError(f"{agent}: unknown behaviour index under a sensor fault")
+
+
+def navigation(cfg: FaultsConfig, agent: str, condition: str) -> dict[str, Any]:
+    """Batched navigation runs of one learner under one condition (all seeds x all starts).
+
+    Returns:
+        ``success_rate`` (0..1), ``collisions_mean`` (per run), ``steps_median`` (of the
+        successful runs, ``None`` if none), ``runs``, ``controller_steps`` (steps executed).
+    """
+    arena = load_arena(cfg.arena)
+    params = sim_params(condition)
+    n_starts = len(arena.starts)
+    n = cfg.seeds * n_starts
+    world = World(arena, n_robots=n, params=params, rng=_noise_rng(cfg, condition, 0))
+    start_index = np.tile(np.arange(n_starts), cfg.seeds)
+    world.reset_to_start(start_index)
+    seeds = np.repeat(np.arange(cfg.seeds), n_starts)
+    robot = RobotBatch(agent, n, [int(s) for s in seeds], mode="navigate")
+    damage = fault_transform(condition, params.adc_max)
+    lx, ly = arena.light_position_m
+    goal2 = arena.goal_radius_m**2
+    done = np.zeros(n, dtype=bool)
+    steps_to_goal = np.full(n, -1, dtype=np.int64)
+    collisions_at_done = np.zeros(n, dtype=np.int64)
+    executed = 0
+    for t in range(cfg.nav_steps):
+        wheels, behaviours, _ = robot.step(damage(world.sense()))
+        _check_outputs(agent, wheels, behaviours, params.speed_limit)
+        executed += n
+        pose = world.poses
+        at_goal = (pose[:, 0] - lx) ** 2 + (pose[:, 1] - ly) ** 2 <= goal2
+        new = ~done & (behaviours == _STOP) & at_goal
+        steps_to_goal[new] = t + 1
+        collisions_at_done[new] = world.collisions[new]
+        done |= new
+        if done.all():
+            break
+        # Robots that arrived stay where they stopped.
+        wheels[done] = 0
+        world.step(wheels)
+    collisions = np.where(done, collisions_at_done, world.collisions)
+    ok = steps_to_goal[done]
+    return {
+        "runs": int(n),
+        "success_rate": float(done.mean()),
+        "collisions_mean": float(collisions.mean()),
+        "steps_median": None if ok.size == 0 else float(np.median(ok)),
+        "controller_steps": int(executed),
+    }
+
+
+def avoidance(cfg: FaultsConfig, agent: str, condition: str) -> dict[str, Any]:
+    """Batched obstacle-avoidance learning of one learner under one condition (one run a seed).
+
+    Returns:
+        ``accumulated.{median, mean, min, max}`` of the accumulated OA reward (paper scale,
+        true readings), ``collisions_mean``, ``runs``, ``controller_steps``.
+    """
+    arena = load_arena(cfg.arena)
+    params = sim_params(condition)
+    n = cfg.seeds
+    world = World(arena, n_robots=n, params=params, rng=_noise_rng(cfg, condition, 1))
+    world.reset_to_start(np.arange(n) % len(arena.starts))
+    robot = RobotBatch(agent, n, list(range(n)), mode="avoid")
+    damage = fault_transform(condition, params.adc_max)
+    accumulated = np.zeros(n, dtype=np.int64)
+    # Iteration 0 acts; the reward of each action is that of the next (true) readings.
+    wheels, behaviours, _ = robot.step(damage(world.sense()))
+    executed = n
+    for _ in range(cfg.avoid_steps):
+        world.step(wheels)
+        sensors = world.sense()
+        accumulated += _oa_reward_true(sensors)
+        wheels, behaviours, _ = robot.step(damage(sensors))
+        _check_outputs(agent, wheels, behaviours, params.speed_limit)
+        executed += n
+    for which in ("avoid", "seek"):
+        q = robot.get_q_all(which)
+        if not np.all(np.isfinite(q)):
+            raise RuntimeError(f"{agent}: non-finite {which} q-values under {condition}")
+    return {
+        "runs": int(n),
+        "accumulated": {
+            "median": float(np.median(accumulated)),
+            "mean": float(np.mean(accumulated)),
+            "min": int(accumulated.min()),
+            "max": int(accumulated.max()),
+        },
+        "collisions_mean": float(world.collisions.mean()),
+        "controller_steps": int(executed),
+    }
+
+
+def degradation(results: dict[str, dict[str, Any]]) -> dict[str, Any]:
+    """Per learner, the mean drop from ``noise_x1`` over the other conditions, and the winner."""
+    drops: dict[str, dict[str, float]] = {}
+    for agent, per in results.items():
+        ref = per["noise_x1"]
+        others = [c for c in CONDITIONS if c != "noise_x1" and c in per]
+        if not others:
+            continue
+        sr = [100.0 * (ref["navigation"]["success_rate"] - per[c]["navigation"]["success_rate"])
+              for c in others]
+        rw = [ref["avoid"]["accumulated"]["median"] - per[c]["avoid"]["accumulated"]["median"]
+              for c in others]
+        ref_sr = ref["navigation"]["success_rate"]
+        kept = [per[c]["navigation"]["success_rate"] for c in others]
+        drops[agent] = {
+            "success_rate_drop_pp": float(np.mean(sr)),
+            "success_rate_relative_drop": (
+                float(1.0 - np.mean(kept) / ref_sr) if ref_sr > 0 else None
+            ),
+            "accumulated_reward_drop": float(np.mean(rw)),
+        }
+    for agent in drops:
+        drops[agent]["reference_success_rate"] = float(
+            results[agent]["noise_x1"]["navigation"]["success_rate"]
+        )
+    eligible = [a for a in drops if drops[a]["reference_success_rate"] > 0]
+    if eligible:
+        rule = ("smallest relative success-rate drop among the learners that succeed under "
+                "default noise")
+        least: str | None = min(
+            eligible,
+            key=lambda a: (drops[a]["success_rate_relative_drop"],
+                           drops[a]["accumulated_reward_drop"]),
+        )
+    elif drops:
+        rule = "no learner succeeds under noise_x1: smallest mean OA reward drop"
+        least = min(drops, key=lambda a: drops[a]["accumulated_reward_drop"])
+    else:
+        rule, least = "no conditions besides noise_x1", None
+    return {"per_learner": drops, "degrades_least": least, "rule": rule}
+
+
+def run_faults(
+    cfg: FaultsConfig,
+    learners: tuple[str, ...] = LEARNERS,
+    conditions: tuple[str, ...] = CONDITIONS,
+    progress: Callable[[str], None] | None = None,
+) -> dict[str, Any]:
+    """Run every (learner, condition) pair; the result is the content of ``faults.json``."""
+    results: dict[str, dict[str, Any]] = {}
+    for agent in learners:
+        results[agent] = {}
+        for condition in conditions:
+            if progress is not None:
+                progress(f"{agent} {condition}")
+            results[agent][condition] = {
+                "navigation": navigation(cfg, agent, condition),
+                "avoid": avoidance(cfg, agent, condition),
+            }
+    arena = load_arena(cfg.arena)
+    return {
+        "config": {
+            "arena": arena.name,
+            "arena_file": str(cfg.arena),
+            "seeds": cfg.seeds,
+            "starts": len(arena.starts),
+            "nav_steps": cfg.nav_steps,
+            "avoid_steps": cfg.avoid_steps,
+            "base_seed": cfg.base_seed,
+            "quick": cfg.quick,
+        },
+        "conditions": {c: LABELS[c] for c in conditions},
+        "results": results,
+        "degradation": degradation(results),
+    }
+
+
+def faults_markdown(doc: dict[str, Any]) -> str:
+    """The ``faults.md`` table of a :func:`run_faults` result."""
+    cfg = doc["config"]
+    lines = [
+        "# Sensor faults",
+        "",
+        f"Arena `{cfg['arena']}`, {cfg['seeds']} seeds; navigation: {cfg['starts']} starts x "
+        f"{cfg['seeds']} seeds, at most {cfg['nav_steps']} steps; obstacle avoidance: "
+        f"{cfg['avoid_steps']} iterations per seed. Accumulated OA reward on the QL/FQL scale "
+        "(-1/0/+1) from the true IR readings; collisions per run."
+        + (" Quick run." if cfg["quick"] else ""),
+        "",
+        "| learner | condition | success rate | nav. collisions | OA reward median | "
+        "OA reward mean | OA collisions |",
+        "|---|---|---:|---:|---:|---:|---:|",
+    ]
+    for agent, per in doc["results"].items():
+        for condition, r in per.items():
+            nav, av = r["navigation"], r["avoid"]
+            lines.append(
+                f"| {agent.upper()} | {doc['conditions'][condition]} | "
+                f"{100 * nav['success_rate']:.1f} % | {nav['collisions_mean']:.2f} | "
+                f"{av['accumulated']['median']:.1f} | {av['accumulated']['mean']:.1f} | "
+                f"{av['collisions_mean']:.2f} |"
+            )
+    deg = doc["degradation"]
+    lines += [
+        "",
+        "Mean drop from the default-noise condition over the five other conditions:",
+        "",
+        "| learner | success rate, default noise | success rate drop (pp) | relative drop | "
+        "OA reward median drop |",
+        "|---|---:|---:|---:|---:|",
+    ]
+    for agent, d in deg["per_learner"].items():
+        rel = d["success_rate_relative_drop"]
+        lines.append(
+            f"| {agent.upper()} | {100 * d['reference_success_rate']:.1f} % | "
+            f"{d['success_rate_drop_pp']:.1f} | {'-' if rel is None else f'{100 * rel:.0f} %'} | "
+            f"{d['accumulated_reward_drop']:.1f} |"
+        )
+    if deg["degrades_least"] is not None:
+        lines += ["", f"**{deg['degrades_least'].upper()} degrades least** ({deg['rule']})."]
+    return "\n".join(lines) + "\n"
+
+
+def faults_figure(doc: dict[str, Any], path: Path) -> None:
+    """A two-panel bar chart (success rate, median accumulated OA reward) per condition."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    agents = list(doc["results"])
+    conditions = list(doc["conditions"])
+    x = np.arange(len(conditions))
+    width = 0.8 / max(len(agents), 1)
+    fig, axes = plt.subplots(1, 2, figsize=(12, 4.2))
+    for i, agent in enumerate(agents):
+        per = doc["results"][agent]
+        sr = [100 * per[c]["navigation"]["success_rate"] for c in conditions]
+        rw = [per[c]["avoid"]["accumulated"]["median"] for c in conditions]
+        axes[0].bar(x + (i - (len(agents) - 1) / 2) * width, sr, width, label=agent.upper())
+        axes[1].bar(x + (i - (len(agents) - 1) / 2) * width, rw, width, label=agent.upper())
+    labels = [doc["conditions"][c] for c in conditions]
+    axes[0].set_ylabel("navigation success rate (%)")
+    axes[0].set_ylim(0, 105)
+    axes[1].set_ylabel(f"accumulated OA reward, {doc['config']['avoid_steps']} iterations")
+    for ax in axes:
+        ax.set_xticks(x)
+        ax.set_xticklabels(labels, rotation=25, ha="right", fontsize=8)
+        ax.grid(axis="y", alpha=0.3)
+        ax.legend(fontsize=8)
+    fig.suptitle(
+        f"Sensor faults ({doc['config']['seeds']} seeds, arena {doc['config']['arena']})"
+    )
+    fig.tight_layout()
+    # A fixed creation date keeps the PNG bytes a pure function of the data.
+    fig.savefig(path, dpi=110, metadata={"Software": None})
+    plt.close(fig)
