@@ -64,7 +64,10 @@ ROBOTS = {"ql": 0, "fql": 1, "cfql": 2}
 
 def record(steps: int, seed: int, arena: str, starts: list[int], robot_name: str) -> list[str]:
     """Run the closed loop for ``steps`` steps from each start; the CSV lines (header first)."""
-    sys.path.insert(0, str(ROOT / "src"))
+    try:
+        import cfql.sim  # noqa: F401, PLC0415
+    except ImportError:
+        sys.path.insert(0, str(ROOT / "src"))  # Not installed: use the tree's (built) copy.
     from cfql.sim import SimParams, World, load_arena, resolve_arena  # noqa: PLC0415
 
     rng = np.random.default_rng(seed)
