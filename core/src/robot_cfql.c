@@ -23,11 +23,12 @@ void cfql_seek_prior_cql(cfql_cql_t *q, uint16_t bonus)
     uint16_t *row = &q->q[0][0];
     uint8_t s, dir = 0u;
     for (s = 0u; s < CFQL_STATES; s++) {
-        row[0] = 0u;
-        row[1] = 0u;
-        row[2] = 0u;
-        /* Direction 0 = right brighter -> turn right (action 2). */
-        row[2u - dir] = bonus;
+        /* Direction 0 = right brighter -> turn right (action 2); 1 =
+         * balanced -> forward; 2 = left brighter -> turn left. Constant
+         * indices only, for the same reason as above. */
+        row[CFQL_ACTION_LEFT] = (dir == 2u) ? bonus : 0u;
+        row[CFQL_ACTION_FORWARD] = (dir == 1u) ? bonus : 0u;
+        row[CFQL_ACTION_RIGHT] = (dir == 0u) ? bonus : 0u;
         dir = (uint8_t)((dir == 2u) ? 0u : (dir + 1u));
         row += CFQL_ACTIONS;
     }
@@ -47,7 +48,7 @@ cfql_robot_cfql_params_t cfql_robot_cfql_default_params(void)
     /* About 5 % exploration, as in the float robots (13 / 256). */
     p.seek.epsilon = 13u;
     p.seek.seed = 3u;
-    p.seek_speed = 50u;
+    cfql_seek_actions(p.seek_actions, 50);
     p.seek_prior = CFQL_SEEK_PRIOR_CQL_DEFAULT;
     return p;
 }
@@ -58,11 +59,11 @@ int cfql_robot_cfql_init(cfql_robot_cfql_t *r, const cfql_robot_cfql_params_t *p
     if (r == NULL || p == NULL) {
         return CFQL_ERR_NULL;
     }
-    if (p->mode > (uint8_t)CFQL_MODE_SEEK || p->learning > 1u ||
-        p->seek_speed > (uint8_t)CFQL_SPEED_LIMIT) {
+    if (p->mode > (uint8_t)CFQL_MODE_SEEK || p->learning > 1u) {
         return CFQL_ERR_PARAM;
     }
-    if ((rc = cfql_seek_check_params(&p->seek_enc)) != CFQL_OK) {
+    if ((rc = cfql_check_wheel_pairs(p->seek_actions)) != CFQL_OK ||
+        (rc = cfql_seek_check_params(&p->seek_enc)) != CFQL_OK) {
         return rc;
     }
     r->p = *p;
@@ -84,12 +85,19 @@ int cfql_robot_cfql_init(cfql_robot_cfql_t *r, const cfql_robot_cfql_params_t *p
     return CFQL_OK;
 }
 
-/* Seek wheel pair of an action index: the non-negative set of Fig. 9. */
-static cfql_wheels_t seek_wheels(uint8_t action, uint8_t v)
+/* Seek wheel pair of an action index. Explicit branches: indexing the pair
+ * table by a variable makes avr-gcc scale the index with a multiplication. */
+static cfql_wheels_t seek_wheels(const int16_t actions[CFQL_ACTIONS][2], uint8_t action)
 {
+    const int16_t *row = actions[CFQL_ACTION_LEFT];
     cfql_wheels_t w;
-    w.left = (action == (uint8_t)CFQL_ACTION_LEFT) ? 0 : (int16_t)v;
-    w.right = (action == (uint8_t)CFQL_ACTION_RIGHT) ? 0 : (int16_t)v;
+    if (action == (uint8_t)CFQL_ACTION_FORWARD) {
+        row = actions[CFQL_ACTION_FORWARD];
+    } else if (action == (uint8_t)CFQL_ACTION_RIGHT) {
+        row = actions[CFQL_ACTION_RIGHT];
+    }
+    w.left = row[0];
+    w.right = row[1];
     return w;
 }
 
@@ -134,7 +142,7 @@ uint8_t cfql_robot_cfql_step(cfql_robot_cfql_t *r, const cfql_sensors_t *s,
         a = r->p.learning ? cfql_cql_act(&r->seek, seek_in[0], seek_in[1])
                           : cfql_cql_greedy(&r->seek, cfql_cql_state(&r->seek, seek_in[0],
                                                                       seek_in[1]));
-        *out = seek_wheels(a, r->p.seek_speed);
+        *out = seek_wheels(r->p.seek_actions, a);
         break;
     case CFQL_BEHAVIOUR_STOP:
         *out = cfql_stop_output();
@@ -152,13 +160,13 @@ void cfql_robot_cfql_step_batch(cfql_robot_cfql_t *robots, size_t n,
                                 const uint16_t *sensors, int16_t *wheels,
                                 uint8_t *behaviours, int8_t *rewards_paper)
 {
-    size_t i;
     cfql_sensors_t s;
     cfql_wheels_t w;
     cfql_robot_cfql_t *r = robots;
-    /* Pointer walks instead of robots[i]: indexing an array of structs by a
-     * variable multiplies by sizeof on targets without a multiplier. */
-    for (i = 0u; i < n; i++) {
+    /* Pointer walks and a count-down instead of robots[i] and i < n:
+     * indexing an array of structs, or forming its end pointer, multiplies
+     * by sizeof on targets without a multiplier. */
+    for (; n > 0u; n--) {
         uint8_t b;
         s.ir[0] = sensors[0];
         s.ir[1] = sensors[1];

@@ -136,7 +136,7 @@ static void test_params(void)
     pc.seek.alpha_shift = 16;
     CHECK(cfql_robot_cfql_init(&rc, &pc) == CFQL_ERR_PARAM);
     pc = cfql_robot_cfql_default_params();
-    pc.seek_speed = 101;
+    pc.seek_actions[2][0] = 101;
     CHECK(cfql_robot_cfql_init(&rc, &pc) == CFQL_ERR_PARAM);
     pc = cfql_robot_cfql_default_params();
     pc.wander.speed = -101;

@@ -25,6 +25,8 @@ typedef struct {
     uint16_t avoid_level;
     cfql_wander_params_t wander;
     cfql_seek_params_t seek_enc;
+    int16_t avoid_actions[3][2];
+    int16_t seek_actions[3][2];
     float seek_prior;
     ...;
 } cfql_robot_ql_params_t;
@@ -35,6 +37,7 @@ typedef struct {
     uint16_t avoid_level;
     cfql_wander_params_t wander;
     cfql_seek_params_t seek_enc;
+    int16_t seek_actions[3][2];
     float seek_prior;
     ...;
 } cfql_robot_fql_params_t;
@@ -45,7 +48,7 @@ typedef struct {
     uint16_t avoid_level;
     cfql_wander_params_t wander;
     cfql_seek_params_t seek_enc;
-    uint8_t seek_speed;
+    int16_t seek_actions[3][2];
     uint16_t seek_prior;
     ...;
 } cfql_robot_cfql_params_t;

@@ -71,7 +71,7 @@ _BUILDS: dict[str, _Build] = {
 }
 
 #: Robot-level parameter names (fields of ``cfql_robot_*_params_t``).
-_TOP_FIELDS = ("avoid_level", "seek_prior", "seek_speed")
+_TOP_FIELDS = ("avoid_level", "seek_prior", "seek_actions", "avoid_actions")
 #: Search-target encoding parameters, keyword -> field of ``seek_enc``.
 _SEEK_ENC = {
     "seek_level": "level",
@@ -165,8 +165,12 @@ def _make_params(
         pass
     for key, value in overrides.items():
         if key in _TOP_FIELDS:
-            if key == "seek_speed" and agent != "cfql":
-                raise ValueError("seek_speed is a parameter of the cfql robot only")
+            if key == "avoid_actions" and agent != "ql":
+                # FQL's actions are a learner parameter (avoid_actions below); CFQL's are fixed.
+                if agent == "cfql":
+                    raise ValueError("the cfql robot's avoid actions are fixed (Fig. 9)")
+                _set_field(learner("avoid"), "actions", value, key)
+                continue
             _set_field(p, key, value, key)
         elif key in _SEEK_ENC:
             _set_field(p.seek_enc, _SEEK_ENC[key], value, key)
@@ -220,7 +224,8 @@ class RobotBatch:
         mode: ``"navigate"``, ``"avoid"`` or ``"seek"``.
         learning: ``False`` freezes the learners (greedy actions, no updates).
         **overrides: Parameter overrides applied to every robot: ``avoid_level``,
-            ``seek_prior``, ``seek_speed`` (cfql), ``seek_level``, ``seek_bright_low``,
+            ``seek_prior``, ``seek_actions`` (3 x (left, right)), ``avoid_actions`` (ql, fql),
+            ``seek_level``, ``seek_bright_low``,
             ``seek_bright_high``, ``seek_diff_band``, ``wander_<field>``, and learner parameter
             fields as ``avoid_<field>`` / ``seek_<field>`` (e.g. ``avoid_epsilon=0.1``,
             ``seek_alpha_shift=3``). Defaults and their sources are in docs/controller.md.

@@ -286,14 +286,14 @@ def test_bad_arguments_are_rejected() -> None:
     with pytest.raises(ValueError):
         Robot("ql", avoid_level=-1)
     with pytest.raises(ValueError):
-        Robot("ql", seek_speed=10)  # A cfql robot parameter.
+        Robot("cfql", avoid_actions=[[0, 50], [50, 50], [50, 0]])  # Fixed by Fig. 9.
     # Rejected by the C init (negative status codes).
     with pytest.raises(ValueError, match="rejected"):
         Robot("cfql", seek_bright_low=400)
     with pytest.raises(ValueError, match="rejected"):
         Robot("fql", wander_turn_shift=20)
     with pytest.raises(ValueError, match="rejected"):
-        Robot("cfql", seek_speed=101)
+        Robot("cfql", seek_actions=[[0, 50], [50, 50], [101, 0]])
     with pytest.raises(ValueError, match="rejected"):
         Robot("ql", seek_prior=float("nan"))
     robot = Robot("ql")

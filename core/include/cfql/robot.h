@@ -146,7 +146,7 @@ typedef struct {
     cfql_cfql_params_t avoid;
     cfql_seek_params_t seek_enc;
     cfql_cql_params_t seek;            /* low/high are forced to 0/1. */
-    uint8_t seek_speed;    /* Seek actions (0,v) (v,v) (v,0) with v = this. */
+    int16_t seek_actions[CFQL_ACTIONS][2];
     uint16_t seek_prior;   /* Initial q-value of the phototactic action. */
 } cfql_robot_cfql_params_t;
 
