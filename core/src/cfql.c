@@ -279,11 +279,13 @@ uint16_t cfql_cfql_rng_next(uint16_t *state)
     return x;
 }
 
-/* A uniform random action 0..2: the top two bits of a draw, 3 rejected. */
+/* A uniform random action 0..2: the low two bits of a fresh draw, 3
+ * rejected. (Not the top bits: gcc extracts those on the ATmega328P with
+ * a mul-by-4 trick, which the integer-only check rightly rejects.) */
 static uint8_t cfql_random_action(uint16_t *rng)
 {
     for (;;) {
-        uint8_t v = (uint8_t)(cfql_cfql_rng_next(rng) >> 14);
+        uint8_t v = (uint8_t)(cfql_cfql_rng_next(rng) & 3u);
         if (v < 3u) {
             return v;
         }

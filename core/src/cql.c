@@ -63,10 +63,31 @@ uint8_t cfql_cql_state(const cfql_cql_t *s, uint16_t in0, uint16_t in1)
     return (uint8_t)((uint8_t)(l0 + l0 + l0) + cfql_cql_level(in1, s->low, s->high));
 }
 
-/* The first q-value of a state's row (flat offset 3 state, by additions). */
+/* Flat offset 3 state of a row, by conditional additions of 3, 6, 12, 24
+ * for the bits of state: written as state + state + state, gcc turns it into
+ * a multiplication by 6 bytes, i.e. a __mulhi3 call on the ATtiny85. */
+static uint8_t cfql_cql_offset(uint8_t state)
+{
+    uint8_t off = 0u;
+    if ((state & 1u) != 0u) {
+        off = (uint8_t)(off + 3u);
+    }
+    if ((state & 2u) != 0u) {
+        off = (uint8_t)(off + 6u);
+    }
+    if ((state & 4u) != 0u) {
+        off = (uint8_t)(off + 12u);
+    }
+    if ((state & 8u) != 0u) {
+        off = (uint8_t)(off + 24u);
+    }
+    return off;
+}
+
+/* The first q-value of a state's row. */
 static const uint16_t *cfql_cql_row(const cfql_cql_t *s, uint8_t state)
 {
-    return &s->q[0][0] + (uint8_t)(state + state + state);
+    return &s->q[0][0] + cfql_cql_offset(state);
 }
 
 uint8_t cfql_cql_greedy(const cfql_cql_t *s, uint8_t state)
@@ -121,7 +142,7 @@ void cfql_cql_update(cfql_cql_t *s, uint8_t state, uint8_t action, uint8_t rewar
     }
     next = cfql_cql_row(s, next_state);
     best = next[cfql_cql_greedy(s, next_state)];
-    q = &s->q[0][0] + (uint8_t)((uint8_t)(state + state + state) + action);
+    q = &s->q[0][0] + (uint8_t)(cfql_cql_offset(state) + action);
     /* Eq. (1) with gamma max Q' = best - (best >> gamma_shift). */
     target = ((uint32_t)reward << CFQL_Q_SHIFT) + best -
              cfql_cql_shr32(best, (uint8_t)(s->shifts >> 4));
