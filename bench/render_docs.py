@@ -42,6 +42,18 @@ def _mcu_table(rows: dict[str, Any]) -> list[str]:
     return out
 
 
+def _flatten(d: dict[str, Any], prefix: str = "") -> dict[str, Any]:
+    """Nested dict -> {"a.b": value} (for showing another script's JSON as a table)."""
+    out: dict[str, Any] = {}
+    for k, v in d.items():
+        key = f"{prefix}{k}"
+        if isinstance(v, dict):
+            out.update(_flatten(v, key + "."))
+        elif not isinstance(v, list):
+            out[key] = v
+    return out
+
+
 def render(mcu: dict[str, Any], host: dict[str, Any], profile: dict[str, Any]) -> str:
     """The generated Markdown (between the markers)."""
     b = mcu["bench"]
@@ -96,6 +108,14 @@ def render(mcu: dict[str, Any], host: dict[str, Any], profile: dict[str, Any]) -
             lines.append(f"| {agent} | {r['loop_robot_steps_per_s']:.3g} | "
                          f"{r['controller_robot_steps_per_s']:.3g} | "
                          f"{r['simulator_robot_steps_per_s']:.3g} |")
+    only = host.get("sim_only")
+    if only is not None:
+        lines += ["", "Simulator alone (`bench/bench_sim.py`, controller excluded):", ""]
+        if "skipped" in only:
+            lines.append(f"Not measured: {only['skipped']}.")
+        else:
+            lines += ["| figure | value |", "|---|---|"]
+            lines += [f"| {k} | {v} |" for k, v in sorted(_flatten(only).items())]
     lines += ["", "### CFQL / FQL ratios", "", "| ratio (FQL cost / CFQL cost) | value |",
               "|---|---:|"]
     lines += [f"| {k} | {v} |" for k, v in host.get("ratios", {}).items()]

@@ -28,6 +28,7 @@ import re
 import statistics
 import subprocess
 import sys
+import tempfile
 from pathlib import Path
 from typing import Any
 
@@ -368,6 +369,21 @@ def sim_throughput(robots: int = 256, steps: int = 200, repeat: int = 3) -> dict
     return out
 
 
+def sim_only_throughput(repeats: int = 3) -> dict[str, Any]:
+    """The simulator's own figures from ``bench/bench_sim.py --json`` (controller excluded)."""
+    script = BENCH / "bench_sim.py"
+    if not script.exists():
+        return {"skipped": "bench/bench_sim.py does not exist"}
+    with tempfile.TemporaryDirectory() as tmp:
+        out = Path(tmp) / "sim.json"
+        proc = subprocess.run([sys.executable, str(script), "--repeats", str(repeats),
+                               "--json", str(out)], capture_output=True, text=True)
+        if proc.returncode != 0 or not out.exists():
+            tail = (proc.stderr.strip().splitlines() or ["no output"])[-1]
+            return {"skipped": f"bench/bench_sim.py failed: {tail[:300]}"}
+        return json.loads(out.read_text())
+
+
 def ratios(mcu: dict[str, Any], host: dict[str, Any]) -> dict[str, Any]:
     """CFQL / FQL cost ratios on each MCU and on the host (lower is better for CFQL)."""
     out: dict[str, Any] = {}
@@ -469,6 +485,7 @@ def main(argv: list[str] | None = None) -> int:
             host["c"] = host_c_speed(args.trace.resolve())
             host["python"] = host_python_speed(args.trace.resolve())
             host["sim"] = sim_throughput()
+            host["sim_only"] = sim_only_throughput()
             host["ratios"] = ratios(mcu, host)
             for name, r in host["c"].items():
                 print(f"host C  {name:<16} {r['ns_per_step_median']:>9.1f} ns/step")
