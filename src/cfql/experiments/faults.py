@@ -378,7 +378,8 @@ def faults_markdown(doc: dict[str, Any]) -> str:
 
 
 def faults_figure(doc: dict[str, Any], path: Path) -> None:
-    """A two-panel bar chart (success rate, median accumulated OA reward) per condition."""
+    """Three bar panels per condition: success rate, collisions per navigation run, and the mean
+    accumulated OA reward with min-max whiskers over the seeds."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -388,17 +389,26 @@ def faults_figure(doc: dict[str, Any], path: Path) -> None:
     conditions = list(doc["conditions"])
     x = np.arange(len(conditions))
     width = 0.8 / max(len(agents), 1)
-    fig, axes = plt.subplots(1, 2, figsize=(12, 4.2))
+    fig, axes = plt.subplots(1, 3, figsize=(16, 4.4))
     for i, agent in enumerate(agents):
         per = doc["results"][agent]
+        dx = x + (i - (len(agents) - 1) / 2) * width
         sr = [100 * per[c]["navigation"]["success_rate"] for c in conditions]
-        rw = [per[c]["avoid"]["accumulated"]["median"] for c in conditions]
-        axes[0].bar(x + (i - (len(agents) - 1) / 2) * width, sr, width, label=agent.upper())
-        axes[1].bar(x + (i - (len(agents) - 1) / 2) * width, rw, width, label=agent.upper())
-    labels = [doc["conditions"][c] for c in conditions]
+        col = [per[c]["navigation"]["collisions_mean"] for c in conditions]
+        acc = [per[c]["avoid"]["accumulated"] for c in conditions]
+        mean = np.array([a["mean"] for a in acc])
+        err = np.array([[m - a["min"] for m, a in zip(mean, acc, strict=True)],
+                        [a["max"] - m for m, a in zip(mean, acc, strict=True)]])
+        axes[0].bar(dx, sr, width, label=agent.upper())
+        axes[1].bar(dx, col, width, label=agent.upper())
+        axes[2].bar(dx, mean, width, yerr=err, capsize=2, label=agent.upper())
     axes[0].set_ylabel("navigation success rate (%)")
     axes[0].set_ylim(0, 105)
-    axes[1].set_ylabel(f"accumulated OA reward, {doc['config']['avoid_steps']} iterations")
+    axes[1].set_ylabel("collisions per navigation run")
+    axes[2].set_ylabel(
+        f"accumulated OA reward, {doc['config']['avoid_steps']} it. (mean, min-max)"
+    )
+    labels = [doc["conditions"][c] for c in conditions]
     for ax in axes:
         ax.set_xticks(x)
         ax.set_xticklabels(labels, rotation=25, ha="right", fontsize=8)
@@ -408,6 +418,6 @@ def faults_figure(doc: dict[str, Any], path: Path) -> None:
         f"Sensor faults ({doc['config']['seeds']} seeds, arena {doc['config']['arena']})"
     )
     fig.tight_layout()
-    # A fixed creation date keeps the PNG bytes a pure function of the data.
+    # No software/date metadata, so the PNG bytes are a pure function of the data.
     fig.savefig(path, dpi=110, metadata={"Software": None})
     plt.close(fig)
