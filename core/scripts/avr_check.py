@@ -89,7 +89,7 @@ GROUPS: list[Group] = [
     Group(
         "cfql",
         "core/scripts/avr/main_cfql.c",
-        ["core/src/cfql.c", "core/src/rewards.c"],
+        ["core/src/cfql.c"],
         [("cfql_cfql_t", "cfql/cfql.h", 64)],
         flash_target=2048,
     ),

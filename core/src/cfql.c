@@ -107,7 +107,7 @@ void cfql_cfql_membership(uint16_t ir, uint8_t mu[3])
     mu[seg + 1u] = t;
 }
 
-CFQL_INLINE cfql_cell_t cfql_cell(uint8_t pos0, uint8_t pos1)
+static cfql_cell_t cfql_cell(uint8_t pos0, uint8_t pos1)
 {
     cfql_cell_t c;
     c.off = 0u;
@@ -121,16 +121,12 @@ CFQL_INLINE cfql_cell_t cfql_cell(uint8_t pos0, uint8_t pos1)
     return c;
 }
 
-/* Flat q offset of firing rule j = 2a + b relative to the cell's first rule:
- * +9 for input 0's upper set (3 rules down), +3 for input 1's (1 rule). */
-#define CFQL_RULE_STEP(j) ((((j) & 2u) ? 9u : 0u) + (((j) & 1u) ? 3u : 0u))
-
-/* Whether firing rule j of a cell has a non-zero firing strength. */
-CFQL_INLINE uint8_t cfql_rule_fires(const cfql_cell_t *c, uint8_t j)
+/* Step from firing rule j's row to rule j + 1's: +3 (input 1's upper set)
+ * after j = 0 and 2, +6 (back to input 1's lower set, one set of input 0
+ * further) after j = 1: rows off, off + 3, off + 9, off + 12. */
+CFQL_INLINE uint8_t cfql_next_rule(uint8_t j)
 {
-    uint8_t t0_ok = ((j & 2u) != 0u) ? (uint8_t)(c->t0 != 0u) : (uint8_t)(c->t0 != CFQL_ONE);
-    uint8_t t1_ok = ((j & 1u) != 0u) ? (uint8_t)(c->t1 != 0u) : (uint8_t)(c->t1 != CFQL_ONE);
-    return (uint8_t)(t0_ok & t1_ok);
+    return ((j & 1u) != 0u) ? 6u : 3u;
 }
 
 /* floor(d * t / ONE) for t in 0..ONE by shift-add over the D bits of t,
@@ -160,7 +156,7 @@ static uint16_t cfql_scale(uint16_t d, uint8_t t)
 }
 
 /* a + (b - a) t / ONE without a sign: the lerp between two rules. */
-CFQL_INLINE uint16_t cfql_lerp(uint16_t a, uint16_t b, uint8_t t)
+static uint16_t cfql_lerp(uint16_t a, uint16_t b, uint8_t t)
 {
     if (b >= a) {
         return (uint16_t)(a + cfql_scale((uint16_t)(b - a), t));
@@ -217,8 +213,7 @@ CFQL_INLINE uint16_t cfql_pick(const uint16_t *row, uint8_t code)
 
 /* The global action of a cell for packed choices: rule j contributes
  * v phi_j to the left wheel unless it turns left (0, v) and to the right
- * wheel unless it turns right (v, 0) (Fig. 9). When the 4 rules agree the
- * blend is that action itself. */
+ * wheel unless it turns right (v, 0) (Fig. 9). */
 static cfql_wheels_t cfql_wheels(const cfql_cfql_t *s, const cfql_cell_t *c, uint8_t packed)
 {
     uint16_t part[4];
@@ -226,12 +221,7 @@ static cfql_wheels_t cfql_wheels(const cfql_cfql_t *s, const cfql_cell_t *c, uin
     uint16_t left = 0u;
     uint16_t right = 0u;
     uint8_t j;
-    uint8_t code = (uint8_t)(packed & 3u);
-    if (packed == (uint8_t)(code | (code << 2) | (code << 4) | (code << 6))) {
-        w.left = (code == (uint8_t)(CFQL_ACTION_LEFT + 1)) ? 0 : (int16_t)s->speed;
-        w.right = (code == (uint8_t)(CFQL_ACTION_RIGHT + 1)) ? 0 : (int16_t)s->speed;
-        return w;
-    }
+    uint8_t code;
     cfql_split4(s->speed, c, part);
     for (j = 0; j < 4u; ++j) {
         code = (uint8_t)(packed & 3u);
@@ -254,10 +244,14 @@ static cfql_wheels_t cfql_wheels(const cfql_cfql_t *s, const cfql_cell_t *c, uin
 static uint16_t cfql_cell_sum(const cfql_cfql_t *s, const cfql_cell_t *c, uint8_t packed)
 {
     const uint16_t *row = &s->q[0][0] + c->off;
-    return cfql_bilinear(cfql_pick(row, (uint8_t)(packed & 3u)),
-                         cfql_pick(row + 3, (uint8_t)((packed >> 2) & 3u)),
-                         cfql_pick(row + 9, (uint8_t)((packed >> 4) & 3u)),
-                         cfql_pick(row + 12, (uint8_t)(packed >> 6)), c);
+    uint16_t v[4];
+    uint8_t j;
+    for (j = 0; j < 4u; ++j) {
+        v[j] = cfql_pick(row, (uint8_t)(packed & 3u));
+        packed = (uint8_t)(packed >> 2);
+        row += cfql_next_rule(j);
+    }
+    return cfql_bilinear(v[0], v[1], v[2], v[3], c);
 }
 
 uint16_t cfql_cfql_rng_seed(uint32_t seed)
@@ -292,44 +286,32 @@ static uint8_t cfql_random_action(uint16_t *rng)
     }
 }
 
-/* The 2-bit code (k + 1) of action k at the slot whose low bit is one. */
-CFQL_INLINE uint8_t cfql_code_at(uint8_t k, uint8_t one)
-{
-    if (k == 0u) {
-        return one;
-    }
-    if (k == 1u) {
-        return (uint8_t)(one << 1);
-    }
-    return (uint8_t)(one | (uint8_t)(one << 1));
-}
-
 /* Chooses the 4 rules' actions (greedy unless explore) and returns them
  * packed as k + 1, rule j in bits 2j..2j+1. */
 static uint8_t cfql_choose(cfql_cfql_t *s, const cfql_cell_t *c, uint8_t explore)
 {
     const uint16_t *row = &s->q[0][0] + c->off;
-    uint8_t packed = (uint8_t)((cfql_argmax(row) + 1u) | ((cfql_argmax(row + 3) + 1u) << 2) |
-                               ((cfql_argmax(row + 9) + 1u) << 4) |
-                               ((cfql_argmax(row + 12) + 1u) << 6));
     uint16_t r = 0u;
-    uint8_t one = 1u;
+    uint8_t packed = 0u;
     uint8_t j;
-    if (!explore) {
-        return packed;
-    }
     for (j = 0; j < 4u; ++j) {
+        uint8_t k = cfql_argmax(row);
         /* Two exploration bytes per draw (epsilon is in 1/256). */
-        if ((j & 1u) == 0u) {
-            r = cfql_cfql_rng_next(&s->rng);
+        if (explore) {
+            if ((j & 1u) == 0u) {
+                r = cfql_cfql_rng_next(&s->rng);
+            }
+            /* A rule with phi_j = 0 may explore too: its choice has no
+             * weight in A, Q(x, A) or the update, so this is FQL's
+             * firing-rule exploration, without a test. */
+            if ((uint8_t)r < s->epsilon) {
+                k = cfql_random_action(&s->rng);
+            }
+            r = (uint16_t)(r >> 8);
         }
-        if (((uint8_t)r < s->epsilon) && cfql_rule_fires(c, j)) {
-            uint8_t k = cfql_random_action(&s->rng);
-            packed = (uint8_t)((packed & (uint8_t)~(uint8_t)(one | (uint8_t)(one << 1))) |
-                               cfql_code_at(k, one));
-        }
-        r = (uint16_t)(r >> 8);
-        one = (uint8_t)(one << 2);
+        /* Rule j's code lands in bits 2j..2j+1 after the 4 shifts. */
+        packed = (uint8_t)((packed >> 2) | (uint8_t)((uint8_t)(k + 1u) << 6));
+        row += cfql_next_rule(j);
     }
     return packed;
 }
@@ -377,17 +359,21 @@ CFQL_INLINE void cfql_saturate(uint16_t *q, uint16_t d, uint8_t increase)
     }
 }
 
+/* x >> n for a run-time n, as a loop of one-bit shifts. */
+static uint16_t cfql_shr(uint16_t x, uint8_t n)
+{
+    for (; n != 0u; --n) {
+        x = (uint16_t)(x >> 1);
+    }
+    return x;
+}
+
 void cfql_cfql_learn(cfql_cfql_t *s, uint8_t reward, uint16_t ir0, uint16_t ir1)
 {
     uint16_t *row = &s->q[0][0];
     cfql_cell_t c;
     uint16_t part[4];
-    uint16_t value;
-    uint16_t discount;
-    uint16_t q_a;
-    uint16_t reward_q;
-    uint32_t target;
-    uint32_t error;
+    uint16_t target;
     uint16_t magnitude;
     uint8_t increase;
     uint8_t packed = s->has_last;
@@ -398,38 +384,29 @@ void cfql_cfql_learn(cfql_cfql_t *s, uint8_t reward, uint16_t ir0, uint16_t ir1)
         s->has_last = 0u;
         return;
     }
-    c = cfql_cell(cfql_cfql_position(ir0), cfql_cfql_position(ir1));
-    value = cfql_cell_sum(s, &c, 0u);
-    c = cfql_cell(s->last_pos[0], s->last_pos[1]);
-    q_a = s->last_q;
-    /* r + gamma V(x') with gamma = 1 - 2^-gamma_shift: V - (V >> g); a
-     * run-time shift count is a loop of one-bit shifts. */
-    discount = value;
-    for (n = (uint8_t)(s->shifts >> 4); n != 0u; --n) {
-        discount = (uint16_t)(discount >> 1);
-    }
-    /* The reward in fixed point, 16 bits (saturated) so no 32-bit shift is
-     * needed; the contract's rewards are 0..2. */
+    /* gamma V(x') with gamma = 1 - 2^-gamma_shift is V - (V >> g). */
+    target = cfql_cfql_value(s, ir0, ir1);
+    target = (uint16_t)(target - cfql_shr(target, (uint8_t)(s->shifts >> 4)));
+    /* + r in fixed point; the target saturates at UINT16_MAX like every
+     * q-value, so all of the update is 16-bit (rewards of the contract are
+     * 0..2; larger ones only saturate sooner). */
     if (reward > (UINT16_MAX >> CFQL_Q_SHIFT)) {
-        reward_q = (uint16_t)UINT16_MAX;
+        target = (uint16_t)UINT16_MAX;
     } else {
-        reward_q = (uint16_t)((unsigned)reward << CFQL_Q_SHIFT);
+        cfql_saturate(&target, (uint16_t)((unsigned)reward << CFQL_Q_SHIFT), 1u);
     }
-    target = (uint32_t)reward_q + (uint16_t)(value - discount);
-    /* The TD error e = target - Q(x, A) as (magnitude, sign); |e| is clamped
-     * to 16 bits before the rate shift (a larger step saturates anyway). */
-    increase = (uint8_t)(target >= q_a);
-    error = increase ? (target - q_a) : (uint32_t)(q_a - target);
-    magnitude = (error > UINT16_MAX) ? (uint16_t)UINT16_MAX : (uint16_t)error;
-    for (n = (uint8_t)(s->shifts & 15u); n != 0u; --n) {
-        magnitude = (uint16_t)(magnitude >> 1);
-    }
+    /* The TD error e = target - Q(x, A) as (magnitude, sign), then beta. */
+    increase = (uint8_t)(target >= s->last_q);
+    magnitude = increase ? (uint16_t)(target - s->last_q) : (uint16_t)(s->last_q - target);
+    magnitude = cfql_shr(magnitude, (uint8_t)(s->shifts & 15u));
     /* q[i][k_i] += beta e phi_i(x): the 4 shares of beta |e|. */
+    c = cfql_cell(s->last_pos[0], s->last_pos[1]);
     cfql_split4(magnitude, &c, part);
     row += c.off;
-    cfql_saturate(row + ((packed & 3u) - 1u), part[0], increase);
-    cfql_saturate(row + 3 + (((packed >> 2) & 3u) - 1u), part[1], increase);
-    cfql_saturate(row + 9 + (((packed >> 4) & 3u) - 1u), part[2], increase);
-    cfql_saturate(row + 12 + ((packed >> 6) - 1u), part[3], increase);
+    for (n = 0; n < 4u; ++n) {
+        cfql_saturate(row + ((packed & 3u) - 1u), part[n], increase);
+        packed = (uint8_t)(packed >> 2);
+        row += cfql_next_rule(n);
+    }
     s->has_last = 0u;
 }

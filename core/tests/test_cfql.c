@@ -246,12 +246,10 @@ static void test_saturation(void)
         cfql_cfql_act(&s, ir0, ir1);
         qa = cfql_cfql_last_q(&s);
         v = cfql_cfql_value(&s, nx0, nx1);
-        /* The fixed-point reward saturates at 16 bits. */
-        target = ((long long)r << CFQL_Q_SHIFT);
-        target = (target > 65535 ? 65535 : target) + v - (v >> p.gamma_shift);
-        /* |e| is clamped to 16 bits, then shifted by alpha. */
-        expect = (target >= qa ? target - qa : qa - target);
-        expect = (expect > 65535 ? 65535 : expect) >> p.alpha_shift;
+        /* The target r + gamma V saturates at 16 bits; then |e| >> alpha. */
+        target = ((long long)r << CFQL_Q_SHIFT) + v - (v >> p.gamma_shift);
+        target = target > 65535 ? 65535 : target;
+        expect = (target >= qa ? target - qa : qa - target) >> p.alpha_shift;
         memcpy(before, &s.q[0][0], sizeof(before));
         cfql_cfql_learn(&s, r, nx0, nx1);
         for (i = 0; i < 27; ++i) {

@@ -4,7 +4,6 @@
  * so the linker keeps all of it and nothing is constant-folded.
  */
 #include "cfql/cfql.h"
-#include "cfql/rewards.h"
 
 volatile uint16_t avr_in[4];
 volatile int16_t avr_out[4];
@@ -23,7 +22,7 @@ int main(void)
         uint16_t ir0 = avr_in[0];
         uint16_t ir1 = avr_in[1];
         cfql_wheels_t w;
-        cfql_cfql_learn(&learner, cfql_reward_avoid_compact(ir0, ir1), ir0, ir1);
+        cfql_cfql_learn(&learner, (uint8_t)avr_in[2], ir0, ir1);
         w = cfql_cfql_act(&learner, ir0, ir1);
         avr_out[0] = w.left;
         avr_out[1] = w.right;
