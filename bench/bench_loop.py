@@ -11,6 +11,12 @@ Usage::
 
 Prints, per agent, the whole-loop figure and the split between the controller call and the
 simulator calls (sense + step). Timings are wall-clock (time.perf_counter), best of --repeat runs.
+
+With ``--success`` it instead measures navigation: robots 0..N-1 (seeds 0..N-1, online learning
+from empty tables) from each start, and the share that reached the goal (stop behaviour active
+within ``arena.goal_radius_m`` of the light) within ``--steps`` steps::
+
+    python bench/bench_loop.py --success --robots 20 --steps 5000
 """
 
 from __future__ import annotations
@@ -45,6 +51,30 @@ def run(agent: str, arena_path: str, n: int, steps: int, seed: int) -> tuple[flo
     return time.perf_counter() - t0, t_ctrl, t_sim
 
 
+def success(agent: str, arena_path: str, n: int, steps: int) -> list[tuple[float, float, float]]:
+    """Per start: (share reached, median steps to reach, mean collisions per robot)."""
+    arena = load_arena(arena_path)
+    lx, ly = arena.light_position_m
+    out = []
+    for k in range(len(arena.starts)):
+        world = World(arena, n, SimParams(), rng=np.random.default_rng(k))
+        world.reset_to_start(k)
+        robots = RobotBatch(agent, n, list(range(n)))
+        reached = np.zeros(n, dtype=bool)
+        t_reach = np.zeros(n)
+        for t in range(steps):
+            wheels, behaviours, _ = robots.step(world.sense())
+            world.step(wheels)
+            pose = world.poses
+            near = np.hypot(pose[:, 0] - lx, pose[:, 1] - ly) <= arena.goal_radius_m
+            hit = (behaviours == 2) & near & ~reached
+            t_reach[hit] = t + 1
+            reached |= hit
+        med = float(np.median(t_reach[reached])) if reached.any() else float("nan")
+        out.append((float(reached.mean()), med, float(world.collisions.mean())))
+    return out
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--robots", type=int, default=1024)
@@ -52,7 +82,17 @@ def main() -> None:
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--arena", default="arenas/reference.toml")
     ap.add_argument("--agents", nargs="+", default=list(AGENTS), choices=AGENTS)
+    ap.add_argument("--success", action="store_true",
+                    help="measure navigation success per start instead of speed")
     args = ap.parse_args()
+    if args.success:
+        print(f"navigation from every start, {args.robots} seeds, budget {args.steps} steps")
+        for agent in args.agents:
+            rows = success(agent, args.arena, args.robots, args.steps)
+            cells = "  ".join(f"start {k}: {r:4.0%} (median {m:.0f} steps, {c:.0f} collisions)"
+                              for k, (r, m, c) in enumerate(rows))
+            print(f"{agent:5s} {cells}")
+        return
     print(f"whole loop, {args.robots} robots x {args.steps} steps, best of {args.repeat}")
     print(f"{'agent':6s} {'robot-steps/s':>14s} {'controller':>14s} {'simulator':>14s}"
           f" {'ctrl share':>10s}")

@@ -189,6 +189,14 @@ void cfql_robot_cfql_step_batch(cfql_robot_cfql_t *robots, size_t n,
     }
 }
 
+void cfql_robot_cfql_set_seeds(cfql_robot_cfql_params_t *p, uint32_t wander, uint32_t avoid,
+                               uint32_t seek)
+{
+    p->wander.seed = wander;
+    p->avoid.seed = avoid;
+    p->seek.seed = seek;
+}
+
 void *cfql_robot_cfql_params_avoid(cfql_robot_cfql_params_t *p) { return &p->avoid; }
 void *cfql_robot_cfql_params_seek(cfql_robot_cfql_params_t *p) { return &p->seek; }
 void *cfql_robot_cfql_q_avoid(cfql_robot_cfql_t *r) { return &r->avoid.q[0][0]; }

@@ -143,6 +143,19 @@ static void test_params(void)
     CHECK(cfql_robot_cfql_init(&rc, &pc) == CFQL_ERR_PARAM);
 }
 
+static void test_set_seeds(void)
+{
+    cfql_robot_ql_params_t pq = cfql_robot_ql_default_params();
+    cfql_robot_fql_params_t pf = cfql_robot_fql_default_params();
+    cfql_robot_cfql_params_t pc = cfql_robot_cfql_default_params();
+    cfql_robot_ql_set_seeds(&pq, 11u, 12u, 13u);
+    cfql_robot_fql_set_seeds(&pf, 21u, 22u, 23u);
+    cfql_robot_cfql_set_seeds(&pc, 31u, 32u, 33u);
+    CHECK(pq.wander.seed == 11u && pq.avoid.seed == 12u && pq.seek.seed == 13u);
+    CHECK(pf.wander.seed == 21u && pf.avoid.seed == 22u && pf.seek.seed == 23u);
+    CHECK(pc.wander.seed == 31u && pc.avoid.seed == 32u && pc.seek.seed == 33u);
+}
+
 static void test_null_step(void)
 {
     cfql_robot_cfql_t rc;
@@ -477,6 +490,7 @@ BATCH_TEST(test_batch_cfql, cfql_robot_cfql_t, cfql_robot_cfql_params_t,
 int main(void)
 {
     test_params();
+    test_set_seeds();
     test_null_step();
     test_rewards();
     test_learning_order();

@@ -96,6 +96,8 @@ cfql_robot_ql_params_t cfql_robot_ql_default_params(void);
 int cfql_robot_ql_init(cfql_robot_ql_t *r, const cfql_robot_ql_params_t *p);
 void cfql_robot_ql_step_batch(cfql_robot_ql_t *robots, size_t n, const uint16_t *sensors,
                               int16_t *wheels, uint8_t *behaviours, int8_t *rewards_paper);
+void cfql_robot_ql_set_seeds(cfql_robot_ql_params_t *p, uint32_t wander, uint32_t avoid,
+                             uint32_t seek);
 void *cfql_robot_ql_params_avoid(cfql_robot_ql_params_t *p);
 void *cfql_robot_ql_params_seek(cfql_robot_ql_params_t *p);
 void *cfql_robot_ql_q_avoid(cfql_robot_ql_t *r);
@@ -105,6 +107,8 @@ cfql_robot_fql_params_t cfql_robot_fql_default_params(void);
 int cfql_robot_fql_init(cfql_robot_fql_t *r, const cfql_robot_fql_params_t *p);
 void cfql_robot_fql_step_batch(cfql_robot_fql_t *robots, size_t n, const uint16_t *sensors,
                                int16_t *wheels, uint8_t *behaviours, int8_t *rewards_paper);
+void cfql_robot_fql_set_seeds(cfql_robot_fql_params_t *p, uint32_t wander, uint32_t avoid,
+                             uint32_t seek);
 void *cfql_robot_fql_params_avoid(cfql_robot_fql_params_t *p);
 void *cfql_robot_fql_params_seek(cfql_robot_fql_params_t *p);
 void *cfql_robot_fql_q_avoid(cfql_robot_fql_t *r);
@@ -114,6 +118,8 @@ cfql_robot_cfql_params_t cfql_robot_cfql_default_params(void);
 int cfql_robot_cfql_init(cfql_robot_cfql_t *r, const cfql_robot_cfql_params_t *p);
 void cfql_robot_cfql_step_batch(cfql_robot_cfql_t *robots, size_t n, const uint16_t *sensors,
                                 int16_t *wheels, uint8_t *behaviours, int8_t *rewards_paper);
+void cfql_robot_cfql_set_seeds(cfql_robot_cfql_params_t *p, uint32_t wander, uint32_t avoid,
+                             uint32_t seek);
 void *cfql_robot_cfql_params_avoid(cfql_robot_cfql_params_t *p);
 void *cfql_robot_cfql_params_seek(cfql_robot_cfql_params_t *p);
 void *cfql_robot_cfql_q_avoid(cfql_robot_cfql_t *r);

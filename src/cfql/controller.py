@@ -141,8 +141,7 @@ def _make_params(
     p[0] = getattr(lib, f"{build.prefix}_default_params")()
     p.mode = _check_mode(mode)
     p.learning = 1 if learning else 0
-    s_wander, s_avoid, s_seek = component_seeds(seed)
-    p.wander.seed = s_wander
+    getattr(lib, f"{build.prefix}_set_seeds")(p, *component_seeds(seed))
     learners: dict[str, Any] = {}
 
     def learner(which: str) -> Any:
@@ -157,12 +156,6 @@ def _make_params(
             learners[which] = ffi.cast(ptr_type, getattr(lib, f"{build.prefix}_params_{which}")(p))
         return learners[which]
 
-    try:
-        learner("avoid").seed = s_avoid
-        learner("seek").seed = s_seek
-    except ValueError:
-        # Without the learner bindings the C default learner seeds stay (still deterministic).
-        pass
     for key, value in overrides.items():
         if key in _TOP_FIELDS:
             if key == "avoid_actions" and agent != "ql":

@@ -167,6 +167,20 @@ def test_determinism_and_seed_sensitivity(agent: str) -> None:
     assert not np.array_equal(runs[0][0], runs[2][0])
 
 
+@pytest.mark.parametrize("agent", AGENTS)
+@pytest.mark.parametrize("mode", ["avoid", "seek"])
+def test_seed_reaches_the_learners_exploration(agent: str, mode: str) -> None:
+    """Per-robot seeds drive the learners' epsilon-greedy draws, not only wander."""
+    rng = np.random.default_rng(12)
+    stream = [random_sensors(rng, 1)[0] for _ in range(600)]
+    runs = []
+    for seed in (1, 1, 2):
+        robot = Robot(agent, mode=mode, seed=seed)
+        runs.append([robot.step(s).wheels for s in stream])
+    assert runs[0] == runs[1]
+    assert runs[0] != runs[2]
+
+
 def test_wander_is_seeded_and_turns_about_once_per_32_steps() -> None:
     dark = [0, 0, 0, 0]
     a, b, c = Robot("cfql", seed=9), Robot("cfql", seed=9), Robot("cfql", seed=10)

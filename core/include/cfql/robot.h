@@ -172,6 +172,15 @@ void cfql_robot_cfql_step_batch(cfql_robot_cfql_t *robots, size_t n,
                                 const uint16_t *sensors, int16_t *wheels,
                                 uint8_t *behaviours, int8_t *rewards_paper);
 
+/* Seeds of a robot's three PRNGs (wander turns, OA exploration, seek
+ * exploration) in one call, so callers need not know the learner structs. */
+void cfql_robot_ql_set_seeds(cfql_robot_ql_params_t *p, uint32_t wander, uint32_t avoid,
+                             uint32_t seek);
+void cfql_robot_fql_set_seeds(cfql_robot_fql_params_t *p, uint32_t wander, uint32_t avoid,
+                              uint32_t seek);
+void cfql_robot_cfql_set_seeds(cfql_robot_cfql_params_t *p, uint32_t wander, uint32_t avoid,
+                               uint32_t seek);
+
 /* ---- Binding helpers ---------------------------------------------------
  * Addresses of the learner parameter blocks and q tables as untyped
  * pointers, so the Python bindings can reach them without declaring the
