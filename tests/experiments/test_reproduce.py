@@ -1,4 +1,4 @@
-"""`cfql reproduce` end to end on a tiny configuration: outputs, determinism, bad input, interrupts."""
+"""`cfql reproduce` end to end on a tiny configuration: outputs, determinism, bad input."""
 
 from __future__ import annotations
 
@@ -154,3 +154,21 @@ def test_bad_options_exit_2_with_one_line(args: list[str], needle: str, tmp_path
     assert "Traceback" not in proc.stderr
     assert not (tmp_path / "out").exists()
     assert f.read_text() == "x"
+
+
+def test_unreachable_goal_is_rejected_before_any_run(tmp_path: Path) -> None:
+    # The light walled in on four sides: valid geometry, but no start reaches the goal circle.
+    text = Path("arenas/reference.toml").read_text()
+    for x, y, w, h in ((0.85, 0.72, 0.3, 0.02), (0.85, 0.98, 0.3, 0.02),
+                       (0.72, 0.85, 0.02, 0.3), (0.98, 0.85, 0.02, 0.3)):
+        text += f'\n[[obstacles]]\nshape = "box"\ncenter_m = [{x}, {y}]\nsize_m = [{w}, {h}]\n'
+    arena = tmp_path / "walled.toml"
+    arena.write_text(text.replace("[[obstacles]]\nshape = \"box\"\ncenter_m = [0.86, 0.45]\n"
+                                  "size_m = [0.28, 0.05]\n", ""))
+    proc = subprocess.run([sys.executable, "-m", "cfql", "reproduce", "--arena", str(arena),
+                           "--out", str(tmp_path / "out")], capture_output=True, text=True,
+                          timeout=60)
+    assert proc.returncode == 2, proc.stderr
+    lines = proc.stderr.strip().splitlines()
+    assert len(lines) == 1 and "walled.toml: starts[0]" in lines[0]
+    assert not (tmp_path / "out").exists()

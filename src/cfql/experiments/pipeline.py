@@ -25,7 +25,7 @@ from cfql.experiments import figures as F
 from cfql.experiments.executors import run_tasks
 from cfql.experiments.metrics import AVOID_AGENTS, NAV_AGENTS, build_metrics, group
 from cfql.experiments.planner import scene_from_arena
-from cfql.experiments.tasks import LEARNERS, Task
+from cfql.experiments.tasks import LEARNERS, Task, run_task
 from cfql.fileio import atomic_write_bytes, dumps_json, staged_dir
 
 #: Seeds of a full run and of ``--quick``.
@@ -319,21 +319,34 @@ def reproduce(
     if not arena.starts:
         raise InputError(f"{cfg.arena}: starts must hold at least one start (got none)")
     tasks = build_tasks(cfg, len(arena.starts))
+    # Plan first, here: it takes a fraction of a second and rejects an arena whose goal no
+    # start can reach before any learning runs.
+    plan_tasks = [t for t in tasks if t.kind == "plan"]
+    plans = [run_task(t) for t in plan_tasks]
+    radius = float(SimParams().robot_radius_m)
+    for p in plans:
+        if not p["result"]["reachable"]:
+            raise InputError(
+                f"{cfg.arena}: starts[{p['task']['start']}] must have a collision-free path to "
+                f"the goal circle for a robot of radius {radius} m (got none)"
+            )
     if on_total:
         on_total(len(tasks))
+    if progress:
+        for t in plan_tasks:
+            progress(t)
     existed = out.exists()
     try:
-        results = run_tasks(
-            tasks, executor=executor, jobs=jobs, ray_address=ray_address, progress=progress
+        rest = run_tasks(
+            [t for t in tasks if t.kind != "plan"],
+            executor=executor,
+            jobs=jobs,
+            ray_address=ray_address,
+            progress=progress,
         )
+        results = sorted(plans + rest, key=lambda r: r["key"])
         repo_root = Path(__file__).resolve().parents[3]
         metrics = build_metrics(results, asdict(cfg), repo_root)
-        for s, plan in metrics["optimum"].items():
-            if not plan["reachable"]:
-                raise InputError(
-                    f"{cfg.arena}: starts[{int(s[5:]) - 1}] has no collision-free "
-                    f"path to the goal circle (got unreachable goal)"
-                )
         with staged_dir(out) as stage:
             fig_dir = stage / "figures"
             fig_dir.mkdir()
