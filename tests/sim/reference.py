@@ -50,7 +50,7 @@ def lookup(table: tuple, x: float) -> tuple[float, float]:
         return table[0][1], table[0][2]
     for r0, r1 in zip(table, table[1:], strict=False):
         if x < r1[0]:
-            f = (x - r0[0]) / (r1[0] - r0[0])
+            f = (x - r0[0]) * (1.0 / (r1[0] - r0[0]))
             return r0[1] + (r1[1] - r0[1]) * f, r0[2] + (r1[2] - r0[2]) * f
     return table[-1][1], table[-1][2]
 

@@ -49,7 +49,8 @@ static inline int32_t cell_of(const cfql_sim_scene_t *s, double x, double y)
 
 /* Webots lookup: linear interpolation of output and noise between rows,
  * input clamped to the first and last rows. */
-static double lookup(const double *tab, int32_t rows, double x, double *noise)
+static double lookup(const double *tab, const double *inv_width, int32_t rows, double x,
+                     double *noise)
 {
     if (x <= tab[0]) {
         *noise = tab[2];
@@ -59,7 +60,7 @@ static double lookup(const double *tab, int32_t rows, double x, double *noise)
         const double *r1 = tab + 3 * i;
         if (x < r1[0]) {
             const double *r0 = r1 - 3;
-            double f = (x - r0[0]) / (r1[0] - r0[0]);
+            double f = (x - r0[0]) * inv_width[i - 1];
             *noise = r0[2] + (r1[2] - r0[2]) * f;
             return r0[1] + (r1[1] - r0[1]) * f;
         }
@@ -118,10 +119,12 @@ static uint16_t adc(const cfql_sim_scene_t *s, double value, double noise, const
     /* A zero reading or a zero noise entry is unchanged by the noise, so the
      * deviate is only computed when it matters (its word is used either way). */
     if (z != NULL && value != 0.0 && noise != 0.0) v = value * (1.0 + noise * normal_from_bits(*z));
-    v = floor(v + 0.5);
-    if (v < 0.0) v = 0.0;
-    if (v > s->adc_max) v = s->adc_max;
-    return (uint16_t)v;
+    /* Round half up and clamp. For v + 0.5 >= 0 truncation equals floor(),
+     * and anything below rounds to 0 either way, so no floor() call is needed. */
+    v = v + 0.5;
+    if (!(v >= 1.0)) return 0;
+    if (v >= s->adc_max) return (uint16_t)s->adc_max;
+    return (uint16_t)(int32_t)v;
 }
 
 /* Squared distance from (px, py) to segment row sg (a, e = b - a, 1/|e|^2). */
@@ -187,12 +190,17 @@ static double ray_cast(const cfql_sim_scene_t *s, int32_t k, double ox, double o
     return best;
 }
 
-/* True when an obstacle blocks the segment from p to the light l. Bounding
- * circles reject most obstacles before their edges are tested. */
-static int occluded(const cfql_sim_scene_t *s, double px, double py, double inv_len2)
+/* True when an obstacle blocks the segment from p to the light. Only the
+ * obstacles of the robot's shadow-map cell k can, and bounding circles
+ * reject most of those before their edges are tested. */
+static int occluded(const cfql_sim_scene_t *s, int32_t k, double px, double py, double d2)
 {
+    int32_t first = s->occ_start[k], last = s->occ_start[k + 1];
+    if (first == last) return 0;
     double ex = s->light_x - px, ey = s->light_y - py;
-    for (int32_t o = 0; o < s->n_obs; o++) {
+    double inv_len2 = 1.0 / d2;
+    for (int32_t j = first; j < last; j++) {
+        int32_t o = s->occ_items[j];
         const double *bc = s->obs_bound + 3 * o;
         double t = ((bc[0] - px) * ex + (bc[1] - py) * ey) * inv_len2;
         if (t < 0.0) t = 0.0;
@@ -211,8 +219,8 @@ static int occluded(const cfql_sim_scene_t *s, double px, double py, double inv_
             if (dx * dx + dy * dy < c[2] * c[2]) return 1;
             continue;
         }
-        for (int32_t j = pr[1]; j < pr[1] + pr[2]; j++) {
-            const double *sg = s->seg + 5 * j;
+        for (int32_t i = pr[1]; i < pr[1] + pr[2]; i++) {
+            const double *sg = s->seg + 5 * i;
             double denom = ex * sg[3] - ey * sg[2];
             if (fabs(denom) < 1e-15) continue;
             double wx = sg[0] - px, wy = sg[1] - py;
@@ -227,14 +235,15 @@ static int occluded(const cfql_sim_scene_t *s, double px, double py, double inv_
 /* Webots LightSensor irradiance E = att * (ambient + I * max(0, N.L)) with
  * att = 1 / (a1 + a2 d + a3 d^2); the direct term is dropped when an
  * obstacle is between the sensor and the light. */
-static double irradiance(const cfql_sim_scene_t *s, double px, double py, double nx, double ny)
+static double irradiance(const cfql_sim_scene_t *s, int32_t k, double px, double py, double nx,
+                         double ny)
 {
     double lx = s->light_x - px, ly = s->light_y - py;
     double d2 = lx * lx + ly * ly;
     double d = sqrt(d2);
     double ndotl = nx * lx + ny * ly;
     double direct = 0.0;
-    if (ndotl > 0.0 && !occluded(s, px, py, 1.0 / d2)) direct = s->light_intensity * (ndotl / d);
+    if (ndotl > 0.0 && !occluded(s, k, px, py, d2)) direct = s->light_intensity * (ndotl / d);
     return (s->light_ambient + direct) / (s->att[0] + s->att[1] * d + s->att[2] * d2);
 }
 
@@ -252,15 +261,15 @@ static void sense_one(const cfql_sim_scene_t *s, const double *p, const double *
         double uy = sn * s->ir_cos[i] + c * s->ir_sin[i];
         double ox = x + s->radius * ux, oy = y + s->radius * uy;
         double dist = ray_cast(s, k, ox, oy, ux, uy, range);
-        double v = lookup(s->ir_table, s->ir_rows, dist, &noise);
+        double v = lookup(s->ir_table, s->ir_inv_width, s->ir_rows, dist, &noise);
         out[i] = adc(s, v, noise, z != NULL ? z + i : NULL);
     }
     for (int i = 0; i < 2; i++) {
         double nx = c * s->light_cos[i] - sn * s->light_sin[i];
         double ny = sn * s->light_cos[i] + c * s->light_sin[i];
         double px = x + s->radius * nx, py = y + s->radius * ny;
-        double e = irradiance(s, px, py, nx, ny);
-        double v = lookup(s->light_table, s->light_rows, e, &noise);
+        double e = irradiance(s, k, px, py, nx, ny);
+        double v = lookup(s->light_table, s->light_inv_width, s->light_rows, e, &noise);
         out[2 + i] = adc(s, v, noise, z != NULL ? z + 2 + i : NULL);
     }
 }
@@ -268,7 +277,8 @@ static void sense_one(const cfql_sim_scene_t *s, const double *p, const double *
 void cfql_sim_sense(const cfql_sim_scene_t *scene, int32_t n, const double *pose,
                     const double *cs, const uint32_t *noise, uint16_t *out)
 {
-#pragma omp parallel for schedule(static) if (n >= CFQL_SIM_PARALLEL_MIN)
+#pragma omp parallel for schedule(static) num_threads(scene->threads > 1 ? scene->threads : 1) \
+    if (n >= CFQL_SIM_PARALLEL_MIN && scene->threads > 1)
     for (int32_t i = 0; i < n; i++)
         sense_one(scene, pose + 3 * i, cs + 2 * i, noise != NULL ? noise + 4 * i : NULL,
                   out + 4 * i);
@@ -357,7 +367,8 @@ void cfql_sim_step(const cfql_sim_scene_t *scene, int32_t n, double *pose, doubl
                    const int16_t *wheels, const uint32_t *slip, uint8_t *collided,
                    int64_t *collisions)
 {
-#pragma omp parallel for schedule(static) if (n >= CFQL_SIM_PARALLEL_MIN)
+#pragma omp parallel for schedule(static) num_threads(scene->threads > 1 ? scene->threads : 1) \
+    if (n >= CFQL_SIM_PARALLEL_MIN && scene->threads > 1)
     for (int32_t i = 0; i < n; i++)
         step_one(scene, pose + 3 * i, cs + 2 * i, wheels + 2 * i, slip != NULL ? slip + 2 * i : NULL,
                  collided + i, collisions + i);

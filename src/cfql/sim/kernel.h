@@ -34,20 +34,33 @@ typedef struct {
     int32_t n_obs;
     const double *obs_bound;
     const int32_t *obs_prims;
+    /* Per grid cell, the obstacles that can cut a line from a light sensor of
+     * a robot centred in the cell to the light (a precomputed shadow map):
+     * occ_items[occ_start[k] .. occ_start[k+1]). */
+    const int32_t *occ_start;
+    const int32_t *occ_items;
     /* Robot body and wheels (SI units; speed_unit in rad/s per unit). */
     double radius, wheel_radius, axle, dt, speed_unit, slip_noise;
     int32_t speed_limit;
     /* Sensor directions relative to the heading: cos and sin, left then right. */
     double ir_cos[2], ir_sin[2], light_cos[2], light_sin[2];
-    /* Webots lookup tables, rows (input, output, noise). */
+    /* Webots lookup tables, rows (input, output, noise), with the inverse
+     * input width of each interval (rows - 1 entries) so that interpolation
+     * multiplies instead of dividing. */
     int32_t ir_rows;
     const double *ir_table;
+    const double *ir_inv_width;
     int32_t light_rows;
     const double *light_table;
+    const double *light_inv_width;
     /* Point light: position, intensity, ambient, attenuation (a1, a2, a3). */
     double light_x, light_y, light_intensity, light_ambient;
     double att[3];
     double adc_max;
+    /* Threads for batches of CFQL_SIM_PARALLEL_MIN robots or more (OpenMP
+     * builds only). Results do not depend on it: each robot's update reads
+     * and writes only its own rows. */
+    int32_t threads;
 } cfql_sim_scene_t;
 
 /* Poses are rows (x, y, theta); cs holds rows (cos theta, sin theta), kept

@@ -104,10 +104,80 @@ def build_grid(arena: Arena, prim: Primitives, margin_m: float,
     return nx, ny, start, np.ascontiguousarray(items)
 
 
+def _hull(points: list[tuple[float, float]]) -> list[tuple[float, float]]:
+    """Convex hull, counter-clockwise (Andrew's monotone chain)."""
+    pts = sorted(set(points))
+    if len(pts) < 3:
+        return pts
+
+    def cross(o: tuple, a: tuple, b: tuple) -> float:
+        return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
+
+    lower: list[tuple[float, float]] = []
+    for p in pts:
+        while len(lower) >= 2 and cross(lower[-2], lower[-1], p) <= 0:
+            lower.pop()
+        lower.append(p)
+    upper: list[tuple[float, float]] = []
+    for p in reversed(pts):
+        while len(upper) >= 2 and cross(upper[-2], upper[-1], p) <= 0:
+            upper.pop()
+        upper.append(p)
+    return lower[:-1] + upper[:-1]
+
+
+def _dist_to_convex(poly: list[tuple[float, float]], x: float, y: float) -> float:
+    """Distance in metres from (x, y) to a counter-clockwise convex polygon (0 inside)."""
+    n = len(poly)
+    edges = [(poly[i], poly[(i + 1) % n]) for i in range(n)]
+    if n >= 3 and all((b[0] - a[0]) * (y - a[1]) - (b[1] - a[1]) * (x - a[0]) >= 0
+                      for a, b in edges):
+        return 0.0
+    best = math.inf
+    for a, b in edges:
+        ex, ey = b[0] - a[0], b[1] - a[1]
+        len2 = ex * ex + ey * ey
+        t = 0.0 if len2 == 0 else max(0.0, min(1.0, ((x - a[0]) * ex + (y - a[1]) * ey) / len2))
+        best = min(best, math.hypot(a[0] + t * ex - x, a[1] + t * ey - y))
+    return best
+
+
+def build_shadow_map(arena: Arena, prim: Primitives, reach_m: float, nx: int, ny: int,
+                     cell_m: float = GRID_CELL_M) -> tuple[np.ndarray, np.ndarray]:
+    """Per cell, the obstacles that can cut a line from the light to a point within
+    ``reach_m`` of the cell (a light sensor on the rim of a robot centred in it).
+
+    Such lines lie in the convex hull of the expanded cell and the light, so an
+    obstacle whose bounding circle misses that hull can never occlude the light there.
+
+    Returns:
+        (occ_start (nx*ny+1,), occ_items) in CSR form.
+    """
+    m = reach_m * (1 + 1e-6) + 1e-9
+    lx, ly = arena.light_position_m
+    lists: list[list[int]] = []
+    for jy in range(ny):
+        for ix in range(nx):
+            x0, y0 = ix * cell_m - m, jy * cell_m - m
+            x1, y1 = (ix + 1) * cell_m + m, (jy + 1) * cell_m + m
+            hull = _hull([(x0, y0), (x1, y0), (x1, y1), (x0, y1), (lx, ly)])
+            lists.append([o for o, (cx, cy, r) in enumerate(prim.obs_bound)
+                          if _dist_to_convex(hull, cx, cy) <= r + 1e-9])
+    start = np.zeros(nx * ny + 1, dtype=np.int32)
+    start[1:] = np.cumsum([len(c) for c in lists])
+    items = np.array([it for c in lists for it in c], dtype=np.int32)
+    return start, np.ascontiguousarray(items)
+
+
+def inverse_widths(table: np.ndarray) -> np.ndarray:
+    """1 / (x[i+1] - x[i]) for each interval of a lookup table (the kernel multiplies)."""
+    return np.ascontiguousarray(1.0 / np.diff(table[:, 0]))
+
+
 class Scene:
     """The kernel's ``cfql_sim_scene_t`` for one arena and parameter set, with its arrays."""
 
-    def __init__(self, arena: Arena, params: SimParams) -> None:
+    def __init__(self, arena: Arena, params: SimParams, threads: int = 1) -> None:
         from cfql.sim._kernel import ffi  # Compiled by `pip install`.
 
         self.arena, self.params = arena, params
@@ -116,6 +186,7 @@ class Scene:
         nx, ny, start, items = build_grid(arena, self.prim, margin)
         self.ir_table = np.ascontiguousarray(params.ir_table, dtype=np.float64)
         self.light_table = np.ascontiguousarray(params.light_table, dtype=np.float64)
+        occ_start, occ_items = build_shadow_map(arena, self.prim, params.robot_radius_m, nx, ny)
         self._keep: list[Any] = [start, items]
         s = ffi.new("cfql_sim_scene_t *")
 
@@ -132,6 +203,7 @@ class Scene:
         s.n_obs = len(self.prim.obs_bound)
         s.obs_bound = ptr("double *", self.prim.obs_bound)
         s.obs_prims = ptr("int32_t *", self.prim.obs_prims)
+        s.occ_start, s.occ_items = ptr("int32_t *", occ_start), ptr("int32_t *", occ_items)
         p = params
         s.radius, s.wheel_radius, s.axle = p.robot_radius_m, p.wheel_radius_m, p.axle_length_m
         s.dt, s.speed_unit, s.speed_limit = p.dt_s, p.speed_unit_rad_s, p.speed_limit
@@ -140,12 +212,16 @@ class Scene:
             s.ir_cos[i], s.ir_sin[i] = direction(p.ir_angles_deg[i])
             s.light_cos[i], s.light_sin[i] = direction(p.light_angles_deg[i])
         s.ir_rows, s.ir_table = len(self.ir_table), ptr("double *", self.ir_table)
+        s.ir_inv_width = ptr("double *", inverse_widths(self.ir_table))
         s.light_rows, s.light_table = len(self.light_table), ptr("double *", self.light_table)
+        s.light_inv_width = ptr("double *", inverse_widths(self.light_table))
         s.light_x, s.light_y = arena.light_position_m
         s.light_intensity, s.light_ambient = arena.light_intensity, arena.light_ambient
         for i in range(3):
             s.att[i] = arena.light_attenuation[i]
         s.adc_max = float(p.adc_max)
+        s.threads = int(threads)
+        self.occ_start = occ_start
         self.grid_shape = (nx, ny)
         self.cdata = s
 

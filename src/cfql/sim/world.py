@@ -59,13 +59,16 @@ class World:
         n_robots: Number of independent robots N.
         params: Robot and sensor parameters (default :class:`SimParams`).
         rng: Source of all noise; required when ``params`` has any noise on.
+        threads: Kernel threads for batches of 256 robots or more (OpenMP builds). The
+            default 1 suits machines shared with other work; results are identical
+            for any value.
 
     Attributes:
         arena, params, n_robots: As given.
     """
 
     def __init__(self, arena: Arena, n_robots: int = 1, params: SimParams | None = None,
-                 rng: np.random.Generator | None = None) -> None:
+                 rng: np.random.Generator | None = None, threads: int = 1) -> None:
         if int(n_robots) < 1:
             raise ValueError(f"n_robots must be >= 1 (got {n_robots})")
         self.arena, self.n_robots = arena, int(n_robots)
@@ -73,7 +76,9 @@ class World:
         if rng is None and self.params.noisy:
             raise ValueError("World needs rng=numpy.random.Generator when any noise is on "
                              "(use SimParams.noiseless() for a noise-free world)")
-        self.rng = rng
+        if int(threads) < 1:
+            raise ValueError(f"threads must be >= 1 (got {threads})")
+        self.rng, self.threads = rng, int(threads)
         self._setup()
         self.reset_to_start(0) if arena.starts else None
 
@@ -82,7 +87,7 @@ class World:
 
         n, p = self.n_robots, self.params
         self._ffi, self._lib = ffi, lib
-        self._scene = Scene(self.arena, p)
+        self._scene = Scene(self.arena, p, self.threads)
         self._pose = np.zeros((n, 3), dtype=np.float64)
         self._cs = np.zeros((n, 2), dtype=np.float64)  # cos, sin of each heading.
         self._sensors = np.zeros((n, 4), dtype=np.uint16)

@@ -1,0 +1,215 @@
+"""Simulator throughput: single-robot steps/s, batched robot-steps/s, and IR-SIM side by side.
+
+One "step" is what a control cycle costs the simulator: ``World.sense()`` (2 IR ray casts,
+2 light sensors with occlusion) plus ``World.step()`` (kinematics + collision test), the
+controller excluded. Figures are medians of several repeats on the reference arena.
+
+When the optional ``ir-sim`` package is installed (``pip install ir-sim``, extra
+``bench``), the same run also times IR-SIM on the equivalent scene: the same walls and
+obstacles, one differential-drive robot of the same radius, a 2-beam 2D lidar
+(+-30 degrees, the IR range), headless, 32 ms steps.
+
+Usage::
+
+    python bench/bench_sim.py [--arena arenas/reference.toml] [--repeats 7] [--json OUT]
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import os
+import platform
+import statistics
+import sys
+import tempfile
+import time
+from typing import Any
+
+# NumPy's OpenBLAS threads spin on a core after any BLAS call; keep them off the
+# cores this benchmark measures.
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+
+import numpy as np  # noqa: E402
+from cfql.sim._kernel import lib  # noqa: E402
+
+from cfql.sim import Cylinder, SimParams, World, load_arena  # noqa: E402
+
+
+def _cpu_name() -> str:
+    try:
+        with open("/proc/cpuinfo", encoding="utf-8") as f:
+            for line in f:
+                if line.startswith("model name"):
+                    return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor() or "unknown"
+
+
+def bench_single(arena: Any, params: SimParams, steps: int, repeats: int) -> float:
+    """Median steps/s of one robot (sense + step per control cycle, Python call included)."""
+    rates = []
+    wheels = np.array([[-30, 30], [50, 50], [30, -30]], dtype=np.int16)
+    for r in range(repeats):
+        world = World(arena, 1, params, rng=np.random.default_rng(r))
+        world.reset_to_start(0)
+        cmd = [wheels[i % 3:i % 3 + 1] for i in range(steps)]
+        t0 = time.perf_counter()
+        for c in cmd:
+            world.sense()
+            world.step(c)
+        rates.append(steps / (time.perf_counter() - t0))
+    return statistics.median(rates)
+
+
+def bench_batch(arena: Any, params: SimParams, n: int, steps: int, repeats: int,
+                threads: int = 1) -> float:
+    """Median robot-steps/s of a batch of n robots (one sense + one step call per cycle)."""
+    rng = np.random.default_rng(0)
+    world = World(arena, n, params, rng=np.random.default_rng(1), threads=threads)
+    world.reset_to_start(rng.integers(len(arena.starts), size=n))
+    cmds = rng.integers(-100, 101, size=(16, n, 2)).astype(np.int16)
+    for i in range(20):  # Warm up (spreads the robots out).
+        world.sense()
+        world.step(cmds[i % 16])
+    rates = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        for i in range(steps):
+            world.sense()
+            world.step(cmds[i % 16])
+        rates.append(n * steps / (time.perf_counter() - t0))
+    return statistics.median(rates)
+
+
+def irsim_world_yaml(arena: Any, params: SimParams) -> str:
+    """An IR-SIM world file equivalent to the arena (walls as line strings)."""
+    w, h = arena.width_m, arena.height_m
+    x, y, th = arena.starts[0]
+    beam = math.radians(abs(params.ir_angles_deg[0] - params.ir_angles_deg[1]))
+    lines = [
+        "world:",
+        f"  height: {h}", f"  width: {w}", f"  step_time: {params.dt_s}",
+        f"  sample_time: {params.dt_s}", "  offset: [0, 0]", "  collision_mode: 'stop'",
+        "  control_mode: 'auto'",
+        "robot:",
+        "  - kinematics: {name: 'diff'}",
+        f"    shape: {{name: 'circle', radius: {params.robot_radius_m}}}",
+        f"    state: [{x}, {y}, {th}, 0]",
+        f"    goal: [{arena.light_position_m[0]}, {arena.light_position_m[1]}, 0]",
+        "    vel_max: [0.1, 4.0]",
+        "    sensors:",
+        "      - type: 'lidar2d'",
+        "        range_min: 0",
+        f"        range_max: {params.robot_radius_m + params.ir_range_m}",
+        f"        angle_range: {beam}",
+        "        number: 2",
+        "        noise: False",
+        "obstacle:",
+        "  - shape: {name: 'linestring', vertices: "
+        f"[[0, 0], [{w}, 0], [{w}, {h}], [0, {h}], [0, 0]]}}",
+        "    state: [0, 0, 0]",
+    ]
+    for o in arena.obstacles:
+        if isinstance(o, Cylinder):
+            lines += [f"  - shape: {{name: 'circle', radius: {o.radius_m}}}",
+                      f"    state: [{o.center_m[0]}, {o.center_m[1]}, 0]"]
+        else:
+            verts = ", ".join(f"[{vx:.6f}, {vy:.6f}]" for vx, vy in o.vertices())
+            lines += [f"  - shape: {{name: 'polygon', vertices: [{verts}]}}",
+                      "    state: [0, 0, 0]"]
+    return "\n".join(lines) + "\n"
+
+
+def bench_irsim(arena: Any, params: SimParams, steps: int, repeats: int) -> float | None:
+    """Median IR-SIM steps/s on the equivalent scene, or None when ir-sim is missing."""
+    try:
+        import irsim
+    except ImportError:
+        return None
+    with tempfile.TemporaryDirectory() as tmp:
+        path = os.path.join(tmp, "world.yaml")
+        with open(path, "w", encoding="utf-8") as f:
+            f.write(irsim_world_yaml(arena, params))
+        rates = []
+        for _ in range(repeats):
+            env = irsim.make(path, display=False, headless=True, log_level="ERROR", seed=0)
+            action = [np.array([[0.04], [0.3]])]
+            env.step(action)
+            t0 = time.perf_counter()
+            for _ in range(steps):
+                env.step(action)
+            rates.append(steps / (time.perf_counter() - t0))
+            scan = env.robot.get_lidar_scan()
+            assert len(scan["ranges"]) == 2, "IR-SIM scene must have a 2-beam lidar"
+    return statistics.median(rates)
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--arena", default=os.path.join(os.path.dirname(__file__), "..",
+                                                    "arenas", "reference.toml"))
+    ap.add_argument("--repeats", type=int, default=7)
+    ap.add_argument("--single-steps", type=int, default=20000)
+    ap.add_argument("--batch", type=int, default=1024)
+    ap.add_argument("--batch-steps", type=int, default=200)
+    ap.add_argument("--irsim-steps", type=int, default=400)
+    ap.add_argument("--json", help="also write the figures to this JSON file")
+    args = ap.parse_args(argv)
+    arena = load_arena(args.arena)
+    noisy, clean = SimParams(), SimParams.noiseless()
+    res: dict[str, Any] = {
+        "arena": arena.name, "machine": f"{_cpu_name()}, {os.cpu_count()} logical CPUs",
+        "python": sys.version.split()[0], "kernel_threads": int(lib.cfql_sim_threads()),
+        "repeats": args.repeats,
+    }
+    res["single_steps_per_s"] = bench_single(arena, noisy, args.single_steps, args.repeats)
+    res["single_steps_per_s_noiseless"] = bench_single(arena, clean, args.single_steps,
+                                                       args.repeats)
+    res["batch_robots"] = args.batch
+    threads = [1, 2] if lib.cfql_sim_threads() > 1 else [1]
+    for t in threads:
+        res[f"batch_robot_steps_per_s_threads{t}"] = bench_batch(
+            arena, noisy, args.batch, args.batch_steps, args.repeats, t)
+        res[f"batch_robot_steps_per_s_noiseless_threads{t}"] = bench_batch(
+            arena, clean, args.batch, args.batch_steps, args.repeats, t)
+    res["load_average"] = os.getloadavg()[0] if hasattr(os, "getloadavg") else None
+    res["irsim_steps_per_s"] = bench_irsim(arena, noisy, args.irsim_steps, args.repeats)
+
+    print(f"machine: {res['machine']}; Python {res['python']}; OpenMP threads available "
+          f"{res['kernel_threads']}; load average {res['load_average']}; "
+          f"median of {args.repeats} repeats")
+    print(f"single robot (noise on):          {res['single_steps_per_s']:12,.0f} steps/s")
+    print(f"single robot (noise off):         {res['single_steps_per_s_noiseless']:12,.0f} "
+          "steps/s")
+    for t in threads:
+        for key, label in (("", "noise on"), ("_noiseless", "noise off")):
+            v = res[f"batch_robot_steps_per_s{key}_threads{t}"]
+            print(f"batch of {args.batch}, {t} thread(s), {label}: {v:12,.0f} robot-steps/s")
+    if res["irsim_steps_per_s"] is None:
+        print("IR-SIM: not installed (pip install ir-sim) - no side-by-side figure")
+    else:
+        ratio = res["single_steps_per_s"] / res["irsim_steps_per_s"]
+        res["single_vs_irsim"] = ratio
+        print(f"IR-SIM {_irsim_version()} (2 beams, headless): "
+              f"{res['irsim_steps_per_s']:10,.0f} steps/s -> cfql single robot is "
+              f"{ratio:.1f}x")
+    if args.json:
+        from cfql.fileio import atomic_write_json
+
+        atomic_write_json(args.json, res)
+    return 0
+
+
+def _irsim_version() -> str:
+    try:
+        import irsim
+
+        return str(irsim.__version__)
+    except Exception:  # noqa: BLE001 - only used for a label
+        return "?"
+
+
+if __name__ == "__main__":
+    sys.exit(main())
