@@ -81,7 +81,7 @@ def test_report_has_tables_claims_and_embedded_images(tiny_run: Path) -> None:
     assert "Paper's claims beside our measurements" in md and "Where we do not" in md
     assert "| target | value | threshold | met |" in md and "Wall time" in md
     html = (tiny_run / "report.html").read_text()
-    assert html.count("data:image/png;base64,") == 27 and html.count("data:image/gif") == 3
+    assert html.count("data:image/png;base64,") == 22 and html.count("data:image/gif") == 3
     assert "src='figures/" not in html
 
 
@@ -104,22 +104,29 @@ def test_ray_gives_identical_bytes(tiny_run: Path, tmp_path: Path) -> None:
 def test_interrupted_run_leaves_out_untouched(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
-    from cfql.experiments import pipeline
+    from cfql.experiments import figures
 
     out = tmp_path / "results"
     out.mkdir()
     (out / "metrics.json").write_text("old\n")
+    real_save = figures.save
+    calls = []
 
-    def boom(*args: object, **kwargs: object) -> None:
-        raise RuntimeError("injected failure while writing replays")
+    def save_then_fail(*args: object, **kwargs: object) -> list[str]:
+        # Some figures are already written into the staging folder when the run dies.
+        calls.append(1)
+        if len(calls) > 3:
+            raise RuntimeError("injected failure while drawing figures")
+        return real_save(*args, **kwargs)  # type: ignore[arg-type]
 
-    monkeypatch.setattr(pipeline, "make_replays", boom)
+    monkeypatch.setattr(figures, "save", save_then_fail)
     with pytest.raises(RuntimeError, match="injected"):
         main([*TINY, "--seeds", "1", "--jobs", "1", "--out", str(out)])
     assert sorted(p.name for p in out.iterdir()) == ["metrics.json"]
     assert (out / "metrics.json").read_text() == "old\n"
     assert sorted(p.name for p in tmp_path.iterdir()) == ["results"]
     fresh = tmp_path / "fresh"
+    calls.clear()
     with pytest.raises(RuntimeError, match="injected"):
         main([*TINY, "--seeds", "1", "--jobs", "1", "--out", str(fresh)])
     assert not fresh.exists()
