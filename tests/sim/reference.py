@@ -105,10 +105,12 @@ class Reference:
             if abs(denom) < 1e-15:
                 continue
             wx, wy = sg[0] - ox, sg[1] - oy
-            t = (wx * sg[3] - wy * sg[2]) / denom
-            q = (wx * uy - wy * ux) / denom
-            if t >= 0.0 and t < best and 0.0 <= q <= 1.0:
-                best = t
+            tn, qn = wx * sg[3] - wy * sg[2], wx * uy - wy * ux
+            if denom < 0.0:
+                denom, tn, qn = -denom, -tn, -qn
+            # Hit when t = tn/denom >= 0 and q = qn/denom is in [0, 1].
+            if tn >= 0.0 and 0.0 <= qn <= denom:
+                best = min(best, tn / denom)
         for cx, cy, cr in self.circles:
             mx, my = ox - cx, oy - cy
             b = mx * ux + my * uy
@@ -138,9 +140,10 @@ class Reference:
                 if abs(denom) < 1e-15:
                     continue
                 wx, wy = sg[0] - px, sg[1] - py
-                u = (wx * sg[3] - wy * sg[2]) / denom
-                q = (wx * ey - wy * ex) / denom
-                if 0.0 <= u <= 1.0 and 0.0 <= q <= 1.0:
+                un, qn = wx * sg[3] - wy * sg[2], wx * ey - wy * ex
+                if denom < 0.0:
+                    denom, un, qn = -denom, -un, -qn
+                if 0.0 <= un <= denom and 0.0 <= qn <= denom:
                     return True
         return False
 

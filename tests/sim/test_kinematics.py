@@ -170,3 +170,24 @@ def test_world_needs_an_rng_when_noisy(reference_arena) -> None:
         World(reference_arena, 1, SimParams())
     with pytest.raises(ValueError, match="robot_radius"):
         SimParams(speed_limit=30000)  # One step would jump further than the body radius.
+
+
+def test_thread_count_does_not_change_results(reference_arena) -> None:
+    from cfql.sim._kernel import lib
+
+    runs = []
+    for threads in (1, 2):
+        w = World(reference_arena, 600, SimParams(), rng=np.random.default_rng(4),
+                  threads=threads)
+        w.reset_to_start(np.arange(600) % 3)
+        runs.append(_rollout(w, 60, 2))
+    np.testing.assert_array_equal(runs[0][0], runs[1][0])
+    assert runs[0][1].tobytes() == runs[1][1].tobytes()
+    assert lib.cfql_sim_threads() >= 1
+
+
+def test_reset_wraps_headings_into_half_open_interval() -> None:
+    world = _open_world(3)
+    world.reset([[0.5, 0.5, -math.pi], [0.5, 0.6, 3 * math.pi / 2], [0.5, 0.7, 0.25]])
+    th = world.poses[:, 2]
+    assert th[0] == math.pi and th[1] == pytest.approx(-math.pi / 2) and th[2] == 0.25

@@ -167,14 +167,24 @@ static double ray_cast(const cfql_sim_scene_t *s, int32_t k, double ox, double o
     for (int32_t j = s->cell_start[k]; j < s->cell_start[k + 1]; j++) {
         int32_t it = s->cell_items[j];
         if (it >= 0) {
-            /* Solve o + t u = a + q e with 2D cross products. */
+            /* Solve o + t u = a + q e with 2D cross products, t = tn / denom and
+             * q = qn / denom; the hit test compares numerators with the
+             * (made positive) denominator, so only a hit costs a division. */
             const double *sg = s->seg + 5 * it;
             double denom = ux * sg[3] - uy * sg[2];
             if (fabs(denom) < 1e-15) continue;
             double wx = sg[0] - ox, wy = sg[1] - oy;
-            double t = (wx * sg[3] - wy * sg[2]) / denom;
-            double q = (wx * uy - wy * ux) / denom;
-            if (t >= 0.0 && t < best && q >= 0.0 && q <= 1.0) best = t;
+            double tn = wx * sg[3] - wy * sg[2];
+            double qn = wx * uy - wy * ux;
+            if (denom < 0.0) {
+                denom = -denom;
+                tn = -tn;
+                qn = -qn;
+            }
+            if (tn >= 0.0 && qn >= 0.0 && qn <= denom) {
+                double t = tn / denom;
+                if (t < best) best = t;
+            }
         } else {
             const double *c = s->circ + 3 * (-1 - it);
             double mx = ox - c[0], my = oy - c[1];
@@ -224,9 +234,15 @@ static int occluded(const cfql_sim_scene_t *s, int32_t k, double px, double py, 
             double denom = ex * sg[3] - ey * sg[2];
             if (fabs(denom) < 1e-15) continue;
             double wx = sg[0] - px, wy = sg[1] - py;
-            double u = (wx * sg[3] - wy * sg[2]) / denom;
-            double q = (wx * ey - wy * ex) / denom;
-            if (u >= 0.0 && u <= 1.0 && q >= 0.0 && q <= 1.0) return 1;
+            double un = wx * sg[3] - wy * sg[2];
+            double qn = wx * ey - wy * ex;
+            if (denom < 0.0) {
+                denom = -denom;
+                un = -un;
+                qn = -qn;
+            }
+            /* Both parameters un / denom and qn / denom in [0, 1]: they cross. */
+            if (un >= 0.0 && un <= denom && qn >= 0.0 && qn <= denom) return 1;
         }
     }
     return 0;
@@ -277,8 +293,10 @@ static void sense_one(const cfql_sim_scene_t *s, const double *p, const double *
 void cfql_sim_sense(const cfql_sim_scene_t *scene, int32_t n, const double *pose,
                     const double *cs, const uint32_t *noise, uint16_t *out)
 {
+#ifdef _OPENMP
 #pragma omp parallel for schedule(static) num_threads(scene->threads > 1 ? scene->threads : 1) \
     if (n >= CFQL_SIM_PARALLEL_MIN && scene->threads > 1)
+#endif
     for (int32_t i = 0; i < n; i++)
         sense_one(scene, pose + 3 * i, cs + 2 * i, noise != NULL ? noise + 4 * i : NULL,
                   out + 4 * i);
@@ -367,8 +385,10 @@ void cfql_sim_step(const cfql_sim_scene_t *scene, int32_t n, double *pose, doubl
                    const int16_t *wheels, const uint32_t *slip, uint8_t *collided,
                    int64_t *collisions)
 {
+#ifdef _OPENMP
 #pragma omp parallel for schedule(static) num_threads(scene->threads > 1 ? scene->threads : 1) \
     if (n >= CFQL_SIM_PARALLEL_MIN && scene->threads > 1)
+#endif
     for (int32_t i = 0; i < n; i++)
         step_one(scene, pose + 3 * i, cs + 2 * i, wheels + 2 * i, slip != NULL ? slip + 2 * i : NULL,
                  collided + i, collisions + i);

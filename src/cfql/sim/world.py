@@ -180,7 +180,7 @@ class World:
             i = int(bad[0])
             raise ValueError(f"poses[{i}] = {q[i].tolist()} puts the body in a wall or obstacle")
         wrap = (q[:, 2] > np.pi) | (q[:, 2] <= -np.pi)
-        q[wrap, 2] = np.mod(q[wrap, 2] + np.pi, 2 * np.pi) - np.pi
+        q[wrap, 2] = np.pi - np.mod(np.pi - q[wrap, 2], 2 * np.pi)  # Into (-pi, pi].
         self._pose[:] = q
         self._lib.cfql_sim_headings(self.n_robots, self._p_pose, self._p_cs)
         self._collisions[:] = 0
