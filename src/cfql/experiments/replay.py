@@ -107,6 +107,9 @@ def write_gif(
         fd.text((size_px + 8, top + 4), f"t = {t:6.2f} s", fill=(0, 0, 0))
         fd.text((size_px + 8, top + 18), f"behaviour: {beh}", fill=colour)
         _sensor_bars(fd, size_px + 8, top + 40, sensors[min(i, len(sensors) - 1)])
+        if i == n - 1:
+            verdict = "target reached" if run.get("reached") else "target not reached"
+            fd.text((size_px + 8, top + 180), verdict, fill=(0, 0, 0))
         frames.append(frame.quantize(colors=64, method=Image.Quantize.MEDIANCUT, dither=0))
     frames[0].save(
         path,

@@ -103,7 +103,9 @@ def _claims(m: dict[str, Any]) -> list[list[str]]:
         [
             "Every learner accomplishes the mission (reaches the light) from 3 starts",
             ", ".join(f"{AGENT_LABELS[a]} {_pct(v)}" for a, v in sr.items()),
-            "agree" if min(sr.values()) >= 0.95 else "partly (see success rates)",
+            "agree"
+            if min(sr.values()) >= 0.95
+            else ("partly" if min(sr.values()) >= 0.5 else "disagree"),
         ]
     )
     return rows
@@ -146,7 +148,7 @@ def build_blocks(
     claims = _claims(m)
     b.append(("table", ["paper", "ours", "verdict"], claims))
     agree = [c[0] for c in claims if c[2] == "agree"]
-    disagree = [f"{c[0]} ({c[2]})" for c in claims if c[2] != "agree"]
+    disagree = [f"{c[0]}: ours {c[1]} ({c[2]})" for c in claims if c[2] != "agree"]
     b.append(("p", "Where we agree: " + ("; ".join(agree) if agree else "nowhere") + "."))
     b.append(("p", "Where we do not: " + ("; ".join(disagree) if disagree else "nowhere") + "."))
 
