@@ -29,7 +29,7 @@ so a controller that is blind to an obstacle is not credited for it; and collisi
 Rewards the controller *learns from* come from the damaged readings, as on a real robot.
 
 Which learner degrades least: for each learner, the mean over the five non-reference conditions of
-the drop from ``noise_x1`` in success rate (percentage points) and in median accumulated OA reward.
+the drop from ``noise_x1`` in success rate (percentage points) and in mean accumulated OA reward.
 The verdict uses the *relative* drop, ``1 - mean(success under a fault) / success under
 noise_x1``, so a learner is not favoured for having little to lose: among the learners that
 succeed at all under ``noise_x1``, the smallest relative drop wins, ties broken by the smaller
@@ -264,7 +264,7 @@ def degradation(results: dict[str, dict[str, Any]]) -> dict[str, Any]:
             continue
         sr = [100.0 * (ref["navigation"]["success_rate"] - per[c]["navigation"]["success_rate"])
               for c in others]
-        rw = [ref["avoid"]["accumulated"]["median"] - per[c]["avoid"]["accumulated"]["median"]
+        rw = [ref["avoid"]["accumulated"]["mean"] - per[c]["avoid"]["accumulated"]["mean"]
               for c in others]
         ref_sr = ref["navigation"]["success_rate"]
         kept = [per[c]["navigation"]["success_rate"] for c in others]
@@ -362,7 +362,7 @@ def faults_markdown(doc: dict[str, Any]) -> str:
         "Mean drop from the default-noise condition over the five other conditions:",
         "",
         "| learner | success rate, default noise | success rate drop (pp) | relative drop | "
-        "OA reward median drop |",
+        "OA reward mean drop |",
         "|---|---:|---:|---:|---:|",
     ]
     for agent, d in deg["per_learner"].items():
@@ -374,6 +374,17 @@ def faults_markdown(doc: dict[str, Any]) -> str:
         )
     if deg["degrades_least"] is not None:
         lines += ["", f"**{deg['degrades_least'].upper()} degrades least** ({deg['rule']})."]
+        rel = sorted(d["success_rate_relative_drop"] for d in deg["per_learner"].values()
+                     if d["success_rate_relative_drop"] is not None)
+        runs = next(iter(doc["results"].values()))["noise_x1"]["navigation"]["runs"]
+        if len(rel) >= 2:
+            # Binomial standard error of one success rate at p = 0.5, the widest case.
+            se = 100 * (0.25 / runs) ** 0.5
+            lines.append(
+                f"The two smallest relative drops differ by {100 * (rel[1] - rel[0]):.0f} points; "
+                f"with {runs} runs per condition one success rate has a standard error of up "
+                f"to {se:.1f} pp, so read small differences as ties."
+            )
     return "\n".join(lines) + "\n"
 
 
