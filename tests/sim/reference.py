@@ -154,11 +154,12 @@ class Reference:
         d2 = lx * lx + ly * ly
         d = math.sqrt(d2)
         ndotl = nx * lx + ny * ly
-        direct = 0.0
+        a1, a2, a3 = a.light_attenuation
+        att = a1 + a2 * d + a3 * d2
         if ndotl > 0.0 and not self.occluded(px, py):
-            direct = a.light_intensity * (ndotl / d)
-        att = a.light_attenuation
-        return (a.light_ambient + direct) / (att[0] + att[1] * d + att[2] * d2)
+            # (ambient + I cos) / att with cos = ndotl / d, over one common denominator.
+            return (a.light_ambient * d + a.light_intensity * ndotl) / (d * att)
+        return a.light_ambient / att
 
     def adc(self, value: float, noise: float, word: int | None) -> int:
         v = value

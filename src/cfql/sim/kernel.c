@@ -49,7 +49,7 @@ static inline int32_t cell_of(const cfql_sim_scene_t *s, double x, double y)
 
 /* Webots lookup: linear interpolation of output and noise between rows,
  * input clamped to the first and last rows. */
-static double lookup(const double *tab, const double *inv_width, int32_t rows, double x,
+static inline double lookup(const double *tab, const double *inv_width, int32_t rows, double x,
                      double *noise)
 {
     if (x <= tab[0]) {
@@ -250,7 +250,9 @@ static int occluded(const cfql_sim_scene_t *s, int32_t k, double px, double py, 
 
 /* Webots LightSensor irradiance E = att * (ambient + I * max(0, N.L)) with
  * att = 1 / (a1 + a2 d + a3 d^2); the direct term is dropped when an
- * obstacle is between the sensor and the light. */
+ * obstacle is between the sensor and the light. With the unnormalised
+ * ndotl = d * cos(incidence), a lit sensor's E is computed with a single
+ * division as (ambient d + I ndotl) / (d (a1 + a2 d + a3 d^2)). */
 static double irradiance(const cfql_sim_scene_t *s, int32_t k, double px, double py, double nx,
                          double ny)
 {
@@ -258,9 +260,10 @@ static double irradiance(const cfql_sim_scene_t *s, int32_t k, double px, double
     double d2 = lx * lx + ly * ly;
     double d = sqrt(d2);
     double ndotl = nx * lx + ny * ly;
-    double direct = 0.0;
-    if (ndotl > 0.0 && !occluded(s, k, px, py, d2)) direct = s->light_intensity * (ndotl / d);
-    return (s->light_ambient + direct) / (s->att[0] + s->att[1] * d + s->att[2] * d2);
+    double att = s->att[0] + s->att[1] * d + s->att[2] * d2;
+    if (ndotl > 0.0 && !occluded(s, k, px, py, d2))
+        return (s->light_ambient * d + s->light_intensity * ndotl) / (d * att);
+    return s->light_ambient / att;
 }
 
 static void sense_one(const cfql_sim_scene_t *s, const double *p, const double *cs,
