@@ -91,6 +91,12 @@ GROUPS: list[Group] = [
         "core/scripts/avr/main_cfql.c",
         ["core/src/cfql.c"],
         [("cfql_cfql_t", "cfql/cfql.h", 64)],
+    ),
+    Group(
+        "cfql_robot",
+        "core/scripts/avr/main_cfql_robot.c",
+        ["core/src/cfql.c"],
+        [("cfql_cfql_t", "cfql/cfql.h", 64)],
         flash_target=2048,
     ),
     Group(

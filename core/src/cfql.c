@@ -16,6 +16,13 @@
  */
 #include "cfql/cfql.h"
 
+/* v shares its state byte with the spin flag (bit 7), so it is <= 127. */
+#if CFQL_SPEED_LIMIT > 127
+#define CFQL_CFQL_SPEED_MAX 127u
+#else
+#define CFQL_CFQL_SPEED_MAX CFQL_SPEED_LIMIT
+#endif
+
 #define CFQL_D CFQL_CFQL_DEGREE_BITS
 #define CFQL_ONE CFQL_CFQL_DEGREE_ONE
 
@@ -35,6 +42,7 @@ cfql_cfql_params_t cfql_cfql_default_params(void)
     p.epsilon = 13u;
     p.speed = 50u;
     p.seed = 1u;
+    p.spin = 0u;
     /* 1 / (1 - gamma) reward units: the value of a policy that always earns
      * the shifted reward 1, i.e. FQL's q = 0 after the +1 shift. */
     q_init = (uint32_t)1u << (CFQL_Q_SHIFT + p.gamma_shift);
@@ -50,7 +58,7 @@ int cfql_cfql_init(cfql_cfql_t *s, const cfql_cfql_params_t *p)
         return CFQL_ERR_NULL;
     }
     if ((p->alpha_shift > 15u) || (p->gamma_shift > 15u) || (p->speed == 0u) ||
-        (p->speed > CFQL_SPEED_LIMIT)) {
+        (p->speed > CFQL_CFQL_SPEED_MAX) || (p->spin > (uint8_t)CFQL_CFQL_SPIN)) {
         return CFQL_ERR_PARAM;
     }
     q = &s->q[0][0];
@@ -60,7 +68,11 @@ int cfql_cfql_init(cfql_cfql_t *s, const cfql_cfql_params_t *p)
     s->rng = cfql_cfql_rng_seed(p->seed);
     s->last_q = 0u;
     s->epsilon = p->epsilon;
+#if CFQL_CFQL_SPIN
+    s->speed = (uint8_t)(p->speed | (uint8_t)(p->spin << 7));
+#else
     s->speed = p->speed;
+#endif
     s->shifts = (uint8_t)(p->alpha_shift | (uint8_t)(p->gamma_shift << 4));
     s->last_pos[0] = 0;
     s->last_pos[1] = 0;
@@ -218,23 +230,25 @@ static cfql_wheels_t cfql_wheels(const cfql_cfql_t *s, const cfql_cell_t *c, uin
 {
     uint16_t part[4];
     cfql_wheels_t w;
-    uint16_t left = 0u;
-    uint16_t right = 0u;
+#if CFQL_CFQL_SPIN
+    uint8_t spin = (uint8_t)(s->speed & 0x80u);
+#else
+    const uint8_t spin = 0u;
+#endif
     uint8_t j;
-    uint8_t code;
-    cfql_split4(s->speed, c, part);
+    cfql_split4((uint8_t)(s->speed & 0x7Fu), c, part);
+    w.left = 0;
+    w.right = 0;
     for (j = 0; j < 4u; ++j) {
-        code = (uint8_t)(packed & 3u);
-        if (code != (uint8_t)(CFQL_ACTION_LEFT + 1)) {
-            left = (uint16_t)(left + part[j]);
-        }
-        if (code != (uint8_t)(CFQL_ACTION_RIGHT + 1)) {
-            right = (uint16_t)(right + part[j]);
-        }
+        int16_t on = (int16_t)part[j];
+        /* A wheel a rule stops gets 0 (Fig. 9) or, with spin, -v phi_j
+         * (Fig. 8): the blend is then 2 w - v, FQL's global action. */
+        int16_t off = spin ? (int16_t)-on : (int16_t)0;
+        uint8_t code = (uint8_t)(packed & 3u);
+        w.left = (int16_t)(w.left + ((code != (uint8_t)(CFQL_ACTION_LEFT + 1)) ? on : off));
+        w.right = (int16_t)(w.right + ((code != (uint8_t)(CFQL_ACTION_RIGHT + 1)) ? on : off));
         packed = (uint8_t)(packed >> 2);
     }
-    w.left = (int16_t)left;
-    w.right = (int16_t)right;
     return w;
 }
 
@@ -316,24 +330,49 @@ static uint8_t cfql_choose(cfql_cfql_t *s, const cfql_cell_t *c, uint8_t explore
     return packed;
 }
 
+/* Remembers x, the choices and Q(x, A) for learn(); returns A(x). */
+static cfql_wheels_t cfql_commit(cfql_cfql_t *s, const cfql_cell_t *c, uint8_t pos0,
+                                 uint8_t pos1, uint8_t packed)
+{
+    s->last_pos[0] = pos0;
+    s->last_pos[1] = pos1;
+    s->has_last = packed;
+    /* Q(x, A) = sum_i phi_i q[i][k_i], kept for learn() as in FQL. */
+    s->last_q = cfql_cell_sum(s, c, packed);
+    return cfql_wheels(s, c, packed);
+}
+
 cfql_wheels_t cfql_cfql_act(cfql_cfql_t *s, uint16_t ir0, uint16_t ir1)
 {
-    cfql_cell_t c;
-    s->last_pos[0] = cfql_cfql_position(ir0);
-    s->last_pos[1] = cfql_cfql_position(ir1);
-    c = cfql_cell(s->last_pos[0], s->last_pos[1]);
-    s->has_last = cfql_choose(s, &c, s->epsilon != 0u);
-    /* Q(x, A) = sum_i phi_i q[i][k_i], kept for learn() as in FQL. */
-    s->last_q = cfql_cell_sum(s, &c, s->has_last);
-    return cfql_wheels(s, &c, s->has_last);
+    uint8_t pos0 = cfql_cfql_position(ir0);
+    uint8_t pos1 = cfql_cfql_position(ir1);
+    cfql_cell_t c = cfql_cell(pos0, pos1);
+    return cfql_commit(s, &c, pos0, pos1, cfql_choose(s, &c, (uint8_t)(s->epsilon != 0u)));
+}
+
+cfql_wheels_t cfql_cfql_act_choice(cfql_cfql_t *s, uint16_t ir0, uint16_t ir1,
+                                   const uint8_t choice[CFQL_RULES])
+{
+    uint8_t pos0 = cfql_cfql_position(ir0);
+    uint8_t pos1 = cfql_cfql_position(ir1);
+    cfql_cell_t c = cfql_cell(pos0, pos1);
+    /* Rule index of the cell's first rule: its flat offset is 3 times it. */
+    const uint8_t *k = choice + (c.off == 0u ? 0u : (c.off == 3u ? 1u : (c.off == 9u ? 3u : 4u)));
+    uint8_t packed = 0u;
+    uint8_t j;
+    for (j = 0; j < 4u; ++j) {
+        uint8_t code = (uint8_t)((k[0] < 3u ? k[0] : 0u) + 1u);
+        packed = (uint8_t)((packed >> 2) | (uint8_t)(code << 6));
+        k += ((j & 1u) != 0u) ? 2u : 1u;
+    }
+    return cfql_commit(s, &c, pos0, pos1, packed);
 }
 
 cfql_wheels_t cfql_cfql_greedy(const cfql_cfql_t *s, uint16_t ir0, uint16_t ir1)
 {
     cfql_cell_t c = cfql_cell(cfql_cfql_position(ir0), cfql_cfql_position(ir1));
     /* A greedy choice never touches the PRNG, so the cast is safe. */
-    uint8_t packed = cfql_choose((cfql_cfql_t *)s, &c, 0u);
-    return cfql_wheels(s, &c, packed);
+    return cfql_wheels(s, &c, cfql_choose((cfql_cfql_t *)s, &c, 0u));
 }
 
 uint16_t cfql_cfql_value(const cfql_cfql_t *s, uint16_t ir0, uint16_t ir1)

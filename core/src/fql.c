@@ -146,26 +146,46 @@ static cfql_wheels_t cfql_fql_global_action(const cfql_fql_t *s, const float phi
     return w;
 }
 
-cfql_wheels_t cfql_fql_act(cfql_fql_t *s, uint16_t ir0, uint16_t ir1)
+/* Remembers the choices and Q(x, A) = sum_i phi_i q[i][k_i] (phi already in
+ * last_phi); returns A(x). */
+static cfql_wheels_t cfql_fql_commit(cfql_fql_t *s)
 {
     float qa = 0.0f;
+    uint8_t i;
+    for (i = 0; i < CFQL_RULES; ++i) {
+        if (s->last_phi[i] > 0.0f) {
+            qa += s->last_phi[i] * s->q[i][s->last_choice[i]];
+        }
+    }
+    s->last_q = qa;
+    s->has_last = 1;
+    return cfql_fql_global_action(s, s->last_phi, s->last_choice);
+}
+
+cfql_wheels_t cfql_fql_act(cfql_fql_t *s, uint16_t ir0, uint16_t ir1)
+{
     uint8_t i;
     cfql_fql_firing(s, ir0, ir1, s->last_phi);
     for (i = 0; i < CFQL_RULES; ++i) {
         uint8_t k = cfql_fql_argmax(s->q[i]);
-        if (s->last_phi[i] > 0.0f) {
-            /* Per-rule epsilon-greedy (Jouffe 1998), firing rules only. */
-            if (cfql_rng_next(&s->rng) < s->epsilon_u32) {
-                k = cfql_rng_action(&s->rng);
-            }
-            qa += s->last_phi[i] * s->q[i][k];
+        /* Per-rule epsilon-greedy (Jouffe 1998), firing rules only. */
+        if ((s->last_phi[i] > 0.0f) && (cfql_rng_next(&s->rng) < s->epsilon_u32)) {
+            k = cfql_rng_action(&s->rng);
         }
         s->last_choice[i] = k;
     }
-    /* Q(x, A) = sum_i phi_i q[i][k_i]. */
-    s->last_q = qa;
-    s->has_last = 1;
-    return cfql_fql_global_action(s, s->last_phi, s->last_choice);
+    return cfql_fql_commit(s);
+}
+
+cfql_wheels_t cfql_fql_act_choice(cfql_fql_t *s, uint16_t ir0, uint16_t ir1,
+                                  const uint8_t choice[CFQL_RULES])
+{
+    uint8_t i;
+    cfql_fql_firing(s, ir0, ir1, s->last_phi);
+    for (i = 0; i < CFQL_RULES; ++i) {
+        s->last_choice[i] = (choice[i] < CFQL_ACTIONS) ? choice[i] : 0u;
+    }
+    return cfql_fql_commit(s);
 }
 
 cfql_wheels_t cfql_fql_greedy(const cfql_fql_t *s, uint16_t ir0, uint16_t ir1)

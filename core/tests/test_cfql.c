@@ -295,6 +295,101 @@ static void test_exploration(void)
     CHECK(non_greedy > 1184 && non_greedy < 1482);
 }
 
+static void test_spin(void)
+{
+    cfql_cfql_t a;
+    cfql_cfql_t b;
+    cfql_cfql_params_t p = cfql_cfql_default_params();
+    cfql_rng_t rng;
+    int n;
+    p.epsilon = 0;
+    p.spin = 2;
+    CHECK_EQ_INT(cfql_cfql_init(&a, &p), CFQL_ERR_PARAM);
+    p.spin = 0;
+    cfql_cfql_init(&a, &p);
+    p.spin = 1;
+#if CFQL_CFQL_SPIN
+    CHECK_EQ_INT(cfql_cfql_init(&b, &p), CFQL_OK);
+    /* All rules turn left: Fig. 8's (-v, v) instead of Fig. 9's (0, v). */
+    {
+        cfql_wheels_t w = cfql_cfql_greedy(&b, 0, 0);
+        CHECK_EQ_INT(w.left, -(int)p.speed);
+        CHECK_EQ_INT(w.right, p.speed);
+    }
+    /* With the same q-values the spin output is 2 w - v of the plain one. */
+    cfql_rng_seed(&rng, 77u);
+    for (n = 0; n < 20000; ++n) {
+        uint16_t ir0 = (uint16_t)(cfql_rng_next(&rng) % 700u);
+        uint16_t ir1 = (uint16_t)(cfql_rng_next(&rng) % 700u);
+        cfql_wheels_t wa;
+        cfql_wheels_t wb;
+        int i;
+        if ((n & 63) == 0) {
+            for (i = 0; i < 27; ++i) {
+                (&a.q[0][0])[i] = (uint16_t)cfql_rng_next(&rng);
+            }
+            memcpy(b.q, a.q, sizeof(a.q));
+        }
+        wa = cfql_cfql_greedy(&a, ir0, ir1);
+        wb = cfql_cfql_greedy(&b, ir0, ir1);
+        CHECK_EQ_INT(wb.left, 2 * wa.left - p.speed);
+        CHECK_EQ_INT(wb.right, 2 * wa.right - p.speed);
+    }
+#else
+    CHECK_EQ_INT(cfql_cfql_init(&b, &p), CFQL_ERR_PARAM);
+    (void)rng;
+    (void)n;
+#endif
+}
+
+static void test_act_choice(void)
+{
+    cfql_cfql_t a;
+    cfql_cfql_t b;
+    cfql_cfql_params_t p = cfql_cfql_default_params();
+    uint8_t right[CFQL_RULES] = {2, 2, 2, 2, 2, 2, 2, 2, 2};
+    cfql_rng_t rng;
+    int n;
+    p.epsilon = 0;
+    cfql_cfql_init(&a, &p);
+    /* Forced "right" in the single firing rule: (v, 0), then learned. */
+    {
+        cfql_wheels_t w = cfql_cfql_act_choice(&a, 0, 0, right);
+        CHECK_EQ_INT(w.left, p.speed);
+        CHECK_EQ_INT(w.right, 0);
+        cfql_cfql_learn(&a, 2, 0, 0);
+        CHECK(a.q[0][2] > a.q[0][0]);
+    }
+    /* Forcing the greedy choices reproduces act() exactly (epsilon 0). */
+    cfql_rng_seed(&rng, 3u);
+    for (n = 0; n < 5000; ++n) {
+        uint8_t greedy[CFQL_RULES];
+        uint16_t ir0 = (uint16_t)(cfql_rng_next(&rng) % 700u);
+        uint16_t ir1 = (uint16_t)(cfql_rng_next(&rng) % 700u);
+        cfql_wheels_t wa;
+        cfql_wheels_t wb;
+        int i;
+        if ((n & 63) == 0) {
+            for (i = 0; i < 27; ++i) {
+                (&a.q[0][0])[i] = (uint16_t)cfql_rng_next(&rng);
+            }
+        }
+        for (i = 0; i < 9; ++i) {
+            int k = 0;
+            k = (a.q[i][1] > a.q[i][k]) ? 1 : k;
+            k = (a.q[i][2] > a.q[i][k]) ? 2 : k;
+            greedy[i] = (uint8_t)k;
+        }
+        b = a;
+        wa = cfql_cfql_act(&a, ir0, ir1);
+        wb = cfql_cfql_act_choice(&b, ir0, ir1, greedy);
+        CHECK_EQ_INT(wa.left, wb.left);
+        CHECK_EQ_INT(wa.right, wb.right);
+        CHECK_EQ_INT(a.has_last, b.has_last);
+        CHECK_EQ_INT(a.last_q, b.last_q);
+    }
+}
+
 static void test_rng16(void)
 {
     uint16_t x = 1u;
@@ -316,6 +411,8 @@ static void test_rng16(void)
 int main(void)
 {
     test_rng16();
+    test_spin();
+    test_act_choice();
     test_init_rejects();
     test_membership();
     test_interpolation_exactness();

@@ -158,8 +158,30 @@ static void test_exploration(void)
     }
 }
 
+static void test_act_choice(void)
+{
+    cfql_fql_t s;
+    cfql_fql_params_t p = cfql_fql_default_params();
+    uint8_t choice[CFQL_RULES] = {2, 2, 2, 2, 1, 1, 0, 0, 0};
+    cfql_wheels_t w;
+    uint32_t before;
+    p.epsilon = 1.0f;
+    cfql_fql_init(&s, &p);
+    before = s.rng.state;
+    /* ir0 = 64 (far 1/2, medium 1/2), ir1 = 0: rules 0 (right) and 3
+     * (right) fire: A = (50, -50); no PRNG draw even at epsilon 1. */
+    w = cfql_fql_act_choice(&s, 64, 0, choice);
+    CHECK_EQ_INT(w.left, 50);
+    CHECK_EQ_INT(w.right, -50);
+    CHECK_EQ_INT(s.rng.state, before);
+    cfql_fql_learn(&s, 1.0f, 0, 0);
+    CHECK_NEAR(s.q[0][2], 0.0625, 1e-7);
+    CHECK_NEAR(s.q[3][2], 0.0625, 1e-7);
+}
+
 int main(void)
 {
+    test_act_choice();
     test_init_rejects();
     test_membership();
     test_firing();

@@ -134,6 +134,8 @@ int cfql_fql_init(cfql_fql_t *s, const cfql_fql_params_t *p);
 void cfql_fql_membership(const cfql_fql_t *s, uint16_t ir, float mu[3]);
 void cfql_fql_firing(const cfql_fql_t *s, uint16_t ir0, uint16_t ir1, float phi[9]);
 cfql_wheels_t cfql_fql_act(cfql_fql_t *s, uint16_t ir0, uint16_t ir1);
+cfql_wheels_t cfql_fql_act_choice(cfql_fql_t *s, uint16_t ir0, uint16_t ir1,
+                                  const uint8_t choice[9]);
 cfql_wheels_t cfql_fql_greedy(const cfql_fql_t *s, uint16_t ir0, uint16_t ir1);
 float cfql_fql_value(const cfql_fql_t *s, uint16_t ir0, uint16_t ir1);
 void cfql_fql_learn(cfql_fql_t *s, float reward, uint16_t ir0, uint16_t ir1);
@@ -146,6 +148,7 @@ typedef struct {
     uint8_t speed;
     uint32_t seed;
     uint16_t q_init;
+    uint8_t spin;
     ...;
 } cfql_cfql_params_t;
 
@@ -164,6 +167,8 @@ typedef struct {
 cfql_cfql_params_t cfql_cfql_default_params(void);
 int cfql_cfql_init(cfql_cfql_t *s, const cfql_cfql_params_t *p);
 cfql_wheels_t cfql_cfql_act(cfql_cfql_t *s, uint16_t ir0, uint16_t ir1);
+cfql_wheels_t cfql_cfql_act_choice(cfql_cfql_t *s, uint16_t ir0, uint16_t ir1,
+                                   const uint8_t choice[9]);
 cfql_wheels_t cfql_cfql_greedy(const cfql_cfql_t *s, uint16_t ir0, uint16_t ir1);
 void cfql_cfql_learn(cfql_cfql_t *s, uint8_t reward, uint16_t ir0, uint16_t ir1);
 uint8_t cfql_cfql_position(uint16_t ir);

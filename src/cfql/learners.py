@@ -243,6 +243,14 @@ class CompactQL(QL):
         lib.cfql_cql_update(self._state, state, action, _reward_u8(reward), next_state)
 
 
+def _choices(choices: Any) -> Any:
+    """Nine per-rule action indices as a C uint8_t[9]."""
+    arr = [int(v) for v in np.asarray(choices).ravel()]
+    if len(arr) != 9 or any(v not in (0, 1, 2) for v in arr):
+        raise ValueError(f"choices must be 9 action indices in 0..2 (got {choices!r})")
+    return ffi.new("uint8_t[9]", arr)
+
+
 def _reward_u8(reward: Any) -> int:
     integer = isinstance(reward, int | np.integer) and not isinstance(reward, bool)
     if not integer or not 0 <= reward <= 255:
@@ -283,6 +291,14 @@ class FQL(_Learner):
     def act(self, ir0: int, ir1: int) -> tuple[int, int]:
         """Per-rule epsilon-greedy choice; returns the global action (left, right) wheels."""
         w = lib.cfql_fql_act(self._state, *_xy(ir0, ir1))
+        return int(w.left), int(w.right)
+
+    def act_choice(self, ir0: int, ir1: int, choices: Any) -> tuple[int, int]:
+        """act() with given per-rule choices (9 values in 0..2) instead of epsilon-greedy ones.
+
+        For replaying recorded experience; draws nothing from the PRNG.
+        """
+        w = lib.cfql_fql_act_choice(self._state, *_xy(ir0, ir1), _choices(choices))
         return int(w.left), int(w.right)
 
     def greedy(self, ir0: int, ir1: int) -> tuple[int, int]:
@@ -336,6 +352,14 @@ class CFQL(_Learner):
     def act(self, ir0: int, ir1: int) -> tuple[int, int]:
         """Per-rule epsilon-greedy choice; returns the global action (left, right) wheels."""
         w = lib.cfql_cfql_act(self._state, *_xy(ir0, ir1))
+        return int(w.left), int(w.right)
+
+    def act_choice(self, ir0: int, ir1: int, choices: Any) -> tuple[int, int]:
+        """act() with given per-rule choices (9 values in 0..2) instead of epsilon-greedy ones.
+
+        For replaying recorded experience; draws nothing from the PRNG.
+        """
+        w = lib.cfql_cfql_act_choice(self._state, *_xy(ir0, ir1), _choices(choices))
         return int(w.left), int(w.right)
 
     def greedy(self, ir0: int, ir1: int) -> tuple[int, int]:

@@ -19,6 +19,7 @@ def test_defaults_are_the_documented_ones() -> None:
     assert f["actions"] == [[-50, 50], [50, 50], [50, -50]]
     c = CFQL().params
     assert (c["alpha_shift"], c["gamma_shift"], c["epsilon"], c["speed"]) == (3, 3, 13, 50)
+    assert c["spin"] == 0
     assert c["q_init"] == (1 << Q_SHIFT) << 3
     assert CompactQL().params["q_init"] == (2 << Q_SHIFT) << 3
 
@@ -37,7 +38,7 @@ def test_state_sizes() -> None:
         (FQL, {"actions": [[0, 0], [0, 0], [0, 999]]}),
         (FQL, {"actions": [[0, 0]]}), (CFQL, {"speed": 0}), (CFQL, {"alpha_shift": 16}),
         (CFQL, {"epsilon": 300}), (CompactQL, {"gamma_shift": 99}), (CFQL, {"nonsense": 1}),
-        (CFQL, {"seed": -1}), (QL, {"seed": 2**32}),
+        (CFQL, {"seed": -1}), (QL, {"seed": 2**32}), (CFQL, {"spin": 2}), (CFQL, {"speed": 128}),
     ],
 )
 def test_bad_parameters_raise(cls: type, kwargs: dict) -> None:

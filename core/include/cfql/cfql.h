@@ -62,6 +62,12 @@
 #define CFQL_Q_SHIFT 10
 #endif
 
+#ifndef CFQL_CFQL_SPIN
+/* 1: the run-time "spin" parameter is available (see cfql_cfql_params_t);
+ * 0: compiled out (about 80 bytes less flash) and init() rejects spin = 1. */
+#define CFQL_CFQL_SPIN 1
+#endif
+
 #if (CFQL_CFQL_DEGREE_BITS < 1) || (CFQL_CFQL_DEGREE_BITS > 6)
 #error "CFQL_CFQL_DEGREE_BITS must be in 1..6"
 #endif
@@ -88,10 +94,17 @@ typedef struct {
     uint8_t epsilon;      /* Exploration probability epsilon / 256; 0 = greedy
                              (default 13, i.e. 0.051, FQL's 0.05). */
     uint8_t speed;        /* v of the non-negative actions, speed units,
-                             1..CFQL_SPEED_LIMIT and <= 255 (default 50). */
+                             1..CFQL_SPEED_LIMIT and <= 127 (default 50). */
     uint32_t seed;        /* PRNG seed for exploration. */
     uint16_t q_init;      /* Initial q-value of every rule and action
                              (default 2^CFQL_Q_SHIFT << gamma_shift, see above). */
+    uint8_t spin;         /* 0 (default): the paper's Fig. 9 actions (0, v),
+                             (v, v), (v, 0). 1: the same learner with its output
+                             mapped to Fig. 8's (-v, v), (v, v), (v, -v) by
+                             w' = 2 w - v per wheel, which equals FQL's blend
+                             of those actions; only this last step is signed,
+                             the learning stays unsigned. An extension, not in
+                             the paper: it lets CFQL turn on the spot. */
 } cfql_cfql_params_t;
 
 /* 64 bytes on AVR (no padding there): 54 of q-values, 2 of PRNG, 3 of
@@ -101,7 +114,7 @@ typedef struct {
     uint16_t rng;         /* xorshift16 state (7, 9, 8), never 0: exploration. */
     uint16_t last_q;      /* Q(x, A) of the last act(), fixed point. */
     uint8_t epsilon;      /* From the parameters. */
-    uint8_t speed;        /* From the parameters. */
+    uint8_t speed;        /* v (bits 0..6) | spin << 7. */
     uint8_t shifts;       /* alpha_shift | gamma_shift << 4. */
     uint8_t last_pos[2];  /* Quantised inputs of the last act(), see
                              cfql_cfql_position(). */
@@ -116,6 +129,11 @@ cfql_cfql_params_t cfql_cfql_default_params(void);
 int cfql_cfql_init(cfql_cfql_t *s, const cfql_cfql_params_t *p);
 /* Epsilon-greedy per-rule choice and the global (non-negative) action. */
 cfql_wheels_t cfql_cfql_act(cfql_cfql_t *s, uint16_t ir0, uint16_t ir1);
+/* act() with given per-rule choices instead of epsilon-greedy ones:
+ * choice[i] in 0..2 for rule i (only the firing rules' matter). For
+ * replaying recorded experience (off-policy training, tests); no PRNG draw. */
+cfql_wheels_t cfql_cfql_act_choice(cfql_cfql_t *s, uint16_t ir0, uint16_t ir1,
+                                   const uint8_t choice[CFQL_RULES]);
 /* The greedy global action (no exploration, no memory change). */
 cfql_wheels_t cfql_cfql_greedy(const cfql_cfql_t *s, uint16_t ir0, uint16_t ir1);
 /* The update on the remembered act(), with reward r (0..2) seen in x'. */

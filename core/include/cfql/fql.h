@@ -82,6 +82,10 @@ void cfql_fql_firing(const cfql_fql_t *s, uint16_t ir0, uint16_t ir1,
 /* Per-rule epsilon-greedy choice and the global action A(x); remembers
  * phi, k_i and Q(x, A) for learn(). Returns wheels rounded to integers. */
 cfql_wheels_t cfql_fql_act(cfql_fql_t *s, uint16_t ir0, uint16_t ir1);
+/* act() with given per-rule choices (choice[i] in 0..2) instead of
+ * epsilon-greedy ones; no PRNG draw. For replaying recorded experience. */
+cfql_wheels_t cfql_fql_act_choice(cfql_fql_t *s, uint16_t ir0, uint16_t ir1,
+                                  const uint8_t choice[CFQL_RULES]);
 /* The greedy global action (no exploration, no memory change). */
 cfql_wheels_t cfql_fql_greedy(const cfql_fql_t *s, uint16_t ir0, uint16_t ir1);
 /* V(x) = sum_i phi_i(x) max_k q[i][k]. */
