@@ -26,7 +26,7 @@ import time
 
 import numpy as np
 
-from cfql.controller import AGENTS, RobotBatch
+from cfql.controller import AGENTS, BEHAVIOURS, RobotBatch
 from cfql.sim import SimParams, World, load_arena
 
 
@@ -51,20 +51,37 @@ def run(agent: str, arena_path: str, n: int, steps: int, seed: int) -> tuple[flo
     return time.perf_counter() - t0, t_ctrl, t_sim
 
 
-def success(agent: str, arena_path: str, n: int, steps: int) -> list[tuple[float, float, float]]:
-    """Per start: (share reached, median steps to reach, mean collisions per robot)."""
+def success(agent: str, arena_path: str, n: int,
+            steps: int) -> tuple[list[tuple[float, float, float]], np.ndarray, int, int]:
+    """Navigation from every start.
+
+    Returns:
+        Per start (share reached, median steps to reach, mean refused moves per robot); refused
+        moves (collisions) counted by the behaviour that commanded them, (4,) in
+        :data:`cfql.controller.BEHAVIOURS` order; contact onsets (a refused move after a free
+        one); onsets with both IR values <= 50, i.e. an obstacle the avoid layer did not see.
+    """
     arena = load_arena(arena_path)
     lx, ly = arena.light_position_m
     out = []
+    by_behaviour = np.zeros(4, dtype=np.int64)
+    onsets = blind = 0
     for k in range(len(arena.starts)):
         world = World(arena, n, SimParams(), rng=np.random.default_rng(k))
         world.reset_to_start(k)
         robots = RobotBatch(agent, n, list(range(n)))
         reached = np.zeros(n, dtype=bool)
         t_reach = np.zeros(n)
+        was_blocked = np.zeros(n, dtype=bool)
         for t in range(steps):
-            wheels, behaviours, _ = robots.step(world.sense())
-            world.step(wheels)
+            sensors = world.sense()
+            wheels, behaviours, _ = robots.step(sensors)
+            blocked = world.step(wheels)
+            by_behaviour += np.bincount(behaviours[blocked], minlength=4)
+            onset = blocked & ~was_blocked
+            onsets += int(onset.sum())
+            blind += int((onset & (sensors[:, 0] <= 50) & (sensors[:, 1] <= 50)).sum())
+            was_blocked = blocked
             pose = world.poses
             near = np.hypot(pose[:, 0] - lx, pose[:, 1] - ly) <= arena.goal_radius_m
             hit = (behaviours == 2) & near & ~reached
@@ -72,7 +89,7 @@ def success(agent: str, arena_path: str, n: int, steps: int) -> list[tuple[float
             reached |= hit
         med = float(np.median(t_reach[reached])) if reached.any() else float("nan")
         out.append((float(reached.mean()), med, float(world.collisions.mean())))
-    return out
+    return out, by_behaviour, onsets, blind
 
 
 def main() -> None:
@@ -88,10 +105,15 @@ def main() -> None:
     if args.success:
         print(f"navigation from every start, {args.robots} seeds, budget {args.steps} steps")
         for agent in args.agents:
-            rows = success(agent, args.arena, args.robots, args.steps)
+            rows, by_behaviour, onsets, blind = success(agent, args.arena, args.robots,
+                                                        args.steps)
             cells = "  ".join(f"start {k}: {r:4.0%} (median {m:.0f} steps, {c:.0f} collisions)"
                               for k, (r, m, c) in enumerate(rows))
             print(f"{agent:5s} {cells}")
+            share = by_behaviour / max(1, int(by_behaviour.sum()))
+            split = ", ".join(f"{name} {x:.0%}" for name, x in zip(BEHAVIOURS, share, strict=True))
+            print(f"      refused moves by behaviour: {split}; contact onsets {onsets}, "
+                  f"{blind} of them with both IR <= 50 (unseen obstacle)")
         return
     print(f"whole loop, {args.robots} robots x {args.steps} steps, best of {args.repeat}")
     print(f"{'agent':6s} {'robot-steps/s':>14s} {'controller':>14s} {'simulator':>14s}"
