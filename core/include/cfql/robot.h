@@ -94,6 +94,7 @@ void cfql_robot_ql_step_batch(cfql_robot_ql_t *robots, size_t n,
 
 /* ---- FQL robot --------------------------------------------------------- */
 
+/* Fields as in cfql_robot_ql_params_t; the OA actions are avoid.actions. */
 typedef struct {
     uint8_t mode;
     uint8_t learning;
@@ -138,6 +139,7 @@ void cfql_robot_fql_step_batch(cfql_robot_fql_t *robots, size_t n,
 
 /* ---- CFQL robot (integer only) ---------------------------------------- */
 
+/* Fields as in cfql_robot_ql_params_t, integers only. */
 typedef struct {
     uint8_t mode;
     uint8_t learning;
@@ -146,8 +148,10 @@ typedef struct {
     cfql_cfql_params_t avoid;
     cfql_seek_params_t seek_enc;
     cfql_cql_params_t seek;            /* low/high are forced to 0/1. */
-    int16_t seek_actions[CFQL_ACTIONS][2];
-    uint16_t seek_prior;   /* Initial q-value of the phototactic action. */
+    int16_t seek_actions[CFQL_ACTIONS][2]; /* Wheel pair of each seek action
+                                              (default Fig. 9 set, v = 50). */
+    uint16_t seek_prior;   /* Initial q-value of the phototactic action,
+                              fixed point (the other actions start at 0). */
 } cfql_robot_cfql_params_t;
 
 typedef struct {
