@@ -73,13 +73,18 @@ def bench_batch(arena: Any, params: SimParams, n: int, steps: int, repeats: int,
     for i in range(20):  # Warm up (spreads the robots out).
         world.sense()
         world.step(cmds[i % 16])
-    rates = []
+    rates, cpu_rates = [], []
     for _ in range(repeats):
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         for i in range(steps):
             world.sense()
             world.step(cmds[i % 16])
         rates.append(n * steps / (time.perf_counter() - t0))
+        cpu_rates.append(n * steps / (time.process_time() - c0))
+    if threads == 1:
+        # Robot-steps per CPU-second of this process: on a shared machine this is less
+        # affected by other processes than wall-clock time (for 1 thread only).
+        bench_batch.last_cpu_rate = statistics.median(cpu_rates)  # type: ignore[attr-defined]
     return statistics.median(rates)
 
 
@@ -172,8 +177,12 @@ def main(argv: list[str] | None = None) -> int:
     for t in threads:
         res[f"batch_robot_steps_per_s_threads{t}"] = bench_batch(
             arena, noisy, args.batch, args.batch_steps, args.repeats, t)
+        if t == 1:
+            res["batch_robot_steps_per_cpu_s"] = bench_batch.last_cpu_rate  # type: ignore
         res[f"batch_robot_steps_per_s_noiseless_threads{t}"] = bench_batch(
             arena, clean, args.batch, args.batch_steps, args.repeats, t)
+        if t == 1:
+            res["batch_robot_steps_per_cpu_s_noiseless"] = bench_batch.last_cpu_rate  # type: ignore
     res["load_average"] = os.getloadavg()[0] if hasattr(os, "getloadavg") else None
     res["irsim_steps_per_s"] = bench_irsim(arena, noisy, args.irsim_steps, args.repeats)
 
@@ -187,6 +196,9 @@ def main(argv: list[str] | None = None) -> int:
         for key, label in (("", "noise on"), ("_noiseless", "noise off")):
             v = res[f"batch_robot_steps_per_s{key}_threads{t}"]
             print(f"batch of {args.batch}, {t} thread(s), {label}: {v:12,.0f} robot-steps/s")
+    for key, label in (("", "noise on"), ("_noiseless", "noise off")):
+        v = res[f"batch_robot_steps_per_cpu_s{key}"]
+        print(f"batch of {args.batch}, 1 thread, {label}: {v:12,.0f} robot-steps per CPU-second")
     if res["irsim_steps_per_s"] is None:
         print("IR-SIM: not installed (pip install ir-sim) - no side-by-side figure")
     else:
