@@ -221,6 +221,35 @@ class Reference:
             nth -= 2.0 * math.pi
         elif nth <= -math.pi:
             nth += 2.0 * math.pi
+        th_new = nth if dth != 0.0 else th
         if self.overlaps(nx, ny):
-            return (x, y, th), True
-        return (nx, ny, nth if dth != 0.0 else th), False
+            # The turn is kept; of the translation only the slide along the contact.
+            n = self.contact_normal(nx, ny)
+            if n is not None:
+                dx, dy = nx - x, ny - y
+                dn = dx * n[0] + dy * n[1]
+                if dn < 0.0:
+                    sx, sy = x + (dx - dn * n[0]), y + (dy - dn * n[1])
+                    if not self.overlaps(sx, sy):
+                        return (sx, sy, th_new), True
+            return (x, y, th_new), True
+        return (nx, ny, th_new), False
+
+    def contact_normal(self, x: float, y: float) -> tuple[float, float] | None:
+        """Unit normal from the most deeply penetrating primitive towards (x, y)."""
+        r = self.p.robot_radius_m
+        best, bx, by, bd = 0.0, 0.0, 0.0, 0.0
+        cands = []
+        for sg in self.segs:
+            t = ((x - sg[0]) * sg[2] + (y - sg[1]) * sg[3]) * sg[4]
+            t = min(1.0, max(0.0, t))
+            cands.append((x - (sg[0] + t * sg[2]), y - (sg[1] + t * sg[3]), r))
+        for cx, cy, cr in self.circles:
+            cands.append((x - cx, y - cy, r + cr))
+        for dx, dy, reach in cands:
+            d = math.sqrt(dx * dx + dy * dy)
+            if reach - d > best:
+                best, bx, by, bd = reach - d, dx, dy, d
+        if best <= 0.0 or bd == 0.0:
+            return None
+        return bx / bd, by / bd

@@ -89,6 +89,24 @@ def test_driving_into_a_wall_is_refused_and_counted() -> None:
     assert world.poses[0, 2] != math.pi and world.collisions[0] == hits
 
 
+def test_blocked_move_keeps_its_turn_and_slides_along_the_wall() -> None:
+    r = P.robot_radius_m
+    world = _open_world()
+    # Touching the bottom wall, heading 45 degrees into it, turning slightly left.
+    world.reset((1.0, r, -math.pi / 4))
+    th0 = world.poses[0, 2]
+    assert world.step([[60, 64]])[0]  # A collision event ...
+    x, y, th = world.poses[0]
+    assert y == pytest.approx(r, abs=1e-12)  # ... the body stays on the wall ...
+    assert x > 1.0 + 0.5 * P.max_step_m * math.cos(math.pi / 4) * 0.5  # ... slides along it ...
+    assert th > th0  # ... and the turn of the refused move is applied.
+    # Head-on into the wall there is nothing to slide along: the centre stays.
+    world.reset((1.0, r, -math.pi / 2))
+    assert world.step([[50, 50]])[0]
+    assert world.poses[0, 0] == pytest.approx(1.0, abs=1e-12)
+    assert world.poses[0, 1] == pytest.approx(r, abs=1e-12)
+
+
 def test_reset_rejects_bodies_in_obstacles(reference_arena) -> None:
     world = World(reference_arena, 1, NOISELESS)
     with pytest.raises(ValueError, match="obstacle"):

@@ -158,6 +158,44 @@ static int body_overlaps(const cfql_sim_scene_t *s, double x, double y)
     return 0;
 }
 
+/* Unit contact normal at a refused position (x, y): from the closest point of
+ * the most deeply penetrating primitive of its cell towards (x, y). Returns 0
+ * when there is none or the centre lies exactly on a primitive. */
+static int contact_normal(const cfql_sim_scene_t *s, double x, double y, double *n)
+{
+    int32_t k = cell_of(s, x, y);
+    double best = 0.0, bx = 0.0, by = 0.0, bd = 0.0;
+    for (int32_t j = s->cell_start[k]; j < s->cell_start[k + 1]; j++) {
+        int32_t it = s->cell_items[j];
+        double dx, dy, reach;
+        if (it >= 0) {
+            const double *sg = s->seg + 5 * it;
+            double t = ((x - sg[0]) * sg[2] + (y - sg[1]) * sg[3]) * sg[4];
+            if (t < 0.0) t = 0.0;
+            if (t > 1.0) t = 1.0;
+            dx = x - (sg[0] + t * sg[2]);
+            dy = y - (sg[1] + t * sg[3]);
+            reach = s->radius;
+        } else {
+            const double *c = s->circ + 3 * (-1 - it);
+            dx = x - c[0];
+            dy = y - c[1];
+            reach = s->radius + c[2];
+        }
+        double d = sqrt(dx * dx + dy * dy);
+        if (reach - d > best) {
+            best = reach - d;
+            bx = dx;
+            by = dy;
+            bd = d;
+        }
+    }
+    if (best <= 0.0 || bd == 0.0) return 0;
+    n[0] = bx / bd;
+    n[1] = by / bd;
+    return 1;
+}
+
 /* Distance along the unit ray o + t u to the first primitive of cell k,
  * or tmax when nothing is hit before it. */
 static double ray_cast(const cfql_sim_scene_t *s, int32_t k, double ox, double oy,
@@ -368,15 +406,32 @@ static void step_one(const cfql_sim_scene_t *s, double *p, double *cs, const int
     double nth = p[2] + dth;
     if (nth > M_PI) nth -= 2.0 * M_PI;
     else if (nth <= -M_PI) nth += 2.0 * M_PI;
-    /* Kinematic mode: a move into a wall or obstacle is not applied. */
+    /* Kinematic mode: a move into a wall or obstacle is not applied as it is.
+     * The body is a disc, so its turn never causes an overlap and is kept; of
+     * the translation, only the part along the contact surface is kept (the
+     * robot slides along the wall, as a Webots robot pushed against it does),
+     * and only if that position is free. Either way it is a collision event. */
     if (body_overlaps(s, nx, ny)) {
+        double n[2];
         *collided = 1;
         *count += 1;
-        return;
+        if (contact_normal(s, nx, ny, n)) {
+            double dx = nx - p[0], dy = ny - p[1];
+            double dn = dx * n[0] + dy * n[1];
+            if (dn < 0.0) {
+                double sx = p[0] + (dx - dn * n[0]);
+                double sy = p[1] + (dy - dn * n[1]);
+                if (!body_overlaps(s, sx, sy)) {
+                    p[0] = sx;
+                    p[1] = sy;
+                }
+            }
+        }
+    } else {
+        *collided = 0;
+        p[0] = nx;
+        p[1] = ny;
     }
-    *collided = 0;
-    p[0] = nx;
-    p[1] = ny;
     if (dth != 0.0) {
         p[2] = nth;
         cs[0] = cos(nth);
