@@ -90,6 +90,9 @@ def test_two_workers_give_identical_bytes(tiny_run: Path, tmp_path: Path) -> Non
     assert main([*TINY, "--jobs", "2", "--out", str(out)]) == 0
     for name in DETERMINISTIC:
         assert (out / name).read_bytes() == (tiny_run / name).read_bytes(), name
+    # The rendered files too (same machine, same matplotlib and Pillow).
+    for path in sorted(tiny_run.glob("figures/*.*")):
+        assert (out / "figures" / path.name).read_bytes() == path.read_bytes(), path.name
 
 
 @pytest.mark.slow
@@ -141,6 +144,7 @@ def test_interrupted_run_leaves_out_untouched(
         (["--executor", "slurm"], "--executor"),
         (["--ray-address", "10.0.0.1:6379"], "--ray-address"),
         (["--executor", "ray", "--jobs", "2"], "--jobs"),
+        (["--executor", "ray", "--ray-address", "127.0.0.1:1"], "ray"),
         (["--arena", "no/such/arena.toml"], "arena.toml"),
         (["--out", "FILE"], "--out"),
         (["--out", "FILE/sub"], "--out"),

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import multiprocessing
 import os
+import socket
 from collections.abc import Callable, Sequence
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from typing import Any
@@ -113,6 +114,26 @@ def _import_ray() -> Any:
     return ray
 
 
+def _probe_ray_address(address: str, timeout_s: float = 5.0) -> None:
+    """Fail fast with one line if nothing listens at ``address`` (``ray.init`` retries for minutes).
+
+    ``"auto"`` and addresses without a port are left to Ray.
+    """
+    if address == "auto":
+        return
+    hostport = address.split("://", 1)[-1]
+    host, sep, port = hostport.rpartition(":")
+    if not sep or not port.isdigit():
+        return
+    try:
+        with socket.create_connection((host, int(port)), timeout=timeout_s):
+            pass
+    except OSError as exc:
+        raise InputError(
+            f"--ray-address: no Ray cluster reachable at {address} ({exc.strerror or exc})"
+        ) from None
+
+
 def _run_ray(
     tasks: Sequence[Task],
     address: str | None,
@@ -120,6 +141,8 @@ def _run_ray(
     runner: Callable[[Task], dict[str, Any]],
 ) -> list[dict[str, Any]]:
     ray = _import_ray()
+    if address:
+        _probe_ray_address(address)
     started_here = False
     if not ray.is_initialized():
         kwargs: dict[str, Any] = {"include_dashboard": False, "log_to_driver": False}
