@@ -1,11 +1,30 @@
-"""Build hook: compiles the C99 core and the simulator kernel into cffi extensions.
+"""Build hook: compiles the C99 core and the simulator kernel into cffi extensions, and ships
+the arena files inside the package (``cfql/arenas``) so named arenas resolve in any install.
 
 Everything else about the package lives in pyproject.toml.
 """
 
+import glob
+import os
+import shutil
+
 from setuptools import setup
+from setuptools.command.build_py import build_py
+
+
+class BuildPyWithArenas(build_py):
+    """build_py that also copies ``arenas/*.toml`` into the built package."""
+
+    def run(self) -> None:
+        super().run()
+        dest = os.path.join(self.build_lib, "cfql", "arenas")
+        os.makedirs(dest, exist_ok=True)
+        for toml in sorted(glob.glob(os.path.join("arenas", "*.toml"))):
+            shutil.copy(toml, dest)
+
 
 setup(
+    cmdclass={"build_py": BuildPyWithArenas},
     cffi_modules=[
         "src/cfql/_build_core.py:ffibuilder",
         "src/cfql/sim/_build_kernel.py:ffibuilder",

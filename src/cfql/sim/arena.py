@@ -387,10 +387,14 @@ def load_arena(path: str | os.PathLike[str]) -> Arena:
 
 
 def arenas_dir() -> Path:
-    """The folder of shipped arenas (``$CFQL_ARENAS`` or the repository's ``arenas/``)."""
+    """The folder of shipped arenas: ``$CFQL_ARENAS``, else the copy inside an installed
+    package (``cfql/arenas``), else the repository's ``arenas/`` (editable installs)."""
     env = os.environ.get("CFQL_ARENAS")
     if env:
         return Path(env)
+    packaged = Path(__file__).resolve().parents[1] / "arenas"
+    if packaged.is_dir():
+        return packaged
     return Path(__file__).resolve().parents[3] / "arenas"
 
 
