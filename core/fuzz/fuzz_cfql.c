@@ -7,12 +7,12 @@
  *
  * Invariants (abort on violation):
  *  - init() returns 0 or a negative status, rejects alpha_shift or
- *    gamma_shift > 15 and speed outside 1..CFQL_SPEED_LIMIT, accepts the
- *    rest, and fills the table with q_init;
+ *    gamma_shift > 15, speed outside 1..min(CFQL_SPEED_LIMIT, 127) and spin
+ *    above CFQL_CFQL_SPIN, accepts the rest, and fills the table with q_init;
  *  - membership degrees match the closed form of Fig. 7 and sum to
  *    CFQL_CFQL_DEGREE_ONE;
- *  - every wheel command is non-negative and at most speed (Fig. 9), so
- *    within 0..CFQL_SPEED_LIMIT;
+ *  - every wheel command lies in 0..speed (Fig. 9), or in -speed..speed
+ *    with the spin option (Fig. 8), so within +-CFQL_SPEED_LIMIT;
  *  - learn() changes only q[i][k_i] of firing rules, and each new value lies
  *    between the old value and a 64-bit shadow of FQL's update
  *      q_i += (e / 2^alpha_shift) phi_i,  e = r 2^Q + gamma V(x') - Q(x, A),
@@ -56,6 +56,9 @@ static void read_params(cfql_fz_t *f, cfql_cfql_params_t *p)
     if (mask & 32u) {
         p->q_init = cfql_fz_u16(f);
     }
+    if (mask & 64u) {
+        p->spin = cfql_fz_u8(f);
+    }
 }
 
 /* Closed-form degrees (far, medium, near) of Fig. 7, independent of cfql.c. */
@@ -98,11 +101,15 @@ static int64_t row_max(const uint16_t *row)
     return row[2] > m ? row[2] : m;
 }
 
-static void check_wheels(cfql_wheels_t w, uint8_t speed)
+/* Fig. 9's non-negative actions blend to 0..speed; with spin the output is
+ * mapped to Fig. 8's actions by 2 w - v, i.e. -speed..speed. */
+static void check_wheels(cfql_wheels_t w, uint8_t speed, uint8_t spin)
 {
-    CFQL_FZ_CHECK(w.left >= 0 && w.right >= 0 && w.left <= speed && w.right <= speed &&
-                      w.left <= CFQL_SPEED_LIMIT && w.right <= CFQL_SPEED_LIMIT,
-                  "wheels (%d, %d) outside 0..%u", w.left, w.right, speed);
+    int lo = spin ? -(int)speed : 0;
+    CFQL_FZ_CHECK(w.left >= lo && w.right >= lo && w.left <= speed && w.right <= speed &&
+                      w.left <= CFQL_SPEED_LIMIT && w.right <= CFQL_SPEED_LIMIT &&
+                      w.left >= -CFQL_SPEED_LIMIT && w.right >= -CFQL_SPEED_LIMIT,
+                  "wheels (%d, %d) outside %d..%u (spin %u)", w.left, w.right, lo, speed, spin);
 }
 
 /* The rule k_i each firing rule chose in the last act(), from has_last
@@ -144,9 +151,10 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     rc = cfql_cfql_init(&s, &p);
     CFQL_FZ_CHECK_STATUS(rc);
     valid = p.alpha_shift <= 15u && p.gamma_shift <= 15u && p.speed >= 1u &&
-            p.speed <= CFQL_SPEED_LIMIT;
-    CFQL_FZ_CHECK(valid ? rc == 0 : rc < 0, "init returned %d for alpha_shift %u gamma_shift %u speed %u",
-                  rc, p.alpha_shift, p.gamma_shift, p.speed);
+            p.speed <= CFQL_SPEED_LIMIT && p.speed <= 127u && p.spin <= (uint8_t)CFQL_CFQL_SPIN;
+    CFQL_FZ_CHECK(valid ? rc == 0 : rc < 0,
+                  "init returned %d for alpha_shift %u gamma_shift %u speed %u spin %u", rc,
+                  p.alpha_shift, p.gamma_shift, p.speed, p.spin);
     if (rc != 0) {
         return 0;
     }
@@ -172,10 +180,10 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
                       (long long)want_mu[2]);
         before = s;
         if ((op & 3u) == 0u) {
-            check_wheels(cfql_cfql_greedy(&s, ir0, ir1), p.speed);
+            check_wheels(cfql_cfql_greedy(&s, ir0, ir1), p.speed, p.spin);
             CFQL_FZ_CHECK(memcmp(&before, &s, sizeof s) == 0, "greedy changed the learner");
         } else if (op & 1u) {
-            check_wheels(cfql_cfql_act(&s, ir0, ir1), p.speed);
+            check_wheels(cfql_cfql_act(&s, ir0, ir1), p.speed, p.spin);
             CFQL_FZ_CHECK(s.has_last != 0u, "act remembered nothing");
             CFQL_FZ_CHECK(memcmp(before.q, s.q, sizeof s.q) == 0, "act changed the table");
             firing(ir0, ir1, w_act);

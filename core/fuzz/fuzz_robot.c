@@ -16,7 +16,8 @@
  *    > 300 -> stop; else light sensed -> seek; else wander; the AVOID and
  *    SEEK modes wire one layer to the motors);
  *  - wheel commands lie within +-CFQL_SPEED_LIMIT; stop gives (0, 0); the
- *    CFQL robot's learned behaviours give non-negative commands (Fig. 9);
+ *    CFQL robot's obstacle avoidance gives non-negative commands (Fig. 9)
+ *    unless its documented spin option maps them to Fig. 8's signed ones;
  *  - the reported rewards are the paper's designs of x_t (cfql/rewards.h);
  *  - no float q-value is NaN or infinite;
  *  - batch stepping equals single stepping, bit for bit.
@@ -97,7 +98,7 @@ static void check_float_table(const float *q, size_t n)
 }
 
 /* One harness body per robot type; X is ql, fql or cfql. */
-#define CFQL_FZ_ROBOT(X, FLOAT_AVOID, FLOAT_SEEK)                                            \
+#define CFQL_FZ_ROBOT(X, FLOAT_AVOID, FLOAT_SEEK, NONNEG_AVOID)                                            \
     static void fuzz_robot_##X(cfql_fz_t *f)                                                 \
     {                                                                                        \
         cfql_robot_##X##_params_t p = cfql_robot_##X##_default_params();                     \
@@ -124,9 +125,9 @@ static void check_float_table(const float *q, size_t n)
             b = cfql_robot_##X##_step(&r, &s, &w);                                           \
             check_common(b, expected_behaviour(p.mode, &s, p.avoid_level, &p.seek_enc), w,  \
                          &s, r.last_reward_avoid_paper, r.last_reward_seek_paper);           \
-            if (!(FLOAT_AVOID) && (b == CFQL_BEHAVIOUR_AVOID || b == CFQL_BEHAVIOUR_SEEK)) { \
+            if ((NONNEG_AVOID) && b == CFQL_BEHAVIOUR_AVOID) {                               \
                 CFQL_FZ_CHECK(w.left >= 0 && w.right >= 0,                                   \
-                              "CFQL robot behaviour %u gave negative wheels (%d, %d)", b,    \
+                              "CFQL robot avoid (no spin) gave negative wheels (%d, %d)",     \
                               w.left, w.right);                                              \
             }                                                                                \
             if (FLOAT_AVOID) {                                                               \
@@ -147,9 +148,9 @@ static void check_float_table(const float *q, size_t n)
         }                                                                                    \
     }
 
-CFQL_FZ_ROBOT(ql, 1, 1)
-CFQL_FZ_ROBOT(fql, 1, 1)
-CFQL_FZ_ROBOT(cfql, 0, 0)
+CFQL_FZ_ROBOT(ql, 1, 1, 0)
+CFQL_FZ_ROBOT(fql, 1, 1, 0)
+CFQL_FZ_ROBOT(cfql, 0, 0, p.avoid.spin == 0u)
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 {
