@@ -48,7 +48,7 @@ cfql_robot_cfql_params_t cfql_robot_cfql_default_params(void)
     /* About 5 % exploration, as in the float robots (13 / 256). */
     p.seek.epsilon = 13u;
     p.seek.seed = 3u;
-    cfql_seek_actions(p.seek_actions, 50);
+    cfql_seek_actions(p.seek_actions, CFQL_SEEK_INNER_DEFAULT, CFQL_SEEK_OUTER_DEFAULT);
     p.seek_prior = CFQL_SEEK_PRIOR_CQL_DEFAULT;
     return p;
 }

@@ -20,7 +20,7 @@ cfql_robot_fql_params_t cfql_robot_fql_default_params(void)
     p.avoid.seed = 2u;
     p.seek_enc = cfql_seek_default_params();
     p.seek = cfql_robot_seek_ql_default_params();
-    cfql_seek_actions(p.seek_actions, 50);
+    cfql_seek_actions(p.seek_actions, CFQL_SEEK_INNER_DEFAULT, CFQL_SEEK_OUTER_DEFAULT);
     p.seek_prior = 1.0f;
     return p;
 }

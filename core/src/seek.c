@@ -65,17 +65,17 @@ void cfql_seek_encode(const cfql_sensors_t *s, const cfql_seek_params_t *p,
     }
 }
 
-void cfql_seek_actions(int16_t actions[CFQL_ACTIONS][2], int16_t v)
+void cfql_seek_actions(int16_t actions[CFQL_ACTIONS][2], int16_t inner, int16_t outer)
 {
-    /* The non-negative set of Fig. 9, so the search target always makes
-     * progress while it turns: left = (0, v), forward = (v, v),
-     * right = (v, 0). */
-    actions[CFQL_ACTION_LEFT][0] = 0;
-    actions[CFQL_ACTION_LEFT][1] = v;
-    actions[CFQL_ACTION_FORWARD][0] = v;
-    actions[CFQL_ACTION_FORWARD][1] = v;
-    actions[CFQL_ACTION_RIGHT][0] = v;
-    actions[CFQL_ACTION_RIGHT][1] = 0;
+    /* Forward arcs, so the search target always progresses while it turns;
+     * gentle arcs (inner wheel not stopped) sweep less of the body sideways
+     * into obstacles the two IR rays cannot see (docs/controller.md). */
+    actions[CFQL_ACTION_LEFT][0] = inner;
+    actions[CFQL_ACTION_LEFT][1] = outer;
+    actions[CFQL_ACTION_FORWARD][0] = outer;
+    actions[CFQL_ACTION_FORWARD][1] = outer;
+    actions[CFQL_ACTION_RIGHT][0] = outer;
+    actions[CFQL_ACTION_RIGHT][1] = inner;
 }
 
 int cfql_check_wheel_pairs(const int16_t actions[CFQL_ACTIONS][2])

@@ -195,10 +195,10 @@ static void test_seek_encoding(void)
 static void test_wheel_pairs(void)
 {
     int16_t a[CFQL_ACTIONS][2];
-    cfql_seek_actions(a, 50);
-    CHECK(a[0][0] == 0 && a[0][1] == 50);
+    cfql_seek_actions(a, 20, 50);
+    CHECK(a[0][0] == 20 && a[0][1] == 50);
     CHECK(a[1][0] == 50 && a[1][1] == 50);
-    CHECK(a[2][0] == 50 && a[2][1] == 0);
+    CHECK(a[2][0] == 50 && a[2][1] == 20);
     CHECK(cfql_check_wheel_pairs(a) == CFQL_OK);
     a[1][1] = 101;
     CHECK(cfql_check_wheel_pairs(a) == CFQL_ERR_PARAM);

@@ -197,6 +197,15 @@ def test_wander_is_seeded_and_turns_about_once_per_32_steps() -> None:
     assert 0.026 < starts / straight < 0.037
 
 
+def test_seek_actions_are_overridable() -> None:
+    pairs = [[0, 40], [40, 40], [40, 0]]
+    for agent in AGENTS:
+        r = Robot(agent, mode="seek", seed=1, learning=False, seek_actions=pairs)
+        assert r.step([0, 0, 200, 100]).wheels == (0, 40)
+        assert r.step([0, 0, 100, 200]).wheels == (40, 0)
+        assert r.step([0, 0, 150, 150]).wheels == (40, 40)
+
+
 def test_wander_parameters_are_overridable() -> None:
     r = Robot("ql", seed=1, wander_speed=30, wander_turn_speed=10, wander_turn_shift=0)
     outs = {r.step([0, 0, 0, 0]).wheels for _ in range(200)}
@@ -220,8 +229,8 @@ def test_frozen_robot_is_greedy_and_never_learns(agent: str) -> None:
     s = np.tile(np.array([[0, 0, 200, 100]], dtype=np.uint16), (4, 1))
     first, _, _ = batch.step(s)
     assert (first == first[0]).all()
-    # The phototactic prior: light brighter on the left -> turn left (0, v).
-    assert first[0].tolist() == [0, 50]
+    # The phototactic prior: light brighter on the left -> turn left, arc (20, 50).
+    assert first[0].tolist() == [20, 50]
     batch.learning = True
     assert batch.learning is True
 
@@ -279,7 +288,7 @@ def test_loaded_table_drives_the_frozen_robot(agent: str) -> None:
     table = np.zeros((9, 3))
     table[:, 2] = 5  # Turn right everywhere.
     robot.set_q("seek", table)
-    assert robot.step([0, 0, 200, 100]).wheels == (50, 0)
+    assert robot.step([0, 0, 200, 100]).wheels == (50, 20)
 
 
 def test_bad_arguments_are_rejected() -> None:

@@ -99,8 +99,16 @@ uint8_t cfql_seek_active(const cfql_sensors_t *s, const cfql_seek_params_t *p);
 void cfql_seek_encode(const cfql_sensors_t *s, const cfql_seek_params_t *p,
                       uint16_t in[2]);
 
-/* The seek wheel pairs: left = (0, v), forward = (v, v), right = (v, 0). */
-void cfql_seek_actions(int16_t actions[CFQL_ACTIONS][2], int16_t v);
+#ifndef CFQL_SEEK_INNER_DEFAULT
+/* Default seek wheel speeds: turns are arcs (inner, outer), forward is
+ * (outer, outer), speed units (docs/controller.md). */
+#define CFQL_SEEK_INNER_DEFAULT 20
+#define CFQL_SEEK_OUTER_DEFAULT 50
+#endif
+
+/* The seek wheel pairs: left = (inner, outer), forward = (outer, outer),
+ * right = (outer, inner). */
+void cfql_seek_actions(int16_t actions[CFQL_ACTIONS][2], int16_t inner, int16_t outer);
 /* CFQL_ERR_PARAM when any speed of the pairs exceeds CFQL_SPEED_LIMIT. */
 int cfql_check_wheel_pairs(const int16_t actions[CFQL_ACTIONS][2]);
 
