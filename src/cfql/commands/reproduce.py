@@ -27,7 +27,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument(
         "--quick",
         action="store_true",
-        help="3 seeds and a shorter navigation budget (finishes in a few minutes)",
+        help="3 seeds instead of 20, same budgets (well under 3 minutes)",
     )
     p.add_argument(
         "--seeds",

@@ -305,7 +305,7 @@ def reproduce(
         ray_address: Ray cluster address (``None``: start a local Ray).
         progress: Called with each finished task.
         command: The command line, recorded in the report.
-        on_total: Called once with the number of tasks, before they run.
+        on_total: Called once with the number of progress units (tasks + 1 for rendering).
     """
     from cfql.experiments.report import write_report
     from cfql.sim import SimParams, load_arena
@@ -331,7 +331,7 @@ def reproduce(
                 f"the goal circle for a robot of radius {radius} m (got none)"
             )
     if on_total:
-        on_total(len(tasks))
+        on_total(len(tasks) + 1)  # The last unit is drawing the figures and the report.
     if progress:
         for t in plan_tasks:
             progress(t)
@@ -366,6 +366,8 @@ def reproduce(
                 "command": command,
             }
             write_report(stage, metrics, figs["captions"], replays, timing)
+            if progress:
+                progress(Task("render", "report", cfg.arena))
             atomic_write_bytes(
                 stage / "timing.json", (json.dumps(timing, indent=1) + "\n").encode()
             )
