@@ -181,5 +181,6 @@ def test_unreachable_goal_is_rejected_before_any_run(tmp_path: Path) -> None:
                           timeout=60)
     assert proc.returncode == 2, proc.stderr
     lines = proc.stderr.strip().splitlines()
-    assert len(lines) == 1 and "walled.toml: starts[0]" in lines[0]
+    # Arena loading or, failing that, the planner rejects it; either way one line naming both.
+    assert len(lines) == 1 and "walled.toml" in lines[0] and "starts[0]" in lines[0]
     assert not (tmp_path / "out").exists()
