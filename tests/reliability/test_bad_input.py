@@ -274,13 +274,22 @@ WALLED_LIGHT = BASE_ARENA + "".join(
 )
 
 
-@pytest.mark.xfail(strict=True, reason="arena validation (src/cfql/sim/arena.py) does not check "
-                   "that the goal is reachable from every start; reported in issue 7")
 def test_unreachable_goal_is_rejected(tmp_path: Path) -> None:
     f = tmp_path / "walled.toml"
     f.write_text(WALLED_LIGHT)
     r = run_cfql("arena", "check", str(f))
     assert r.returncode == 2 and "walled.toml" in r.stderr and len(r.stderr.splitlines()) == 1
+    assert "goal" in r.stderr and "not reachable from starts[0]" in r.stderr
+    assert "Traceback" not in r.stderr
+
+
+def test_reachable_goal_passes_the_check(tmp_path: Path) -> None:
+    # Without the bottom wall of the four the light is reachable from below.
+    f = tmp_path / "three_walls.toml"
+    head, *boxes = WALLED_LIGHT.split("[[obstacles]]")
+    f.write_text("[[obstacles]]".join([head, *boxes[:-4], *boxes[-3:]]))
+    r = run_cfql("arena", "check", str(f))
+    assert r.returncode == 0, r.stderr
 
 
 def test_catalogue_has_at_least_30_cases() -> None:

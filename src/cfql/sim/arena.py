@@ -383,7 +383,24 @@ def load_arena(path: str | os.PathLike[str]) -> Arena:
         raise InputError(f"{p}: not valid TOML ({exc})") from None
     except UnicodeDecodeError:
         raise InputError(f"{p}: not valid TOML (not UTF-8 text)") from None
-    return parse_arena(doc, p, Path(p).stem)
+    arena = parse_arena(doc, p, Path(p).stem)
+    _check_reachable(arena, p)
+    return arena
+
+
+def _check_reachable(arena: Arena, src: str) -> None:
+    """Every start must have a route for the default robot body to the goal circle."""
+    from cfql.sim.params import SimParams
+    from cfql.sim.reach import PITCH_M, unreachable_starts
+
+    radius = SimParams().robot_radius_m
+    bad = unreachable_starts(arena, radius)
+    if bad:
+        raise InputError(
+            f"{src}: goal: the goal circle (radius_m = {arena.goal_radius_m}) around the light is "
+            f"not reachable from starts[{bad[0]}] by a robot body of radius {radius} m (routes "
+            f"narrower than the body plus {PITCH_M} m count as closed)"
+        )
 
 
 def arenas_dir() -> Path:

@@ -144,16 +144,23 @@ class World:
         """(N,) int64 copy of the running count of collision events since the last reset."""
         return self._collisions.copy()
 
-    def overlapping(self, poses: np.ndarray) -> np.ndarray:
-        """(M,) bool: does the body at each pose overlap a wall or an obstacle?"""
+    def overlapping(self, poses: np.ndarray, inside: bool = True) -> np.ndarray:
+        """(M,) bool: does the body at each pose overlap a wall or an obstacle?
+
+        With ``inside=False`` a centre deep inside an obstacle (farther than the body radius
+        from its edges) is not flagged, which skips a per-pose Python test; such centres are
+        unreachable from outside anyway.
+        """
         q = np.ascontiguousarray(poses, dtype=np.float64).reshape(-1, 3)
         out = np.zeros(len(q), dtype=np.uint8)
         self._lib.cfql_sim_overlap(self._scene.cdata, len(q),
                                    self._ffi.cast("double *", self._ffi.from_buffer(q)),
                                    self._ffi.cast("uint8_t *", self._ffi.from_buffer(out)))
-        inside = np.array([any(o.contains(x, y) for o in self.arena.obstacles)
+        if not inside:
+            return out.astype(bool)
+        within = np.array([any(o.contains(x, y) for o in self.arena.obstacles)
                            for x, y in q[:, :2]], dtype=bool)
-        return out.astype(bool) | inside
+        return out.astype(bool) | within
 
     def reset(self, poses: Any) -> None:
         """Place the robots and zero the collision counts.
