@@ -258,15 +258,15 @@ static void test_no_gap(void)
         uint8_t behaviour, learned;
     } seq[] = {
         {200, 0, 0, 0, CFQL_BEHAVIOUR_AVOID, 0},
-        {0, 0, 100, 120, CFQL_BEHAVIOUR_SEEK, CFQL_LEARNED_AVOID},
-        {0, 0, 100, 120, CFQL_BEHAVIOUR_SEEK, CFQL_LEARNED_SEEK},
-        {0, 300, 100, 120, CFQL_BEHAVIOUR_AVOID, CFQL_LEARNED_SEEK},
+        {0, 0, 200, 220, CFQL_BEHAVIOUR_SEEK, CFQL_LEARNED_AVOID},
+        {0, 0, 200, 220, CFQL_BEHAVIOUR_SEEK, CFQL_LEARNED_SEEK},
+        {0, 300, 200, 220, CFQL_BEHAVIOUR_AVOID, CFQL_LEARNED_SEEK},
         {0, 0, 310, 320, CFQL_BEHAVIOUR_STOP, CFQL_LEARNED_AVOID},
         {0, 0, 310, 320, CFQL_BEHAVIOUR_STOP, 0},
         {0, 0, 0, 0, CFQL_BEHAVIOUR_WANDER, 0},
-        {0, 0, 100, 120, CFQL_BEHAVIOUR_SEEK, 0},
-        {60, 0, 100, 120, CFQL_BEHAVIOUR_AVOID, CFQL_LEARNED_SEEK},
-        {60, 0, 100, 120, CFQL_BEHAVIOUR_AVOID, CFQL_LEARNED_AVOID},
+        {0, 0, 200, 220, CFQL_BEHAVIOUR_SEEK, 0},
+        {60, 0, 200, 220, CFQL_BEHAVIOUR_AVOID, CFQL_LEARNED_SEEK},
+        {60, 0, 200, 220, CFQL_BEHAVIOUR_AVOID, CFQL_LEARNED_AVOID},
     };
     cfql_robot_ql_params_t pq = cfql_robot_ql_default_params();
     cfql_robot_fql_params_t pf = cfql_robot_fql_default_params();
@@ -329,6 +329,8 @@ static void test_seek_prior_and_frozen(void)
     pq.learning = 0;
     pf.learning = 0;
     pc.learning = 0;
+    /* Seek mode: the search target drives whatever the brightness. */
+    pq.mode = pf.mode = pc.mode = CFQL_MODE_SEEK;
     CHECK(cfql_robot_ql_init(&rq, &pq) == CFQL_OK);
     CHECK(cfql_robot_fql_init(&rf, &pf) == CFQL_OK);
     CHECK(cfql_robot_cfql_init(&rc, &pc) == CFQL_OK);

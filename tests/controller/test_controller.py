@@ -35,7 +35,7 @@ def paper_seek(l_l: int, l_r: int) -> int:
 
 
 def expected_behaviour(s: tuple[int, int, int, int], avoid_level: int = 50,
-                       seek_level: int = 0) -> str:
+                       seek_level: int = 190) -> str:
     """Priority order: obstacle sensed -> avoid; light very near -> stop; sensed -> seek."""
     if s[0] > avoid_level or s[1] > avoid_level:
         return "avoid"
@@ -117,14 +117,14 @@ def test_learning_happens_one_step_later_and_never_across_a_gap(agent: str) -> N
     robot = Robot(agent, seed=5)
     seq = [
         ([200, 0, 0, 0], "avoid", 0),
-        ([0, 0, 100, 120], "seek", LEARNED_AVOID),
-        ([0, 0, 100, 120], "seek", LEARNED_SEEK),
-        ([0, 300, 100, 120], "avoid", LEARNED_SEEK),
+        ([0, 0, 200, 220], "seek", LEARNED_AVOID),
+        ([0, 0, 200, 220], "seek", LEARNED_SEEK),
+        ([0, 300, 200, 220], "avoid", LEARNED_SEEK),
         ([0, 0, 310, 320], "stop", LEARNED_AVOID),
         ([0, 0, 310, 320], "stop", 0),
         ([0, 0, 0, 0], "wander", 0),
-        ([0, 0, 90, 80], "seek", 0),
-        ([60, 0, 90, 80], "avoid", LEARNED_SEEK),
+        ([0, 0, 250, 200], "seek", 0),
+        ([60, 0, 250, 200], "avoid", LEARNED_SEEK),
     ]
     for sensors, behaviour, learned in seq:
         out = robot.step(sensors)

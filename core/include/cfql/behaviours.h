@@ -75,8 +75,11 @@ cfql_wheels_t cfql_stop_output(void);
 
 #ifndef CFQL_SEEK_LEVEL_DEFAULT
 /* Default activation level: seek takes over when either light value
- * exceeds it (docs/controller.md). */
-#define CFQL_SEEK_LEVEL_DEFAULT 0u
+ * exceeds it, i.e. where the light is directly and clearly sensed (with the
+ * simulator's reference light table: within about 0.45 m of the light and
+ * facing it; shadowed readings stay below it), so that wander explores
+ * elsewhere (measured in docs/controller.md). */
+#define CFQL_SEEK_LEVEL_DEFAULT 190u
 #endif
 
 typedef struct {
