@@ -205,7 +205,8 @@ def build_blocks(
             "p",
             "Accumulated reward on the QL/FQL scale (+1 both IR <= 100, 0 one, -1 none); "
             "CFQL learns on its own non-negative scale (2/1/0) and is converted. The "
-            "Braitenberg avoider and the uniformly random policy learn nothing.",
+            "Braitenberg avoider and the random policy (the QL robot's three actions drawn "
+            "uniformly at every step) learn nothing.",
         )
     )
     seek = ag["ql"].get("seek")
@@ -259,7 +260,31 @@ def build_blocks(
             "p",
             "Steps, path length and turning are over all runs (a failed run counts its "
             "whole budget); the ratio to the shortest path is over runs that reached the "
-            "target.",
+            "target. A run reaches the target when the stop behaviour is active with the "
+            "robot's centre within the goal radius of the light. A collision is a control "
+            "step whose move the simulator refused because the body would have entered an "
+            "obstacle or wall.",
+        )
+    )
+    b.append(("h", 3, "Navigation per start"))
+    rows = []
+    for a in NAV_AGENTS:
+        for k, ps in ag[a]["navigation"]["per_start"].items():
+            ci = ps["success_rate_ci95"]
+            rows.append(
+                [
+                    AGENT_LABELS[a],
+                    k,
+                    f"{_pct(ps['success_rate'])} [{_pct(ci[0])}, {_pct(ci[1])}]",
+                    _f(ps["path_length_m_median"], 2),
+                    _f(ps["turning_rad_median"], 1),
+                ]
+            )
+    b.append(
+        (
+            "table",
+            ["agent", "start", "success [95 % CI]", "median path (m)", "median turning (rad)"],
+            rows,
         )
     )
     b.append(("h", 3, "Shortest collision-free paths (robot radius from SimParams)"))
@@ -273,8 +298,15 @@ def build_blocks(
     fp = m.get("footprint")
     if fp:
         b.append(("h", 2, "Footprint on the MCU (bench/results/mcu.json)"))
-        cols = ("state_bytes", "ram_bytes", "flash_bytes", "cycles_per_step_median",
-                "cycles_per_step_max", "us_per_step_median", "fits")
+        cols = (
+            "state_bytes",
+            "ram_bytes",
+            "flash_bytes",
+            "cycles_per_step_median",
+            "cycles_per_step_max",
+            "us_per_step_median",
+            "fits",
+        )
         rows = []
         for mcu, builds in sorted(fp.items()):
             if not isinstance(builds, dict):
@@ -283,9 +315,23 @@ def build_blocks(
                 if isinstance(d, dict) and any(c in d for c in cols):
                     rows.append([mcu, build, *(_f(d.get(c), 1) for c in cols)])
         if rows:
-            b.append(("table", ["MCU", "build", "state (B)", "RAM (B)", "flash (B)",
-                                "median cycles/step", "max cycles/step", "median us/step",
-                                "fits"], rows))
+            b.append(
+                (
+                    "table",
+                    [
+                        "MCU",
+                        "build",
+                        "state (B)",
+                        "RAM (B)",
+                        "flash (B)",
+                        "median cycles/step",
+                        "max cycles/step",
+                        "median us/step",
+                        "fits",
+                    ],
+                    rows,
+                )
+            )
         else:
             b.append(("code", _json_block(fp)))
     b.append(("h", 2, "Figures"))
