@@ -164,7 +164,8 @@ def _abs(path: str) -> str:
 def _defined_functions(obj: str) -> set[str]:
     """Text symbols defined in one object file."""
     out = _run(["avr-nm", "--defined-only", obj])
-    return {ln.split()[2] for ln in out.splitlines() if len(ln.split()) == 3 and ln.split()[1] in "tT"}
+    rows = [ln.split() for ln in out.splitlines()]
+    return {r[2] for r in rows if len(r) == 3 and r[1] in "tT"}
 
 
 def _symbol_sizes(elf: str) -> dict[str, tuple[str, int]]:
@@ -279,7 +280,9 @@ def self_test(work: str) -> bool:
 def _parse_group(spec: str) -> Group:
     parts = spec.split(":")
     if len(parts) not in (3, 4) or not parts[0] or not parts[1] or not parts[2]:
-        raise SystemExit(f"avr_check: --group must be NAME:MAIN.c:SRC1.c,SRC2.c[:TYPE] (got {spec})")
+        raise SystemExit(
+            f"avr_check: --group must be NAME:MAIN.c:SRC1.c,SRC2.c[:TYPE] (got {spec})"
+        )
     states = [(parts[3], "cfql/core.h", None)] if len(parts) == 4 else []
     return Group(parts[0], parts[1], parts[2].split(","), states)
 
@@ -332,7 +335,8 @@ def main(argv: list[str] | None = None) -> int:
         with open(args.json + ".tmp", "w", encoding="utf-8") as f:
             json.dump(results, f, indent=2, sort_keys=True)
         os.replace(args.json + ".tmp", args.json)
-    print("\nFAIL" if failed else "\nOK: integer-only, no multiply, no divide, states within limits")
+    ok = "OK: integer-only, no multiply, no divide, states within limits"
+    print("\nFAIL" if failed else "\n" + ok)
     return 1 if failed else 0
 
 

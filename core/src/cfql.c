@@ -429,9 +429,12 @@ void cfql_cfql_learn(cfql_cfql_t *s, uint8_t reward, uint16_t ir0, uint16_t ir1)
     /* + r in fixed point; the target saturates at UINT16_MAX like every
      * q-value, so all of the update is 16-bit (rewards of the contract are
      * 0..2; larger ones only saturate sooner). */
-    if (reward > (UINT16_MAX >> CFQL_Q_SHIFT)) {
+#if (65535 >> CFQL_Q_SHIFT) < 255
+    if (reward > (65535u >> CFQL_Q_SHIFT)) {
         target = (uint16_t)UINT16_MAX;
-    } else {
+    } else
+#endif
+    {
         cfql_saturate(&target, (uint16_t)((unsigned)reward << CFQL_Q_SHIFT), 1u);
     }
     /* The TD error e = target - Q(x, A) as (magnitude, sign), then beta. */

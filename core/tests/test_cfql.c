@@ -9,6 +9,9 @@
 #define ONE ((long long)CFQL_CFQL_DEGREE_ONE)
 #define M ((long long)CFQL_CFQL_MF_MEDIUM)
 #define N ((long long)CFQL_CFQL_MF_NEAR)
+/* Inputs over the whole membership axis and a little beyond, so every rule
+ * is visited whatever the breakpoint options. */
+#define SPAN ((unsigned)(CFQL_CFQL_MF_NEAR + (CFQL_CFQL_MF_NEAR >> 2)))
 
 static void test_init_rejects(void)
 {
@@ -133,8 +136,6 @@ static void test_worked_example(void)
     cfql_cfql_t s;
     cfql_cfql_params_t p = cfql_cfql_default_params();
     cfql_wheels_t w;
-    int rules[4] = {1, 2, 4, 5};
-    int i;
     p.epsilon = 0;
     cfql_cfql_init(&s, &p);
     /* Default q_init is 1 / (1 - 7/8) reward units. */
@@ -145,6 +146,8 @@ static void test_worked_example(void)
     CHECK_EQ_INT(w.right, p.speed);
 #if CFQL_CFQL_DEGREE_BITS == 4 && CFQL_CFQL_MF_MEDIUM_LOG2 == 7 && \
     CFQL_CFQL_MF_NEAR_SPAN_LOG2 == 8 && CFQL_Q_SHIFT == 10
+    int rules[4] = {1, 2, 4, 5};
+    int i;
     cfql_cfql_init(&s, &p);
     /* ir0 = 64: far 8/16, medium 8/16; ir1 = 256: medium 8/16, near 8/16.
      * Rules 1, 2, 4, 5 fire with phi = 1/4; all turn left: (0, 50). */
@@ -199,8 +202,8 @@ static void test_saturation(void)
     p.q_init = 65535u;
     cfql_cfql_init(&s, &p);
     for (n = 0; n < 1000; ++n) {
-        cfql_cfql_act(&s, (uint16_t)(n * 7 % 700), (uint16_t)(n * 13 % 700));
-        cfql_cfql_learn(&s, 255, (uint16_t)(n * 3 % 700), 5);
+        cfql_cfql_act(&s, (uint16_t)(n * 7 % SPAN), (uint16_t)(n * 13 % SPAN));
+        cfql_cfql_learn(&s, 255, (uint16_t)(n * 3 % SPAN), 5);
     }
     for (n = 0; n < 27; ++n) {
         CHECK_EQ_INT((&s.q[0][0])[n], 65535u);
@@ -209,8 +212,8 @@ static void test_saturation(void)
     p.gamma_shift = 0;
     cfql_cfql_init(&s, &p);
     for (n = 0; n < 1000; ++n) {
-        cfql_cfql_act(&s, (uint16_t)(n * 7 % 700), (uint16_t)(n * 13 % 700));
-        cfql_cfql_learn(&s, 0, (uint16_t)(n * 3 % 700), 5);
+        cfql_cfql_act(&s, (uint16_t)(n * 7 % SPAN), (uint16_t)(n * 13 % SPAN));
+        cfql_cfql_learn(&s, 0, (uint16_t)(n * 3 % SPAN), 5);
     }
     for (n = 0; n < 27; ++n) {
         CHECK((&s.q[0][0])[n] < 1000u);

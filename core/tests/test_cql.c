@@ -28,8 +28,8 @@ static void test_worked_example(void)
     uint32_t target;
     p.epsilon = 0;
     CHECK_EQ_INT(cfql_cql_init(&s, &p), CFQL_OK);
-    /* q_init = 2 / (1 - 7/8) reward units. */
-    CHECK_EQ_INT(s.q[4][2], (2u * one) << 3);
+    /* q_init = 2 / (1 - 7/8) reward units (clamped to the uint16 range). */
+    CHECK_EQ_INT(s.q[4][2], ((2u * one) << 3) > 65535u ? 65535u : ((2u * one) << 3));
     CHECK_EQ_INT(cfql_cql_state(&s, 101, 501), 5);
     /* Eq. (1) with alpha 1/4, gamma 7/8, reward 4, next state 0. */
     cfql_cql_update(&s, 0, 1, 4, 0);

@@ -94,6 +94,10 @@ static void test_worked_example(void)
     int rules[4] = {1, 2, 4, 5};
     int i;
     p.epsilon = 0.0f;
+    /* The default breakpoints; set here so other CFQL_CFQL_MF_* options
+     * leave this example unchanged. */
+    p.mf_medium = 128;
+    p.mf_near = 384;
     cfql_fql_init(&s, &p);
     /* ir0 = 64: far 1/2, medium 1/2; ir1 = 256: medium 1/2, near 1/2, so
      * rules 1, 2, 4, 5 fire with phi = 1/4 each. All q = 0: every rule's
@@ -166,6 +170,8 @@ static void test_act_choice(void)
     cfql_wheels_t w;
     uint32_t before;
     p.epsilon = 1.0f;
+    p.mf_medium = 128;
+    p.mf_near = 384;
     cfql_fql_init(&s, &p);
     before = s.rng.state;
     /* ir0 = 64 (far 1/2, medium 1/2), ir1 = 0: rules 0 (right) and 3
