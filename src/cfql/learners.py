@@ -60,6 +60,8 @@ def _seed_u32(seed: int | np.random.Generator) -> int:
 
 
 def _check_input(name: str, value: Any) -> int:
+    if type(value) is int and 0 <= value <= 0xFFFF:  # The common case, fast.
+        return value
     if isinstance(value, bool) or not isinstance(value, int | np.integer):
         raise ValueError(f"{name} must be an integer sensor value (got {value!r})")
     if not 0 <= int(value) <= 0xFFFF:
@@ -69,6 +71,8 @@ def _check_input(name: str, value: Any) -> int:
 
 def _xy(a: Any, b: Any, name: str = "ir") -> tuple[int, int]:
     """Two checked sensor values (``name``0, ``name``1)."""
+    if type(a) is int and type(b) is int and 0 <= a <= 0xFFFF and 0 <= b <= 0xFFFF:
+        return a, b
     return _check_input(name + "0", a), _check_input(name + "1", b)
 
 
@@ -252,6 +256,8 @@ def _choices(choices: Any) -> Any:
 
 
 def _reward_u8(reward: Any) -> int:
+    if type(reward) is int and 0 <= reward <= 255:
+        return reward
     integer = isinstance(reward, int | np.integer) and not isinstance(reward, bool)
     if not integer or not 0 <= reward <= 255:
         raise ValueError(f"a compact reward must be an integer in 0..255 (got {reward!r})")
