@@ -24,7 +24,8 @@
  *   |e| >> alpha_shift into the 4 products |e| phi_i with the same
  *   shift-add, and every q-value saturates at 0 and UINT16_MAX.
  * - Exploration: a 16-bit xorshift (shifts 7, 9, 8; period 65535), two
- *   bytes per draw; byte j below epsilon makes firing rule j explore. It
+ *   bytes per draw; byte j below epsilon makes rule j of the cell explore
+ *   (a rule with phi_j = 0 may too: its choice has no weight). It
  *   is cheaper on an 8-bit MCU than xorshift32 and saves 2 bytes of state,
  *   which hold Q(x, A) so learn() need not recompute it.
  * - q-values are fixed point with 1 reward unit = 2^CFQL_Q_SHIFT and start
