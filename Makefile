@@ -1,7 +1,9 @@
 # The two commands of the README's quick start:
 #   make reproduce   set up, then reproduce the paper (quick run) into results/
-#   make test        set up, then run every test (lint, C core, MCU proof/bench, fuzz, Python)
+#   make test        set up, then run every test (lint, C core, AVR proof, fuzzing, MCU bench, Python)
+# PYTHON selects the interpreter (default python3), e.g. make test PYTHON=.venv/bin/python
 PYTHON ?= python3
+export PYTHON
 
 .PHONY: setup reproduce test
 
@@ -9,7 +11,7 @@ setup:
 	bash scripts/setup.sh
 
 reproduce: setup
-	cfql reproduce --quick --out results
+	$(PYTHON) -m cfql reproduce --quick --out results
 
 test: setup
 	bash scripts/test-all.sh
