@@ -5,7 +5,7 @@
 PYTHON ?= python3
 export PYTHON
 
-.PHONY: setup reproduce test
+.PHONY: setup reproduce test bench
 
 setup:
 	bash scripts/setup.sh
@@ -15,3 +15,9 @@ reproduce: setup
 
 test: setup
 	bash scripts/test-all.sh
+
+# Benchmarks: MCU cycles/flash/RAM (simavr), host speed; writes bench/results/ and docs/benchmarks.md.
+bench: setup
+	$(PYTHON) bench/run_bench.py
+	$(PYTHON) bench/bench_sim.py
+	$(PYTHON) bench/bench_loop.py
