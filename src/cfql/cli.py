@@ -29,17 +29,15 @@ class _Parser(argparse.ArgumentParser):
 
 def build_parser() -> argparse.ArgumentParser:
     """The full ``cfql`` parser with every available sub-command."""
-    parser = _Parser(prog="cfql", description=__doc__.splitlines()[0])
+    parser = _Parser(
+        prog="cfql",
+        description="Learning robot navigation on tiny computers: QL, FQL and integer-only "
+        "Compact FQL in a subsumption controller, with a Webots-faithful 2D simulator.",
+    )
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     sub.required = True
     for name in COMMANDS:
-        try:
-            module = importlib.import_module(f"cfql.commands.{name}")
-        except ModuleNotFoundError as exc:
-            if exc.name == f"cfql.commands.{name}":
-                continue  # Not built yet.
-            raise
-        module.register(sub)
+        importlib.import_module(f"cfql.commands.{name}").register(sub)
     return parser
 
 
