@@ -18,3 +18,62 @@ uint8_t cfql_avoid_active(const cfql_sensors_t *s, uint16_t level)
 {
     return (uint8_t)((s->ir[0] > level) || (s->ir[1] > level));
 }
+
+/*
+ * Escape reflex of the avoid layer (cfql/behaviours.h).
+ *
+ * Inputs:  the two IR values of the step.
+ * Outputs: 1 and a non-negative pivot wheel pair while an escape drives,
+ *          0 otherwise. Integers only (a counter and compares).
+ */
+cfql_escape_params_t cfql_escape_default_params(void)
+{
+    cfql_escape_params_t p;
+    p.level = CFQL_ESCAPE_LEVEL_DEFAULT;
+    p.patience = CFQL_ESCAPE_PATIENCE_DEFAULT;
+    p.steps = CFQL_ESCAPE_STEPS_DEFAULT;
+    p.speed = CFQL_ESCAPE_SPEED_DEFAULT;
+    return p;
+}
+
+void cfql_escape_reset(cfql_escape_t *e)
+{
+    e->blocked = 0u;
+    e->left = 0u;
+    e->to_left = 0u;
+}
+
+int cfql_escape_init(cfql_escape_t *e, const cfql_escape_params_t *p)
+{
+    if (e == NULL || p == NULL) {
+        return CFQL_ERR_NULL;
+    }
+    if (p->steps == 0u || p->speed < 1 || p->speed > CFQL_SPEED_LIMIT) {
+        return CFQL_ERR_PARAM;
+    }
+    e->p = *p;
+    cfql_escape_reset(e);
+    return CFQL_OK;
+}
+
+uint8_t cfql_escape_step(cfql_escape_t *e, const cfql_sensors_t *s, cfql_wheels_t *out)
+{
+    if (e->left == 0u) {
+        if (e->p.patience == 0u || s->ir[0] <= e->p.level || s->ir[1] <= e->p.level) {
+            e->blocked = 0u;
+            return 0u;
+        }
+        e->blocked++;
+        if (e->blocked < e->p.patience) {
+            return 0u;
+        }
+        /* Pinned: turn away from the nearer side (right IR higher -> left). */
+        e->blocked = 0u;
+        e->left = e->p.steps;
+        e->to_left = (uint8_t)(s->ir[1] > s->ir[0]);
+    }
+    e->left--;
+    out->left = e->to_left ? 0 : e->p.speed;
+    out->right = e->to_left ? e->p.speed : 0;
+    return 1u;
+}

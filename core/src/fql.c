@@ -121,6 +121,31 @@ static uint8_t cfql_fql_argmax(const float q[CFQL_ACTIONS])
     return best;
 }
 
+/* The greedy action of one rule with ties broken uniformly at random (one
+ * more draw only when there is a tie: the top bit between two maxima,
+ * cfql_rng_action() among three). Without it, every untrained rule would
+ * choose "turn left", the lowest index, and the learner could lock into
+ * that action before comparing the others (docs/controller.md). */
+static uint8_t cfql_fql_argmax_random(const float q[CFQL_ACTIONS], cfql_rng_t *rng)
+{
+    uint8_t best = cfql_fql_argmax(q);
+    uint8_t ties[CFQL_ACTIONS];
+    uint8_t n = 0u;
+    uint8_t k;
+    for (k = 0u; k < CFQL_ACTIONS; k++) {
+        if (!(q[k] < q[best])) {
+            ties[n++] = k;
+        }
+    }
+    if (n == 2u) {
+        return ties[cfql_rng_next(rng) >> 31];
+    }
+    if (n == 3u) {
+        return cfql_rng_action(rng);
+    }
+    return best;
+}
+
 /* Rounds half away from zero (no <math.h> in the core). */
 static int16_t cfql_fql_round(float x)
 {
@@ -168,9 +193,14 @@ cfql_wheels_t cfql_fql_act(cfql_fql_t *s, uint16_t ir0, uint16_t ir1)
     cfql_fql_firing(s, ir0, ir1, s->last_phi);
     for (i = 0; i < CFQL_RULES; ++i) {
         uint8_t k = cfql_fql_argmax(s->q[i]);
-        /* Per-rule epsilon-greedy (Jouffe 1998), firing rules only. */
-        if ((s->last_phi[i] > 0.0f) && (cfql_rng_next(&s->rng) < s->epsilon_u32)) {
-            k = cfql_rng_action(&s->rng);
+        /* Per-rule epsilon-greedy (Jouffe 1998), firing rules only; a firing
+         * rule that does not explore breaks greedy ties at random. */
+        if (s->last_phi[i] > 0.0f) {
+            if (cfql_rng_next(&s->rng) < s->epsilon_u32) {
+                k = cfql_rng_action(&s->rng);
+            } else {
+                k = cfql_fql_argmax_random(s->q[i], &s->rng);
+            }
         }
         s->last_choice[i] = k;
     }

@@ -80,6 +80,37 @@ uint8_t cfql_ql_greedy(const cfql_ql_t *s, uint8_t state)
     return best;
 }
 
+/* A greedy action with ties broken uniformly at random: with all q-values
+ * equal (an unvisited state), a lowest-index rule would always pick "turn
+ * left" and a learner could lock into that one action before it had ever
+ * compared the others (docs/controller.md, "Avoid mode"). One extra draw is
+ * made only when there is a tie: its top bit picks between two maxima,
+ * cfql_rng_action() among three. */
+static uint8_t cfql_ql_greedy_random(const float q[CFQL_ACTIONS], cfql_rng_t *rng)
+{
+    uint8_t best = 0u;
+    uint8_t ties[CFQL_ACTIONS];
+    uint8_t n = 0u;
+    uint8_t k;
+    for (k = 1u; k < CFQL_ACTIONS; k++) {
+        if (q[k] > q[best]) {
+            best = k;
+        }
+    }
+    for (k = 0u; k < CFQL_ACTIONS; k++) {
+        if (!(q[k] < q[best])) {
+            ties[n++] = k;
+        }
+    }
+    if (n == 2u) {
+        return ties[cfql_rng_next(rng) >> 31];
+    }
+    if (n == 3u) {
+        return cfql_rng_action(rng);
+    }
+    return best;
+}
+
 uint8_t cfql_ql_act(cfql_ql_t *s, uint16_t in0, uint16_t in1)
 {
     uint8_t state = cfql_ql_state(s, in0, in1);
@@ -87,7 +118,7 @@ uint8_t cfql_ql_act(cfql_ql_t *s, uint16_t in0, uint16_t in1)
     if (cfql_rng_next(&s->rng) < s->epsilon_u32) {
         action = cfql_rng_action(&s->rng);
     } else {
-        action = cfql_ql_greedy(s, state);
+        action = cfql_ql_greedy_random(s->q[state], &s->rng);
     }
     s->last_state = state;
     s->last_action = action;

@@ -41,6 +41,7 @@ cfql_robot_cfql_params_t cfql_robot_cfql_default_params(void)
     p.learning = 1u;
     p.avoid_level = CFQL_AVOID_LEVEL_DEFAULT;
     p.wander = cfql_wander_default_params();
+    p.escape = cfql_escape_default_params();
     p.avoid = cfql_cfql_default_params();
     p.avoid.seed = 2u;
     p.seek_enc = cfql_seek_default_params();
@@ -70,6 +71,7 @@ int cfql_robot_cfql_init(cfql_robot_cfql_t *r, const cfql_robot_cfql_params_t *p
     r->p.seek.low = 0u;
     r->p.seek.high = 1u;
     if ((rc = cfql_wander_init(&r->wander, &r->p.wander)) != CFQL_OK ||
+        (rc = cfql_escape_init(&r->escape, &r->p.escape)) != CFQL_OK ||
         (rc = cfql_cfql_init(&r->avoid, &r->p.avoid)) != CFQL_OK ||
         (rc = cfql_cql_init(&r->seek, &r->p.seek)) != CFQL_OK) {
         return rc;
@@ -135,6 +137,10 @@ uint8_t cfql_robot_cfql_step(cfql_robot_cfql_t *r, const cfql_sensors_t *s,
     /* (3) The winner acts on x_t. */
     switch (b) {
     case CFQL_BEHAVIOUR_AVOID:
+        /* A pinned robot pivots out first; the learner acts otherwise. */
+        if (cfql_escape_step(&r->escape, s, out)) {
+            break;
+        }
         *out = r->p.learning ? cfql_cfql_act(&r->avoid, s->ir[0], s->ir[1])
                              : cfql_cfql_greedy(&r->avoid, s->ir[0], s->ir[1]);
         break;
@@ -150,6 +156,9 @@ uint8_t cfql_robot_cfql_step(cfql_robot_cfql_t *r, const cfql_sensors_t *s,
     default:
         *out = cfql_wander_step(&r->wander);
         break;
+    }
+    if (b != CFQL_BEHAVIOUR_AVOID) {
+        cfql_escape_reset(&r->escape);
     }
     r->steps++;
     r->last_behaviour = (uint8_t)b;

@@ -16,8 +16,13 @@ cfql_robot_fql_params_t cfql_robot_fql_default_params(void)
     p.learning = 1u;
     p.avoid_level = CFQL_AVOID_LEVEL_DEFAULT;
     p.wander = cfql_wander_default_params();
+    p.escape = cfql_escape_default_params();
     p.avoid = cfql_fql_default_params();
     p.avoid.seed = 2u;
+    /* Fig. 9's forward pivots instead of the learner's Fig. 8 default (in
+     * place turns): the three robots then share one action set, and every
+     * action moves the robot forward (docs/controller.md, "Avoid mode"). */
+    cfql_robot_avoid_actions_fig9(p.avoid.actions, CFQL_FQL_SPEED_DEFAULT);
     p.seek_enc = cfql_seek_default_params();
     p.seek = cfql_robot_seek_ql_default_params();
     cfql_seek_actions(p.seek_actions, CFQL_SEEK_INNER_DEFAULT, CFQL_SEEK_OUTER_DEFAULT);
@@ -43,6 +48,7 @@ int cfql_robot_fql_init(cfql_robot_fql_t *r, const cfql_robot_fql_params_t *p)
     r->p.seek.low = 0u;
     r->p.seek.high = 1u;
     if ((rc = cfql_wander_init(&r->wander, &r->p.wander)) != CFQL_OK ||
+        (rc = cfql_escape_init(&r->escape, &r->p.escape)) != CFQL_OK ||
         (rc = cfql_fql_init(&r->avoid, &r->p.avoid)) != CFQL_OK ||
         (rc = cfql_ql_init(&r->seek, &r->p.seek)) != CFQL_OK) {
         return rc;
@@ -91,6 +97,10 @@ uint8_t cfql_robot_fql_step(cfql_robot_fql_t *r, const cfql_sensors_t *s,
     /* (3) The winner acts on x_t. */
     switch (b) {
     case CFQL_BEHAVIOUR_AVOID:
+        /* A pinned robot pivots out first; the learner acts otherwise. */
+        if (cfql_escape_step(&r->escape, s, out)) {
+            break;
+        }
         *out = r->p.learning ? cfql_fql_act(&r->avoid, s->ir[0], s->ir[1])
                              : cfql_fql_greedy(&r->avoid, s->ir[0], s->ir[1]);
         break;
@@ -107,6 +117,9 @@ uint8_t cfql_robot_fql_step(cfql_robot_fql_t *r, const cfql_sensors_t *s,
     default:
         *out = cfql_wander_step(&r->wander);
         break;
+    }
+    if (b != CFQL_BEHAVIOUR_AVOID) {
+        cfql_escape_reset(&r->escape);
     }
     r->steps++;
     r->last_behaviour = (uint8_t)b;

@@ -25,6 +25,16 @@ void cfql_seek_prior_ql(cfql_ql_t *q, float base, float bonus)
     }
 }
 
+void cfql_robot_avoid_actions_fig9(int16_t actions[CFQL_ACTIONS][2], int16_t v)
+{
+    actions[CFQL_ACTION_LEFT][0] = 0;
+    actions[CFQL_ACTION_LEFT][1] = v;
+    actions[CFQL_ACTION_FORWARD][0] = v;
+    actions[CFQL_ACTION_FORWARD][1] = v;
+    actions[CFQL_ACTION_RIGHT][0] = v;
+    actions[CFQL_ACTION_RIGHT][1] = 0;
+}
+
 /* Seek learner defaults shared by the QL and FQL robots. */
 cfql_ql_params_t cfql_robot_seek_ql_default_params(void)
 {
@@ -40,19 +50,19 @@ cfql_robot_ql_params_t cfql_robot_ql_default_params(void)
 {
     cfql_robot_ql_params_t p;
     cfql_fql_params_t f = cfql_fql_default_params();
-    uint8_t a;
     p.mode = (uint8_t)CFQL_MODE_NAVIGATE;
     p.learning = 1u;
     p.avoid_level = CFQL_AVOID_LEVEL_DEFAULT;
     p.wander = cfql_wander_default_params();
+    p.escape = cfql_escape_default_params();
     /* IR levels: far <= 100 (the reward threshold), near > 300. */
     p.avoid = cfql_ql_default_params(CFQL_IR_FAR_THRESHOLD, 300u);
     p.avoid.seed = 2u;
-    /* The same turn-left / forward / turn-right pairs as FQL (Fig. 8). */
-    for (a = 0u; a < CFQL_ACTIONS; a++) {
-        p.avoid_actions[a][0] = f.actions[a][0];
-        p.avoid_actions[a][1] = f.actions[a][1];
-    }
+    /* The same turn-left / forward / turn-right pairs as the FQL and CFQL
+     * robots: Fig. 9's forward pivots (0, v), (v, v), (v, 0). Every action
+     * moves the robot forward, so the OA reward measures avoidance skill
+     * rather than spinning in place (docs/controller.md, "Avoid mode"). */
+    cfql_robot_avoid_actions_fig9(p.avoid_actions, f.actions[CFQL_ACTION_FORWARD][0]);
     p.seek_enc = cfql_seek_default_params();
     p.seek = cfql_robot_seek_ql_default_params();
     cfql_seek_actions(p.seek_actions, CFQL_SEEK_INNER_DEFAULT, CFQL_SEEK_OUTER_DEFAULT);
@@ -88,6 +98,7 @@ int cfql_robot_ql_init(cfql_robot_ql_t *r, const cfql_robot_ql_params_t *p)
     r->p.seek.low = 0u;
     r->p.seek.high = 1u;
     if ((rc = cfql_wander_init(&r->wander, &r->p.wander)) != CFQL_OK ||
+        (rc = cfql_escape_init(&r->escape, &r->p.escape)) != CFQL_OK ||
         (rc = cfql_ql_init(&r->avoid, &r->p.avoid)) != CFQL_OK ||
         (rc = cfql_ql_init(&r->seek, &r->p.seek)) != CFQL_OK) {
         return rc;
@@ -144,6 +155,10 @@ uint8_t cfql_robot_ql_step(cfql_robot_ql_t *r, const cfql_sensors_t *s,
     /* (3) The winner acts on x_t. */
     switch (b) {
     case CFQL_BEHAVIOUR_AVOID:
+        /* A pinned robot pivots out first; the learner acts otherwise. */
+        if (cfql_escape_step(&r->escape, s, out)) {
+            break;
+        }
         a = ql_choose(&r->avoid, r->p.learning, s->ir[0], s->ir[1]);
         out->left = r->p.avoid_actions[a][0];
         out->right = r->p.avoid_actions[a][1];
@@ -159,6 +174,9 @@ uint8_t cfql_robot_ql_step(cfql_robot_ql_t *r, const cfql_sensors_t *s,
     default:
         *out = cfql_wander_step(&r->wander);
         break;
+    }
+    if (b != CFQL_BEHAVIOUR_AVOID) {
+        cfql_escape_reset(&r->escape);
     }
     r->steps++;
     r->last_behaviour = (uint8_t)b;

@@ -18,6 +18,12 @@ typedef struct {
     uint16_t bright_high;
     uint16_t diff_band;
 } cfql_seek_params_t;
+typedef struct {
+    uint16_t level;
+    uint8_t patience;
+    uint8_t steps;
+    int16_t speed;
+} cfql_escape_params_t;
 
 typedef struct {
     uint8_t mode;
@@ -28,6 +34,7 @@ typedef struct {
     int16_t avoid_actions[3][2];
     int16_t seek_actions[3][2];
     float seek_prior;
+    cfql_escape_params_t escape;
     ...;
 } cfql_robot_ql_params_t;
 
@@ -39,6 +46,7 @@ typedef struct {
     cfql_seek_params_t seek_enc;
     int16_t seek_actions[3][2];
     float seek_prior;
+    cfql_escape_params_t escape;
     ...;
 } cfql_robot_fql_params_t;
 
@@ -50,6 +58,7 @@ typedef struct {
     cfql_seek_params_t seek_enc;
     int16_t seek_actions[3][2];
     uint16_t seek_prior;
+    cfql_escape_params_t escape;
     ...;
 } cfql_robot_cfql_params_t;
 

@@ -80,6 +80,8 @@ _SEEK_ENC = {
     "seek_diff_band": "diff_band",
 }
 _WANDER = ("speed", "turn_speed", "turn_shift", "turn_bits", "seed")
+#: Escape reflex of the avoid layer, keyword ``escape_<field>`` (cfql/behaviours.h).
+_ESCAPE = ("level", "patience", "steps", "speed")
 
 
 def _core() -> tuple[Any, Any]:
@@ -169,6 +171,8 @@ def _make_params(
             _set_field(p.seek_enc, _SEEK_ENC[key], value, key)
         elif key.startswith("wander_") and key[7:] in _WANDER:
             _set_field(p.wander, key[7:], value, key)
+        elif key.startswith("escape_") and key[7:] in _ESCAPE:
+            _set_field(p.escape, key[7:], value, key)
         elif key.startswith("avoid_"):
             _set_field(learner("avoid"), key[6:], value, key)
         elif key.startswith("seek_"):
@@ -219,7 +223,8 @@ class RobotBatch:
         **overrides: Parameter overrides applied to every robot: ``avoid_level``,
             ``seek_prior``, ``seek_actions`` (3 x (left, right)), ``avoid_actions`` (ql, fql),
             ``seek_level``, ``seek_bright_low``,
-            ``seek_bright_high``, ``seek_diff_band``, ``wander_<field>``, and learner parameter
+            ``seek_bright_high``, ``seek_diff_band``, ``wander_<field>``, ``escape_<field>``
+            (``level``, ``patience``, ``steps``, ``speed``), and learner parameter
             fields as ``avoid_<field>`` / ``seek_<field>`` (e.g. ``avoid_epsilon=0.1``,
             ``seek_alpha_shift=3``). Defaults and their sources are in docs/controller.md.
 

@@ -84,6 +84,19 @@ class OracleFQL:
     def greedy_choice(self) -> np.ndarray:
         return np.argmax(self.q, axis=1)  # First maximum: lowest index wins ties.
 
+    def tie_break(self, q: np.ndarray) -> int:
+        """A greedy action with ties broken at random, drawn as the C core does: one draw only
+        when there is a tie (its top bit between two maxima, ``action()`` among three)."""
+        ties = np.flatnonzero(q == q.max())
+        if len(ties) == 2:
+            return int(ties[self.next_bit()])
+        if len(ties) == 3:
+            return self.rng.action()
+        return int(ties[0])
+
+    def next_bit(self) -> int:
+        return self.rng.next() >> 31
+
     def global_action(self, phi: np.ndarray, k: np.ndarray) -> np.ndarray:
         """A(x) = sum_i phi_i a[k_i], wheel speeds before rounding."""
         return phi @ self.actions[k].astype(float)
@@ -93,8 +106,11 @@ class OracleFQL:
         phi = self.firing(ir0, ir1)
         k = self.greedy_choice()
         for i in range(9):
-            if phi[i] > 0.0 and self.rng.next() < self.threshold:
-                k[i] = self.rng.action()
+            if phi[i] > 0.0:
+                if self.rng.next() < self.threshold:
+                    k[i] = self.rng.action()
+                else:
+                    k[i] = self.tie_break(self.q[i])
         q_a = float(phi @ self.q[np.arange(9), k])
         self.last = (phi, k, q_a)
         return k, self.global_action(phi, k)

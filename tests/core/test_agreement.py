@@ -13,13 +13,16 @@ from agreement import measure  # noqa: E402
 
 
 def test_same_stream_agreement() -> None:
-    # 5 seeds: measured 98.3 % (grid) / 97.0 % (trained points) for the turning direction.
+    # 5 seeds, FQL breaking greedy ties at random (CFQL by lowest index): measured 87.7 %
+    # (grid) / 88.8 % (trained points) for the turning direction, 96.0 % for the rule's greedy
+    # action on trained points, 3640 trained points. (Before FQL's random tie-breaking:
+    # 98.3 % / 97.0 %, because both learners then walked the same lowest-index choices.)
     r = measure(seeds=5, steps=3000, replay=True)
     print(r)
-    assert r.trained_points > 5000
+    assert r.trained_points > 3000
     assert r.turn_trained >= 0.85
-    assert r.rule_trained >= 0.85
-    assert r.turn_all >= 0.90
+    assert r.rule_trained >= 0.90
+    assert r.turn_all >= 0.85
 
 
 def test_online_spin_learns_as_well_as_fql() -> None:

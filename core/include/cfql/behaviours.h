@@ -63,6 +63,53 @@ cfql_wheels_t cfql_wander_step(cfql_wander_t *w);
 /* 1 when ir[0] > level or ir[1] > level. */
 uint8_t cfql_avoid_active(const cfql_sensors_t *s, uint16_t level);
 
+/* ---- Obstacle avoidance: escape reflex --------------------------------- */
+
+/* When both IR values stay above `level` (both sensors "near", the state
+ * that earns the OA reward -1) for `patience` steps in a row, the avoid
+ * layer stops asking its learner and pivots away from the nearer side for
+ * `steps` steps: (0, speed) turns left when the right IR is higher, (speed,
+ * 0) turns right otherwise. Why: in that state every action earns -1 until
+ * the robot has turned far enough for a sensor to clear, which takes tens
+ * of consistent steps; a learner whose q-values are all equal there
+ * dithers between left and right and never gets out, so the experiment
+ * would measure a pinned robot, not avoidance (docs/controller.md, "Escape
+ * reflex"). The learner makes no update across an escape (it has no
+ * remembered action), and the pivots are non-negative, so the reflex is
+ * legal in the CFQL robot. patience = 0 disables it. */
+typedef struct {
+    uint16_t level;   /* Both IR > level counts as a blocked step. */
+    uint8_t patience; /* Blocked steps in a row that start an escape; 0 = never. */
+    uint8_t steps;    /* Length of an escape turn, control steps, >= 1. */
+    int16_t speed;    /* Outer wheel of the pivot, 1..CFQL_SPEED_LIMIT. */
+} cfql_escape_params_t;
+
+typedef struct {
+    cfql_escape_params_t p;
+    uint8_t blocked;  /* Blocked steps in a row so far. */
+    uint8_t left;     /* Steps left in the current escape, 0 = none. */
+    uint8_t to_left;  /* 1 while the escape turns left. */
+} cfql_escape_t;
+
+#ifndef CFQL_ESCAPE_PATIENCE_DEFAULT
+/* Defaults (docs/controller.md): both IR > 300 (both "near" in the QL
+ * discretisation) for 16 steps (0.5 s), then a 64-step pivot at speed 50
+ * (about 1.5 rad). */
+#define CFQL_ESCAPE_LEVEL_DEFAULT 300u
+#define CFQL_ESCAPE_PATIENCE_DEFAULT 16u
+#define CFQL_ESCAPE_STEPS_DEFAULT 64u
+#define CFQL_ESCAPE_SPEED_DEFAULT 50
+#endif
+
+cfql_escape_params_t cfql_escape_default_params(void);
+/* CFQL_ERR_NULL / CFQL_ERR_PARAM on bad arguments; clears the counters. */
+int cfql_escape_init(cfql_escape_t *e, const cfql_escape_params_t *p);
+/* One step of the avoid layer: 1 and the escape wheels in *out when the
+ * reflex drives this step, 0 when the learner should act. */
+uint8_t cfql_escape_step(cfql_escape_t *e, const cfql_sensors_t *s, cfql_wheels_t *out);
+/* Forgets the counters (the avoid layer lost arbitration). */
+void cfql_escape_reset(cfql_escape_t *e);
+
 /* ---- Stop ------------------------------------------------------------- */
 
 /* 1 when both light values are > CFQL_LIGHT_NEAR_THRESHOLD (the same test

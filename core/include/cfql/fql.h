@@ -23,8 +23,12 @@
  * receive no update, so skipping them is exact, not an approximation.
  * Exploration draws: for each firing rule in increasing rule index, one
  * cfql_rng_next(); if it is < epsilon_u32 the rule explores with
- * cfql_rng_action(), otherwise it takes its greedy action (lowest index wins
- * ties). Non-firing rules record their greedy action and draw nothing.
+ * cfql_rng_action(), otherwise it takes its greedy action with ties broken
+ * uniformly at random (one more draw only when there is a tie: the top bit
+ * of cfql_rng_next() between two maxima, cfql_rng_action() among three).
+ * Non-firing rules record their greedy action (lowest index wins ties) and
+ * draw nothing. cfql_fql_greedy() (frozen evaluation) breaks ties by lowest
+ * index, deterministically.
  *
  * Defaults (cfql_fql_default_params()); the paper gives no values:
  *   beta = 1/8, gamma = 7/8: near the customary 0.1 / 0.9 and exactly the

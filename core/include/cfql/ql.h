@@ -37,15 +37,19 @@ typedef struct {
  * values): alpha = 1/4 (9 states, few visits each in 1000 steps, so a faster
  * rate than FQL's), gamma = 7/8 and epsilon = 0.05 as FQL. Exploration: one
  * cfql_rng_next() per act(); below epsilon_u32 it explores with
- * cfql_rng_action(). */
+ * cfql_rng_action(), otherwise it takes the greedy action, ties broken
+ * uniformly at random (one more draw only when there is a tie: the top bit
+ * between two maxima, cfql_rng_action() among three). */
 cfql_ql_params_t cfql_ql_default_params(uint16_t low, uint16_t high);
 /* Zeroes the table; CFQL_ERR_NULL / CFQL_ERR_PARAM on bad arguments. */
 int cfql_ql_init(cfql_ql_t *s, const cfql_ql_params_t *p);
 /* Discrete state 0..8 of two input values. */
 uint8_t cfql_ql_state(const cfql_ql_t *s, uint16_t in0, uint16_t in1);
-/* Greedy action of a state (lowest index wins ties). */
+/* Greedy action of a state (lowest index wins ties: deterministic, for
+ * frozen evaluation; act() breaks ties at random). */
 uint8_t cfql_ql_greedy(const cfql_ql_t *s, uint8_t state);
-/* Epsilon-greedy action of the state of (in0, in1); remembers (s, a). */
+/* Epsilon-greedy action of the state of (in0, in1), greedy ties broken at
+ * random; remembers (s, a). */
 uint8_t cfql_ql_act(cfql_ql_t *s, uint16_t in0, uint16_t in1);
 /* Eq. (1) on the remembered (s, a), next state from (in0, in1). No-op when
  * nothing is remembered. */

@@ -51,6 +51,11 @@ cfql_behaviour_t cfql_robot_select(uint8_t mode, const cfql_sensors_t *s,
 void cfql_seek_prior_ql(cfql_ql_t *q, float base, float bonus);
 void cfql_seek_prior_cql(cfql_cql_t *q, uint16_t bonus);
 
+/* The default OA wheel pairs of the QL and FQL robots: Fig. 9's
+ * non-negative pivots left = (0, v), forward = (v, v), right = (v, 0), the
+ * actions of the CFQL robot's learner, so all three robots share them. */
+void cfql_robot_avoid_actions_fig9(int16_t actions[CFQL_ACTIONS][2], int16_t v);
+
 /* Search-target QL defaults of the QL and FQL robots (thresholds 0/1 for
  * the encoded levels, small exploration). */
 cfql_ql_params_t cfql_robot_seek_ql_default_params(void);
@@ -68,6 +73,7 @@ typedef struct {
     cfql_ql_params_t seek;             /* low/high are forced to 0/1. */
     int16_t seek_actions[CFQL_ACTIONS][2];
     float seek_prior;      /* Initial q-value bonus of the phototactic action. */
+    cfql_escape_params_t escape; /* Escape reflex of the avoid layer. */
 } cfql_robot_ql_params_t;
 
 typedef struct {
@@ -75,6 +81,7 @@ typedef struct {
     cfql_wander_t wander;
     cfql_ql_t avoid;
     cfql_ql_t seek;
+    cfql_escape_t escape;
     uint32_t steps;
     uint8_t last_behaviour;
     uint8_t last_learned;          /* CFQL_LEARNED_* bits. */
@@ -105,6 +112,7 @@ typedef struct {
     cfql_ql_params_t seek;
     int16_t seek_actions[CFQL_ACTIONS][2];
     float seek_prior;
+    cfql_escape_params_t escape;
 } cfql_robot_fql_params_t;
 
 typedef struct {
@@ -112,6 +120,7 @@ typedef struct {
     cfql_wander_t wander;
     cfql_fql_t avoid;
     cfql_ql_t seek;
+    cfql_escape_t escape;
     uint32_t steps;
     uint8_t last_behaviour;
     uint8_t last_learned;
@@ -152,6 +161,7 @@ typedef struct {
                                               (default Fig. 9 set, v = 50). */
     uint16_t seek_prior;   /* Initial q-value of the phototactic action,
                               fixed point (the other actions start at 0). */
+    cfql_escape_params_t escape;
 } cfql_robot_cfql_params_t;
 
 typedef struct {
@@ -159,6 +169,7 @@ typedef struct {
     cfql_wander_t wander;
     cfql_cfql_t avoid;
     cfql_cql_t seek;
+    cfql_escape_t escape;
     uint32_t steps;
     uint8_t last_behaviour;
     uint8_t last_learned;
