@@ -7,7 +7,9 @@
  * through Webots lookup tables. The arithmetic is written in the same order
  * as the plain-Python reference in tests/sim/reference.py, which must agree
  * with this file exactly, so do not reorder expressions without changing
- * both.
+ * both. The per-cell lists of the scene (scene.py) only decide which
+ * primitives are tested; every test that is made is the reference's, and
+ * the results (a minimum, an "any") do not depend on the order of the tests.
  */
 #include "kernel.h"
 
@@ -20,6 +22,10 @@
 
 /* Below this many robots the thread start-up costs more than it saves. */
 #define CFQL_SIM_PARALLEL_MIN 256
+
+/* Robots are handled in blocks of this many, each block in passes (see
+ * sense_range and step_range). */
+#define CFQL_SIM_BLOCK 64
 
 #ifndef M_PI
 #define M_PI 3.14159265358979323846
@@ -34,8 +40,24 @@ int32_t cfql_sim_threads(void)
 #endif
 }
 
+#ifdef _OPENMP
+/* True when a batch of n robots is worth splitting over several threads. */
+static inline int use_threads(const cfql_sim_scene_t *s, int32_t n)
+{
+    return s->threads > 1 && n >= CFQL_SIM_PARALLEL_MIN;
+}
+
+/* The robots [lo, hi) of thread t of nt (contiguous, so each thread's work
+ * and results are the same as a single thread's on those robots). */
+static inline void share(int32_t n, int t, int nt, int32_t *lo, int32_t *hi)
+{
+    *lo = (int32_t)((int64_t)n * t / nt);
+    *hi = (int32_t)((int64_t)n * (t + 1) / nt);
+}
+#endif
+
 /* The grid cell of a robot centre; centres outside the arena use the
- * nearest border cell, whose list covers everything within the margin. */
+ * nearest border cell, whose lists reach outwards far enough. */
 static inline int32_t cell_of(const cfql_sim_scene_t *s, double x, double y)
 {
     int32_t ix = (int32_t)(x * s->grid_inv_cell);
@@ -48,25 +70,36 @@ static inline int32_t cell_of(const cfql_sim_scene_t *s, double x, double y)
 }
 
 /* Webots lookup: linear interpolation of output and noise between rows,
- * input clamped to the first and last rows. */
-static inline double lookup(const double *tab, const double *inv_width, int32_t rows, double x,
-                     double *noise)
+ * input clamped to the first and last rows. The interval j is the number of
+ * interior rows with input <= x (the inputs increase), found by a binary
+ * search whose steps depend only on the table size, so it has no
+ * data-dependent branch; it is the interval a scan for the first row above
+ * x finds. */
+static inline double lookup(const double *tab, const double *in, const double *inv_width,
+                            int32_t rows, double x, double *noise)
 {
-    if (x <= tab[0]) {
-        *noise = tab[2];
-        return tab[1];
+    const double *base = in + 1;
+    int32_t len = rows - 2;
+    while (len > 1) {
+        int32_t half = len >> 1;
+        base = base[half - 1] <= x ? base + half : base;
+        len -= half;
     }
-    for (int32_t i = 1; i < rows; i++) {
-        const double *r1 = tab + 3 * i;
-        if (x < r1[0]) {
-            const double *r0 = r1 - 3;
-            double f = (x - r0[0]) * inv_width[i - 1];
-            *noise = r0[2] + (r1[2] - r0[2]) * f;
-            return r0[1] + (r1[1] - r0[1]) * f;
-        }
+    int32_t j = (int32_t)(base - (in + 1)) + (len == 1 && base[0] <= x);
+    const double *r0 = tab + 3 * j, *r1 = r0 + 3;
+    double f = (x - r0[0]) * inv_width[j];
+    double nz = r0[2] + (r1[2] - r0[2]) * f;
+    double v = r0[1] + (r1[1] - r0[1]) * f;
+    if (x <= in[0]) {
+        nz = tab[2];
+        v = tab[1];
     }
-    *noise = tab[3 * rows - 1];
-    return tab[3 * rows - 2];
+    if (x >= in[rows - 1]) {
+        nz = tab[3 * rows - 1];
+        v = tab[3 * rows - 2];
+    }
+    *noise = nz;
+    return v;
 }
 
 /* A uniform number in (0, 1) from 32 random bits (never 0 or 1). */
@@ -75,35 +108,53 @@ static inline double unit_from_bits(uint32_t b)
     return ((double)b + 0.5) * (1.0 / 4294967296.0);
 }
 
+/* Coefficients of Acklam's rational approximation of the inverse normal CDF. */
+static const double acklam_a[6] = {-3.969683028665376e+01, 2.209460984245205e+02,
+                                   -2.759285104469687e+02, 1.383577518672690e+02,
+                                   -3.066479806614716e+01, 2.506628277459239e+00};
+static const double acklam_b[5] = {-5.447609879822406e+01, 1.615858368580409e+02,
+                                   -1.556989798598866e+02, 6.680131188771972e+01,
+                                   -1.328068155288572e+01};
+static const double acklam_c[6] = {-7.784894002430293e-03, -3.223964580411365e-01,
+                                   -2.400758277161838e+00, -2.549732539343734e+00,
+                                   4.374664141464968e+00, 2.938163982698783e+00};
+static const double acklam_d[4] = {7.784695709041462e-03, 3.224671290700398e-01,
+                                   2.445134137142996e+00, 3.754408661907416e+00};
+
+/* The central region of Acklam's approximation (0.02425 <= p <= 0.97575). */
+static inline double normal_central(double p)
+{
+    const double *a = acklam_a, *bb = acklam_b;
+    double q = p - 0.5;
+    double r = q * q;
+    return (((((a[0] * r + a[1]) * r + a[2]) * r + a[3]) * r + a[4]) * r + a[5]) * q
+           / (((((bb[0] * r + bb[1]) * r + bb[2]) * r + bb[3]) * r + bb[4]) * r + 1.0);
+}
+
+/* The tails of Acklam's approximation. */
+static double normal_tail(double p)
+{
+    const double *c = acklam_c, *d = acklam_d;
+    double tail = p < 0.5 ? p : 1.0 - p;
+    double q = sqrt(-2.0 * log(tail));
+    double x = (((((c[0] * q + c[1]) * q + c[2]) * q + c[3]) * q + c[4]) * q + c[5])
+               / ((((d[0] * q + d[1]) * q + d[2]) * q + d[3]) * q + 1.0);
+    return p < 0.5 ? x : -x;
+}
+
+static inline int in_tail(double p)
+{
+    return p < 0.02425 || p > 0.97575;
+}
+
 /* A standard normal deviate from 32 random bits, by inverting the normal
  * CDF with Acklam's rational approximation (relative error below 1.15e-9):
  * one uniform in, one deviate out, so the number of random bits a step uses
  * is fixed and the transform can run in parallel. */
 static double normal_from_bits(uint32_t b)
 {
-    static const double a[6] = {-3.969683028665376e+01, 2.209460984245205e+02,
-                                -2.759285104469687e+02, 1.383577518672690e+02,
-                                -3.066479806614716e+01, 2.506628277459239e+00};
-    static const double bb[5] = {-5.447609879822406e+01, 1.615858368580409e+02,
-                                 -1.556989798598866e+02, 6.680131188771972e+01,
-                                 -1.328068155288572e+01};
-    static const double c[6] = {-7.784894002430293e-03, -3.223964580411365e-01,
-                                -2.400758277161838e+00, -2.549732539343734e+00,
-                                4.374664141464968e+00, 2.938163982698783e+00};
-    static const double d[4] = {7.784695709041462e-03, 3.224671290700398e-01,
-                                2.445134137142996e+00, 3.754408661907416e+00};
     double p = unit_from_bits(b);
-    if (p < 0.02425 || p > 0.97575) {
-        double tail = p < 0.5 ? p : 1.0 - p;
-        double q = sqrt(-2.0 * log(tail));
-        double x = (((((c[0] * q + c[1]) * q + c[2]) * q + c[3]) * q + c[4]) * q + c[5])
-                   / ((((d[0] * q + d[1]) * q + d[2]) * q + d[3]) * q + 1.0);
-        return p < 0.5 ? x : -x;
-    }
-    double q = p - 0.5;
-    double r = q * q;
-    return (((((a[0] * r + a[1]) * r + a[2]) * r + a[3]) * r + a[4]) * r + a[5]) * q
-           / (((((bb[0] * r + bb[1]) * r + bb[2]) * r + bb[3]) * r + bb[4]) * r + 1.0);
+    return in_tail(p) ? normal_tail(p) : normal_central(p);
 }
 
 void cfql_sim_normals(int32_t n, const uint32_t *bits, double *out)
@@ -111,19 +162,36 @@ void cfql_sim_normals(int32_t n, const uint32_t *bits, double *out)
     for (int32_t i = 0; i < n; i++) out[i] = normal_from_bits(bits[i]);
 }
 
+/* The deviates of the two light words (offsets 2 and 3 of each robot's four)
+ * of m robots. The central formula runs for all words in a loop without
+ * branches, which the compiler vectorises (the same operations in the same
+ * order, so the same values); the few tail words are redone afterwards. */
+static void light_normals(int32_t m, const uint32_t *noise, double *z)
+{
+    for (int32_t j = 0; j < 2 * m; j++) {
+        uint32_t b = noise[4 * (j >> 1) + 2 + (j & 1)];
+        /* (double)b exactly, through a signed conversion that vectorises. */
+        double bd = (double)(int32_t)(b ^ 0x80000000u) + 2147483648.0;
+        z[j] = normal_central((bd + 0.5) * (1.0 / 4294967296.0));
+    }
+    for (int32_t j = 0; j < 2 * m; j++) {
+        double p = unit_from_bits(noise[4 * (j >> 1) + 2 + (j & 1)]);
+        if (in_tail(p)) z[j] = normal_tail(p);
+    }
+}
+
 /* A reading as the robot's ADC gives it: relative Gaussian noise
- * value * (1 + noise * z) as in Webots, rounded half up and clamped. */
-static uint16_t adc(const cfql_sim_scene_t *s, double value, double noise, const uint32_t *z)
+ * value * (1 + noise * z) as in Webots, rounded half up and clamped. A zero
+ * reading or a zero noise entry is unchanged by the noise. Rounding: for
+ * v + 0.5 >= 1, truncation equals floor(), and anything below rounds to 0. */
+static inline uint16_t adc(const cfql_sim_scene_t *s, double value, double noise, int noisy,
+                           double z)
 {
     double v = value;
-    /* A zero reading or a zero noise entry is unchanged by the noise, so the
-     * deviate is only computed when it matters (its word is used either way). */
-    if (z != NULL && value != 0.0 && noise != 0.0) v = value * (1.0 + noise * normal_from_bits(*z));
-    /* Round half up and clamp. For v + 0.5 >= 0 truncation equals floor(),
-     * and anything below rounds to 0 either way, so no floor() call is needed. */
+    if (noisy && value != 0.0 && noise != 0.0) v = value * (1.0 + noise * z);
     v = v + 0.5;
-    if (!(v >= 1.0)) return 0;
-    if (v >= s->adc_max) return (uint16_t)s->adc_max;
+    v = !(v >= 1.0) ? 0.0 : v;
+    v = v >= s->adc_max ? s->adc_max : v;
     return (uint16_t)(int32_t)v;
 }
 
@@ -138,14 +206,16 @@ static inline double seg_dist2(const double *sg, double px, double py)
     return dx * dx + dy * dy;
 }
 
-/* Overlap of the body disc centred at (x, y) with any primitive of its cell.
- * Touching (distance equal to the radius) is allowed. */
+/* Overlap of the body disc centred at (x, y) with any primitive of its
+ * collision list. Touching (distance equal to the radius) is allowed. */
 static int body_overlaps(const cfql_sim_scene_t *s, double x, double y)
 {
     int32_t k = cell_of(s, x, y);
+    int32_t first = s->col_start[k], last = s->col_start[k + 1];
+    if (first == last) return 0;
     double r2 = s->radius * s->radius;
-    for (int32_t j = s->cell_start[k]; j < s->cell_start[k + 1]; j++) {
-        int32_t it = s->cell_items[j];
+    for (int32_t j = first; j < last; j++) {
+        int32_t it = s->col_items[j];
         if (it >= 0) {
             if (seg_dist2(s->seg + 5 * it, x, y) < r2) return 1;
         } else {
@@ -159,14 +229,15 @@ static int body_overlaps(const cfql_sim_scene_t *s, double x, double y)
 }
 
 /* Unit contact normal at a refused position (x, y): from the closest point of
- * the most deeply penetrating primitive of its cell towards (x, y). Returns 0
- * when there is none or the centre lies exactly on a primitive. */
+ * the most deeply penetrating primitive towards (x, y). Returns 0 when there
+ * is none or the centre lies exactly on a primitive. The collision list keeps
+ * the reference's order, so ties go to the same primitive. */
 static int contact_normal(const cfql_sim_scene_t *s, double x, double y, double *n)
 {
     int32_t k = cell_of(s, x, y);
     double best = 0.0, bx = 0.0, by = 0.0, bd = 0.0;
-    for (int32_t j = s->cell_start[k]; j < s->cell_start[k + 1]; j++) {
-        int32_t it = s->cell_items[j];
+    for (int32_t j = s->col_start[k]; j < s->col_start[k + 1]; j++) {
+        int32_t it = s->col_items[j];
         double dx, dy, reach;
         if (it >= 0) {
             const double *sg = s->seg + 5 * it;
@@ -196,14 +267,21 @@ static int contact_normal(const cfql_sim_scene_t *s, double x, double y, double 
     return 1;
 }
 
-/* Distance along the unit ray o + t u to the first primitive of cell k,
- * or tmax when nothing is hit before it. */
-static double ray_cast(const cfql_sim_scene_t *s, int32_t k, double ox, double oy,
-                       double ux, double uy, double tmax)
+/* The octant of direction (ux, uy), as scene.py numbers them: sign of ux,
+ * sign of uy, and whether the direction is nearer the y than the x axis. */
+static inline int32_t octant(double ux, double uy)
+{
+    return ((ux < 0.0) << 2) | ((uy < 0.0) << 1) | (fabs(ux) < fabs(uy));
+}
+
+/* Distance along the unit ray o + t u to the first primitive of ray list
+ * j, or tmax when nothing is hit before it. */
+static double ray_cast(const cfql_sim_scene_t *s, int32_t j, double ox, double oy, double ux,
+                       double uy, double tmax)
 {
     double best = tmax;
-    for (int32_t j = s->cell_start[k]; j < s->cell_start[k + 1]; j++) {
-        int32_t it = s->cell_items[j];
+    for (int32_t q = s->ray_start[j]; q < s->ray_start[j + 1]; q++) {
+        int32_t it = s->ray_items[q];
         if (it >= 0) {
             /* Solve o + t u = a + q e with 2D cross products, t = tn / denom and
              * q = qn / denom; the hit test compares numerators with the
@@ -239,49 +317,39 @@ static double ray_cast(const cfql_sim_scene_t *s, int32_t k, double ox, double o
 }
 
 /* True when an obstacle blocks the segment from p to the light. Only the
- * obstacles of the robot's shadow-map cell k can, and bounding circles
- * reject most of those before their edges are tested. */
+ * primitives of the cell's shadow list can, and the list puts the usual
+ * occluders first, so in a shadowed cell the first test mostly decides. */
 static int occluded(const cfql_sim_scene_t *s, int32_t k, double px, double py, double d2)
 {
     int32_t first = s->occ_start[k], last = s->occ_start[k + 1];
-    if (first == last) return 0;
     double ex = s->light_x - px, ey = s->light_y - py;
-    double inv_len2 = 1.0 / d2;
     for (int32_t j = first; j < last; j++) {
-        int32_t o = s->occ_items[j];
-        const double *bc = s->obs_bound + 3 * o;
-        double t = ((bc[0] - px) * ex + (bc[1] - py) * ey) * inv_len2;
-        if (t < 0.0) t = 0.0;
-        if (t > 1.0) t = 1.0;
-        double dx = px + t * ex - bc[0], dy = py + t * ey - bc[1];
-        if (dx * dx + dy * dy > bc[2] * bc[2]) continue;
-        const int32_t *pr = s->obs_prims + 3 * o;
-        if (pr[0] == 1) {
+        int32_t it = s->occ_items[j];
+        if (it < 0) {
             /* A cylinder occludes when the segment passes inside it. */
-            const double *c = s->circ + 3 * pr[1];
-            t = ((c[0] - px) * ex + (c[1] - py) * ey) * inv_len2;
+            const double *c = s->circ + 3 * (-1 - it);
+            double inv_len2 = 1.0 / d2;
+            double t = ((c[0] - px) * ex + (c[1] - py) * ey) * inv_len2;
             if (t < 0.0) t = 0.0;
             if (t > 1.0) t = 1.0;
-            dx = px + t * ex - c[0];
-            dy = py + t * ey - c[1];
+            double dx = px + t * ex - c[0];
+            double dy = py + t * ey - c[1];
             if (dx * dx + dy * dy < c[2] * c[2]) return 1;
             continue;
         }
-        for (int32_t i = pr[1]; i < pr[1] + pr[2]; i++) {
-            const double *sg = s->seg + 5 * i;
-            double denom = ex * sg[3] - ey * sg[2];
-            if (fabs(denom) < 1e-15) continue;
-            double wx = sg[0] - px, wy = sg[1] - py;
-            double un = wx * sg[3] - wy * sg[2];
-            double qn = wx * ey - wy * ex;
-            if (denom < 0.0) {
-                denom = -denom;
-                un = -un;
-                qn = -qn;
-            }
-            /* Both parameters un / denom and qn / denom in [0, 1]: they cross. */
-            if (un >= 0.0 && un <= denom && qn >= 0.0 && qn <= denom) return 1;
+        const double *sg = s->seg + 5 * it;
+        double denom = ex * sg[3] - ey * sg[2];
+        if (fabs(denom) < 1e-15) continue;
+        double wx = sg[0] - px, wy = sg[1] - py;
+        double un = wx * sg[3] - wy * sg[2];
+        double qn = wx * ey - wy * ex;
+        if (denom < 0.0) {
+            denom = -denom;
+            un = -un;
+            qn = -qn;
         }
+        /* Both parameters un / denom and qn / denom in [0, 1]: they cross. */
+        if (un >= 0.0 && un <= denom && qn >= 0.0 && qn <= denom) return 1;
     }
     return 0;
 }
@@ -291,8 +359,8 @@ static int occluded(const cfql_sim_scene_t *s, int32_t k, double px, double py, 
  * obstacle is between the sensor and the light. With the unnormalised
  * ndotl = d * cos(incidence), a lit sensor's E is computed with a single
  * division as (ambient d + I ndotl) / (d (a1 + a2 d + a3 d^2)). */
-static double irradiance(const cfql_sim_scene_t *s, int32_t k, double px, double py, double nx,
-                         double ny)
+static inline double irradiance(const cfql_sim_scene_t *s, int32_t k, double px, double py,
+                                double nx, double ny)
 {
     double lx = s->light_x - px, ly = s->light_y - py;
     double d2 = lx * lx + ly * ly;
@@ -304,30 +372,78 @@ static double irradiance(const cfql_sim_scene_t *s, int32_t k, double px, double
     return s->light_ambient / att;
 }
 
-static void sense_one(const cfql_sim_scene_t *s, const double *p, const double *cs,
-                      const uint32_t *z, uint16_t *out)
+/* The distance IR sensor i measures: one ray along its axis, or with several
+ * rays (Webots numberOfRays) the weighted average sum_j w_j d_j of the ray
+ * distances, a ray that hits nothing counting as the range (Webots
+ * DistanceSensor, "generic" and "infra-red" types, white surfaces). */
+static inline double ir_distance(const cfql_sim_scene_t *s, int32_t k, int32_t i, double x,
+                                 double y, double c, double sn, double range)
+{
+    int32_t nr = s->ir_rays;
+    const double *dir = s->ir_dir + 2 * nr * i;
+    double dist = 0.0;
+    for (int32_t r = 0; r < nr; r++) {
+        double ux = c * dir[2 * r] - sn * dir[2 * r + 1];
+        double uy = sn * dir[2 * r] + c * dir[2 * r + 1];
+        double ox = x + s->radius * ux, oy = y + s->radius * uy;
+        int32_t j = 8 * k + octant(ux, uy);
+        double d = s->ray_start[j] == s->ray_start[j + 1]
+                       ? range
+                       : ray_cast(s, j, ox, oy, ux, uy, range);
+        if (nr == 1) return d;
+        dist += d * s->ir_weight[r];
+    }
+    return dist;
+}
+
+/* The distances of both IR sensors and the irradiance at both light sensors
+ * of one robot (d[0], d[1], e[0], e[1]). */
+static inline void measure_one(const cfql_sim_scene_t *s, const double *p, const double *cs,
+                               double range, double *d, double *e)
 {
     double x = p[0], y = p[1];
     double c = cs[0], sn = cs[1];
     int32_t k = cell_of(s, x, y);
-    double range = s->ir_table[3 * (s->ir_rows - 1)];
-    double noise;
-    for (int i = 0; i < 2; i++) {
-        /* IR sensor i on the rim, looking along heading + angle_i. */
-        double ux = c * s->ir_cos[i] - sn * s->ir_sin[i];
-        double uy = sn * s->ir_cos[i] + c * s->ir_sin[i];
-        double ox = x + s->radius * ux, oy = y + s->radius * uy;
-        double dist = ray_cast(s, k, ox, oy, ux, uy, range);
-        double v = lookup(s->ir_table, s->ir_inv_width, s->ir_rows, dist, &noise);
-        out[i] = adc(s, v, noise, z != NULL ? z + i : NULL);
-    }
+    d[0] = ir_distance(s, k, 0, x, y, c, sn, range);
+    d[1] = ir_distance(s, k, 1, x, y, c, sn, range);
+    /* Light sensors on the rim, with outward normals along their directions. */
     for (int i = 0; i < 2; i++) {
         double nx = c * s->light_cos[i] - sn * s->light_sin[i];
         double ny = sn * s->light_cos[i] + c * s->light_sin[i];
         double px = x + s->radius * nx, py = y + s->radius * ny;
-        double e = irradiance(s, k, px, py, nx, ny);
-        double v = lookup(s->light_table, s->light_inv_width, s->light_rows, e, &noise);
-        out[2 + i] = adc(s, v, noise, z != NULL ? z + 2 + i : NULL);
+        e[i] = irradiance(s, k, px, py, nx, ny);
+    }
+}
+
+/* Senses robots [lo, hi) block by block, in passes over the block: the
+ * geometry of every robot first, then the deviates of the light words, then
+ * the lookups and ADC conversions. The robots of a pass are independent, so
+ * the processor overlaps one robot's divisions and table searches with the
+ * next robot's work instead of waiting for each in turn. */
+static void sense_range(const cfql_sim_scene_t *s, int32_t lo, int32_t hi, const double *pose,
+                        const double *cs, const uint32_t *noise, uint16_t *out)
+{
+    double zl[2 * CFQL_SIM_BLOCK], dist[2 * CFQL_SIM_BLOCK], irr[2 * CFQL_SIM_BLOCK];
+    double range = s->ir_in[s->ir_rows - 1];
+    int noisy = noise != NULL;
+    for (int32_t b = lo; b < hi; b += CFQL_SIM_BLOCK) {
+        int32_t m = hi - b < CFQL_SIM_BLOCK ? hi - b : CFQL_SIM_BLOCK;
+        for (int32_t i = 0; i < m; i++)
+            measure_one(s, pose + 3 * (b + i), cs + 2 * (b + i), range, dist + 2 * i, irr + 2 * i);
+        if (noisy) light_normals(m, noise + 4 * b, zl);
+        for (int32_t j = 0; j < 2 * m; j++) {
+            /* IR: a deviate is only made for a non-zero reading with noise,
+             * which is rare, so it is made here rather than in bulk. */
+            double nz, v = lookup(s->ir_table, s->ir_in, s->ir_inv_width, s->ir_rows, dist[j], &nz);
+            int use = noisy && v != 0.0 && nz != 0.0;
+            double z = use ? normal_from_bits(noise[4 * (b + (j >> 1)) + (j & 1)]) : 0.0;
+            out[4 * (b + (j >> 1)) + (j & 1)] = adc(s, v, nz, use, z);
+        }
+        for (int32_t j = 0; j < 2 * m; j++) {
+            double nz, v = lookup(s->light_table, s->light_in, s->light_inv_width, s->light_rows,
+                                  irr[j], &nz);
+            out[4 * (b + (j >> 1)) + 2 + (j & 1)] = adc(s, v, nz, noisy, noisy ? zl[j] : 0.0);
+        }
     }
 }
 
@@ -335,12 +451,17 @@ void cfql_sim_sense(const cfql_sim_scene_t *scene, int32_t n, const double *pose
                     const double *cs, const uint32_t *noise, uint16_t *out)
 {
 #ifdef _OPENMP
-#pragma omp parallel for schedule(static) num_threads(scene->threads > 1 ? scene->threads : 1) \
-    if (n >= CFQL_SIM_PARALLEL_MIN && scene->threads > 1)
+    if (use_threads(scene, n)) {
+#pragma omp parallel num_threads(scene->threads)
+        {
+            int32_t lo, hi;
+            share(n, omp_get_thread_num(), omp_get_num_threads(), &lo, &hi);
+            sense_range(scene, lo, hi, pose, cs, noise, out);
+        }
+        return;
+    }
 #endif
-    for (int32_t i = 0; i < n; i++)
-        sense_one(scene, pose + 3 * i, cs + 2 * i, noise != NULL ? noise + 4 * i : NULL,
-                  out + 4 * i);
+    sense_range(scene, 0, n, pose, cs, noise, out);
 }
 
 void cfql_sim_headings(int32_t n, const double *pose, double *cs)
@@ -371,8 +492,30 @@ static inline void small_sincos(double h, double *sinc, double *ch)
                 * (1.0 - h2 * (1.0 / 56.0))));
 }
 
-static void step_one(const cfql_sim_scene_t *s, double *p, double *cs, const int16_t *w,
-                     const uint32_t *slip, uint8_t *collided, int64_t *count)
+/* A move that would overlap something: the turn is kept (a disc cannot
+ * overlap by turning); of the translation (dx, dy) from p only the part along
+ * the contact surface is kept, and only if that position is free. */
+static void slide(const cfql_sim_scene_t *s, double *p, double nx, double ny)
+{
+    double n[2];
+    if (!contact_normal(s, nx, ny, n)) return;
+    double dx = nx - p[0], dy = ny - p[1];
+    double dn = dx * n[0] + dy * n[1];
+    if (dn < 0.0) {
+        double sx = p[0] + (dx - dn * n[0]);
+        double sy = p[1] + (dy - dn * n[1]);
+        if (!body_overlaps(s, sx, sy)) {
+            p[0] = sx;
+            p[1] = sy;
+        }
+    }
+}
+
+/* The pose one robot would reach in one control step if nothing were in the
+ * way: (x, y) and the new heading, with dth = 0 when it does not turn. */
+static inline void kinematics_one(const cfql_sim_scene_t *s, const double *p, const double *cs,
+                                  const int16_t *w, const uint32_t *slip, double *q,
+                                  double *dth_out)
 {
     /* Wheel angular speeds in rad/s, with Webots' uniform slip noise. */
     double wl = clamp_speed(w[0], s->speed_limit) * s->speed_unit;
@@ -401,41 +544,52 @@ static void step_one(const cfql_sim_scene_t *s, double *p, double *cs, const int
     double cm = cs[0] * ch - cs[1] * sh;
     double sm = cs[1] * ch + cs[0] * sh;
     double chord = v * s->dt * sinc;
-    double nx = p[0] + chord * cm;
-    double ny = p[1] + chord * sm;
+    q[0] = p[0] + chord * cm;
+    q[1] = p[1] + chord * sm;
     double nth = p[2] + dth;
     if (nth > M_PI) nth -= 2.0 * M_PI;
     else if (nth <= -M_PI) nth += 2.0 * M_PI;
-    /* Kinematic mode: a move into a wall or obstacle is not applied as it is.
-     * The body is a disc, so its turn never causes an overlap and is kept; of
-     * the translation, only the part along the contact surface is kept (the
-     * robot slides along the wall, as a Webots robot pushed against it does),
-     * and only if that position is free. Either way it is a collision event. */
-    if (body_overlaps(s, nx, ny)) {
-        double n[2];
-        *collided = 1;
-        *count += 1;
-        if (contact_normal(s, nx, ny, n)) {
-            double dx = nx - p[0], dy = ny - p[1];
-            double dn = dx * n[0] + dy * n[1];
-            if (dn < 0.0) {
-                double sx = p[0] + (dx - dn * n[0]);
-                double sy = p[1] + (dy - dn * n[1]);
-                if (!body_overlaps(s, sx, sy)) {
-                    p[0] = sx;
-                    p[1] = sy;
-                }
+    q[2] = nth;
+    *dth_out = dth;
+}
+
+/* Steps robots [lo, hi) block by block: the unobstructed moves of the whole
+ * block first (independent arithmetic the processor overlaps), then the
+ * collision tests and heading updates. */
+static void step_range(const cfql_sim_scene_t *s, int32_t lo, int32_t hi, double *pose,
+                       double *cs, const int16_t *wheels, const uint32_t *slip,
+                       uint8_t *collided, int64_t *collisions)
+{
+    double q[3 * CFQL_SIM_BLOCK], dth[CFQL_SIM_BLOCK];
+    for (int32_t b = lo; b < hi; b += CFQL_SIM_BLOCK) {
+        int32_t m = hi - b < CFQL_SIM_BLOCK ? hi - b : CFQL_SIM_BLOCK;
+        for (int32_t i = 0; i < m; i++) {
+            int32_t r = b + i;
+            kinematics_one(s, pose + 3 * r, cs + 2 * r, wheels + 2 * r,
+                           slip != NULL ? slip + 2 * r : NULL, q + 3 * i, dth + i);
+        }
+        for (int32_t i = 0; i < m; i++) {
+            int32_t r = b + i;
+            double *p = pose + 3 * r;
+            double nx = q[3 * i], ny = q[3 * i + 1];
+            /* Kinematic mode: a move into a wall or obstacle is not applied as it
+             * is (the robot slides along the wall, as a Webots robot pushed
+             * against it does), and it is a collision event either way. */
+            if (body_overlaps(s, nx, ny)) {
+                collided[r] = 1;
+                collisions[r] += 1;
+                slide(s, p, nx, ny);
+            } else {
+                collided[r] = 0;
+                p[0] = nx;
+                p[1] = ny;
+            }
+            if (dth[i] != 0.0) {
+                p[2] = q[3 * i + 2];
+                cs[2 * r] = cos(p[2]);
+                cs[2 * r + 1] = sin(p[2]);
             }
         }
-    } else {
-        *collided = 0;
-        p[0] = nx;
-        p[1] = ny;
-    }
-    if (dth != 0.0) {
-        p[2] = nth;
-        cs[0] = cos(nth);
-        cs[1] = sin(nth);
     }
 }
 
@@ -444,12 +598,50 @@ void cfql_sim_step(const cfql_sim_scene_t *scene, int32_t n, double *pose, doubl
                    int64_t *collisions)
 {
 #ifdef _OPENMP
-#pragma omp parallel for schedule(static) num_threads(scene->threads > 1 ? scene->threads : 1) \
-    if (n >= CFQL_SIM_PARALLEL_MIN && scene->threads > 1)
+    if (use_threads(scene, n)) {
+#pragma omp parallel num_threads(scene->threads)
+        {
+            int32_t lo, hi;
+            share(n, omp_get_thread_num(), omp_get_num_threads(), &lo, &hi);
+            step_range(scene, lo, hi, pose, cs, wheels, slip, collided, collisions);
+        }
+        return;
+    }
 #endif
-    for (int32_t i = 0; i < n; i++)
-        step_one(scene, pose + 3 * i, cs + 2 * i, wheels + 2 * i, slip != NULL ? slip + 2 * i : NULL,
-                 collided + i, collisions + i);
+    step_range(scene, 0, n, pose, cs, wheels, slip, collided, collisions);
+}
+
+/* Steps, then senses, robots [lo, hi) block by block (each robot's sense
+ * reads only its own new pose, so this equals a step pass and a sense pass). */
+static void step_sense_range(const cfql_sim_scene_t *s, int32_t lo, int32_t hi, double *pose,
+                             double *cs, const int16_t *wheels, const uint32_t *slip,
+                             uint8_t *collided, int64_t *collisions, const uint32_t *noise,
+                             uint16_t *out)
+{
+    for (int32_t b = lo; b < hi; b += CFQL_SIM_BLOCK) {
+        int32_t e = hi - b < CFQL_SIM_BLOCK ? hi : b + CFQL_SIM_BLOCK;
+        step_range(s, b, e, pose, cs, wheels, slip, collided, collisions);
+        sense_range(s, b, e, pose, cs, noise, out);
+    }
+}
+
+void cfql_sim_step_sense(const cfql_sim_scene_t *scene, int32_t n, double *pose, double *cs,
+                         const int16_t *wheels, const uint32_t *slip, uint8_t *collided,
+                         int64_t *collisions, const uint32_t *noise, uint16_t *out)
+{
+#ifdef _OPENMP
+    if (use_threads(scene, n)) {
+#pragma omp parallel num_threads(scene->threads)
+        {
+            int32_t lo, hi;
+            share(n, omp_get_thread_num(), omp_get_num_threads(), &lo, &hi);
+            step_sense_range(scene, lo, hi, pose, cs, wheels, slip, collided, collisions,
+                             noise, out);
+        }
+        return;
+    }
+#endif
+    step_sense_range(scene, 0, n, pose, cs, wheels, slip, collided, collisions, noise, out);
 }
 
 void cfql_sim_overlap(const cfql_sim_scene_t *scene, int32_t n, const double *pose,

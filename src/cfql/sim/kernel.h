@@ -15,43 +15,56 @@
 #include <stdint.h>
 
 typedef struct {
-    /* Walls and obstacle edges: rows of (ax, ay, ex, ey, inv_len2), e = b - a. */
+    /* Walls and obstacle edges: rows of (ax, ay, ex, ey, inv_len2), e = b - a.
+     * The first four rows are the arena walls. */
     int32_t n_seg;
     const double *seg;
     /* Cylinders: rows of (cx, cy, r). */
     int32_t n_circ;
     const double *circ;
-    /* Uniform grid over the arena. Cell k lists every primitive that can be
-     * within margin (body radius + IR range) of a robot centre in the cell:
-     * items[start[k] .. start[k+1]), an item i >= 0 is segment i, an item
-     * i < 0 is circle (-1 - i). */
+    /* Uniform grid over the arena; a robot centre outside it uses the nearest
+     * border cell. All per-cell lists below are CSR arrays: the items of list
+     * j are items[start[j] .. start[j+1]); an item i >= 0 is segment i, an
+     * item i < 0 is circle (-1 - i). */
     int32_t grid_nx, grid_ny;
     double grid_inv_cell;
-    const int32_t *cell_start;
-    const int32_t *cell_items;
-    /* Obstacles for light occlusion: bounding circles (cx, cy, r) and their
-     * primitives (kind 0 = segments / 1 = circle, first index, count). */
-    int32_t n_obs;
-    const double *obs_bound;
-    const int32_t *obs_prims;
-    /* Per grid cell, the obstacles that can cut a line from a light sensor of
-     * a robot centred in the cell to the light (a precomputed shadow map):
-     * occ_items[occ_start[k] .. occ_start[k+1]). */
+    /* Collision lists, one per cell: every primitive that can come within the
+     * body radius of a centre in the cell (border cells reach outwards), in
+     * the reference's order (segments by index, then circles). */
+    const int32_t *col_start;
+    const int32_t *col_items;
+    /* Ray lists, one per cell and direction octant (list 8 k + octant): every
+     * primitive that a ray from the rim of a robot centred in cell k, pointing
+     * into that octant, can reach within the IR range. */
+    const int32_t *ray_start;
+    const int32_t *ray_items;
+    /* Shadow lists, one per cell: every obstacle primitive (walls excluded)
+     * that can cut a segment from a point within the body radius of the cell
+     * to the light, most often occluding first. An empty list is a cell where
+     * the light is never occluded. */
     const int32_t *occ_start;
     const int32_t *occ_items;
     /* Robot body and wheels (SI units; speed_unit in rad/s per unit). */
     double radius, wheel_radius, axle, dt, speed_unit, slip_noise;
     int32_t speed_limit;
-    /* Sensor directions relative to the heading: cos and sin, left then right. */
-    double ir_cos[2], ir_sin[2], light_cos[2], light_sin[2];
-    /* Webots lookup tables, rows (input, output, noise), with the inverse
-     * input width of each interval (rows - 1 entries) so that interpolation
-     * multiplies instead of dividing. */
+    /* IR rays: ir_rays rays per sensor, ir_dir holds (cos, sin) of each ray's
+     * direction relative to the heading, the left sensor's rays first; the
+     * distance is sum_j ir_weight[j] * d_j when ir_rays > 1 (Webots). */
+    int32_t ir_rays;
+    const double *ir_dir;
+    const double *ir_weight;
+    /* Light sensor directions relative to the heading: cos and sin, left then right. */
+    double light_cos[2], light_sin[2];
+    /* Webots lookup tables, rows (input, output, noise), their inputs again as
+     * a contiguous array, and the inverse input width of each interval
+     * (rows - 1 entries) so that interpolation multiplies instead of dividing. */
     int32_t ir_rows;
     const double *ir_table;
+    const double *ir_in;
     const double *ir_inv_width;
     int32_t light_rows;
     const double *light_table;
+    const double *light_in;
     const double *light_inv_width;
     /* Point light: position, intensity, ambient, attenuation (a1, a2, a3). */
     double light_x, light_y, light_intensity, light_ambient;
@@ -84,6 +97,12 @@ void cfql_sim_sense(const cfql_sim_scene_t *scene, int32_t n, const double *pose
 void cfql_sim_step(const cfql_sim_scene_t *scene, int32_t n, double *pose, double *cs,
                    const int16_t *wheels, const uint32_t *slip, uint8_t *collided,
                    int64_t *collisions);
+
+/* cfql_sim_step followed by cfql_sim_sense at the new poses, in one pass over
+ * the robots (the same results as the two calls, with one call less). */
+void cfql_sim_step_sense(const cfql_sim_scene_t *scene, int32_t n, double *pose, double *cs,
+                         const int16_t *wheels, const uint32_t *slip, uint8_t *collided,
+                         int64_t *collisions, const uint32_t *noise, uint16_t *out);
 
 /* overlap[i] = 1 when the body at pose i overlaps a wall or obstacle edge. */
 void cfql_sim_overlap(const cfql_sim_scene_t *scene, int32_t n, const double *pose,

@@ -15,6 +15,9 @@ from dataclasses import dataclass, field, replace
 
 Table = tuple[tuple[float, float, float], ...]
 
+#: Largest number of rays per IR sensor.
+MAX_IR_RAYS = 64
+
 # Khepera-like infra-red table (DESIGN.md §5): 1023 when touching, 0 beyond
 # 5 cm, 1 % relative noise at the far end. Output 100 is at
 # 0.05 * (1 - 100/1023) = 4.51 cm, the paper's "far" threshold.
@@ -77,6 +80,15 @@ class SimParams:
         light_angles_deg: Directions of the (left, right) light sensors, in degrees.
         light_table: Light lookup table, rows (irradiance, ADC value, relative noise).
         adc_max: Largest integer a sensor can return (10-bit ADC: 1023).
+        ir_rays: Rays per IR sensor (Webots ``DistanceSensor.numberOfRays``, default 1).
+            With several rays, they spread uniformly over ``ir_aperture_rad`` in the plane,
+            the outer ones at +-aperture/2 from the sensor axis, and the sensor measures
+            the weighted average of the ray distances (a ray that hits nothing counts as the
+            range), with Webots' Gaussian weights ``exp(-(t / (aperture * gaussianWidth))^2)``
+            normalised to sum 1, t = the ray's angle from the axis in rad.
+        ir_aperture_rad: Opening angle of the rays in rad (Webots ``aperture``, default
+            1.5708 = pi/2). With aperture 0 a single ray is cast, as Webots does.
+        ir_gaussian_width: Webots ``gaussianWidth`` of the ray weights (default 1).
     """
 
     dt_s: float = 0.032
@@ -91,6 +103,9 @@ class SimParams:
     light_angles_deg: tuple[float, float] = (45.0, -45.0)
     light_table: Table = field(default=DEFAULT_LIGHT_TABLE)
     adc_max: int = 1023
+    ir_rays: int = 1
+    ir_aperture_rad: float = 1.5708
+    ir_gaussian_width: float = 1.0
 
     def __post_init__(self) -> None:
         for name in ("dt_s", "robot_radius_m", "wheel_radius_m", "axle_length_m",
@@ -104,6 +119,16 @@ class SimParams:
             raise ValueError(f"SimParams.speed_limit must be in 1..32767 (got {self.speed_limit})")
         if not (0 < self.adc_max <= 65535):
             raise ValueError(f"SimParams.adc_max must be in 1..65535 (got {self.adc_max})")
+        if isinstance(self.ir_rays, bool) or not isinstance(self.ir_rays, int) \
+                or not (1 <= self.ir_rays <= MAX_IR_RAYS):
+            raise ValueError(f"SimParams.ir_rays must be an integer in 1..{MAX_IR_RAYS} "
+                             f"(got {self.ir_rays!r})")
+        if not (math.isfinite(self.ir_aperture_rad) and 0 <= self.ir_aperture_rad <= 2 * math.pi):
+            raise ValueError("SimParams.ir_aperture_rad must be in [0, 2 pi] "
+                             f"(got {self.ir_aperture_rad})")
+        if not (math.isfinite(self.ir_gaussian_width) and self.ir_gaussian_width > 0):
+            raise ValueError("SimParams.ir_gaussian_width must be a finite number > 0 "
+                             f"(got {self.ir_gaussian_width})")
         _check_table("ir_table", self.ir_table)
         _check_table("light_table", self.light_table)
         if self.ir_table[0][0] != 0.0:
@@ -126,6 +151,26 @@ class SimParams:
     def ir_range_m(self) -> float:
         """Distance in metres beyond which the IR sensors see nothing (last table row)."""
         return self.ir_table[-1][0]
+
+    @property
+    def ir_ray_angles_rad(self) -> tuple[float, ...]:
+        """Angle in rad of each IR ray from its sensor's axis, counter-clockwise positive:
+        (0,) for one ray (or a zero aperture), else spread uniformly over the aperture."""
+        n = self.ir_rays
+        if n == 1 or self.ir_aperture_rad == 0:
+            return (0.0,)
+        return tuple(self.ir_aperture_rad * (j / (n - 1) - 0.5) for j in range(n))
+
+    @property
+    def ir_ray_weights(self) -> tuple[float, ...]:
+        """Webots' normalised Gaussian weight of each IR ray (sum 1; (1.0,) for one ray)."""
+        angles = self.ir_ray_angles_rad
+        if len(angles) == 1:
+            return (1.0,)
+        w = [math.exp(-((abs(t) / (self.ir_aperture_rad * self.ir_gaussian_width)) ** 2))
+             for t in angles]
+        total = sum(w)
+        return tuple(x / total for x in w)
 
     @property
     def noisy(self) -> bool:

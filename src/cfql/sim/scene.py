@@ -1,13 +1,17 @@
-"""Per-scene data for the compiled kernel: primitives, uniform grid, constants.
+"""Per-scene data for the compiled kernel: primitives, per-cell lists, constants.
 
 An arena's walls and obstacle edges become segments, its cylinders circles.
-A uniform grid lists, for each cell, every primitive that could matter to a
-robot whose centre is in the cell: anything within the body radius (for the
-collision test) or the body radius plus the IR range (for the rays, which
-start on the rim). One grid lookup per robot then replaces a scan of the
-whole scene.
-"""
+A uniform grid of 2.5 cm cells carries three lists per cell, each a superset
+(with a small safety margin) of the primitives the plain reference could
+find for a robot centred in the cell, so the kernel tests fewer primitives
+and gets the reference's answers:
 
+* collision lists: the primitives within the body radius;
+* ray lists, one per cell and direction octant: the primitives a ray from
+  the rim, pointing into that octant, can reach within the IR range;
+* shadow lists: the obstacle primitives that can cut a line from a light
+  sensor to the light (empty: the cell is always lit), usual occluders first.
+"""
 from __future__ import annotations
 
 import math
@@ -19,8 +23,12 @@ import numpy as np
 from cfql.sim.arena import Arena, Cylinder
 from cfql.sim.params import SimParams
 
-#: Grid cell edge in metres; about the IR range, so few primitives share a cell.
-GRID_CELL_M = 0.05
+#: Grid cell edge in metres: half the IR range, so most lists are short or empty.
+GRID_CELL_M = 0.025
+#: Largest number of grid cells (a larger arena gets larger cells).
+MAX_CELLS = 1 << 16
+#: The first segments are the four arena walls, which never occlude the light.
+N_WALLS = 4
 
 
 @dataclass
@@ -73,100 +81,214 @@ def primitives(arena: Arena) -> Primitives:
     )
 
 
-def build_grid(arena: Arena, prim: Primitives, margin_m: float,
-               cell_m: float = GRID_CELL_M) -> tuple[int, int, np.ndarray, np.ndarray]:
-    """CSR lists of the primitives whose bounding box comes within ``margin_m`` of each cell.
+def grid_shape(arena: Arena, cell_m: float = GRID_CELL_M) -> tuple[int, int, float]:
+    """(nx, ny, cell edge in m) of the arena's grid; the cell grows so that there are at most
+    ``MAX_CELLS`` cells."""
+    while True:
+        nx = max(1, math.ceil(arena.width_m / cell_m))
+        ny = max(1, math.ceil(arena.height_m / cell_m))
+        if nx * ny <= MAX_CELLS:
+            return nx, ny, cell_m
+        cell_m *= 1.25
 
-    Returns:
-        (nx, ny, cell_start (nx*ny+1,), cell_items): items >= 0 are segments, < 0 circles.
-    """
-    nx = max(1, math.ceil(arena.width_m / cell_m))
-    ny = max(1, math.ceil(arena.height_m / cell_m))
-    boxes = []  # (xmin, ymin, xmax, ymax, item)
-    for i, (ax, ay, ex, ey, _) in enumerate(prim.seg):
-        boxes.append((min(ax, ax + ex), min(ay, ay + ey), max(ax, ax + ex), max(ay, ay + ey), i))
+
+def _cell_boxes(nx: int, ny: int, cell_m: float, outward: float = 0.0) -> np.ndarray:
+    """(nx*ny, 4) boxes (x0, y0, x1, y1) of the cells, cell k = iy * nx + ix; border cells
+    reach ``outward`` metres beyond the grid (robot centres outside it use them)."""
+    iy, ix = np.divmod(np.arange(nx * ny), nx)
+    box = np.stack([ix * cell_m, iy * cell_m, (ix + 1) * cell_m, (iy + 1) * cell_m], axis=1)
+    box = box.astype(np.float64)
+    box[ix == 0, 0] -= outward
+    box[iy == 0, 1] -= outward
+    box[ix == nx - 1, 2] += outward
+    box[iy == ny - 1, 3] += outward
+    return box
+
+
+def _seg_meets_boxes(ax: float, ay: float, ex: float, ey: float, box: np.ndarray,
+                     grow: float) -> np.ndarray:
+    """(K,) bool: does segment a -> a + e meet each box grown by ``grow`` (separating axes:
+    x, y and the segment's normal, which decide exactly for a segment and a box)?"""
+    bx, by = ax + ex, ay + ey
+    x0, y0, x1, y1 = (box[:, i] for i in range(4))
+    hit = ((min(ax, bx) <= x1 + grow) & (max(ax, bx) >= x0 - grow)
+           & (min(ay, by) <= y1 + grow) & (max(ay, by) >= y0 - grow))
+    nx_, ny_ = -ey, ex
+    cx, cy = 0.5 * (x0 + x1), 0.5 * (y0 + y1)
+    hx, hy = 0.5 * (x1 - x0) + grow, 0.5 * (y1 - y0) + grow
+    reach = hx * abs(nx_) + hy * abs(ny_)
+    off = np.abs(nx_ * (ax - cx) + ny_ * (ay - cy))
+    return hit & (off <= reach * (1 + 1e-9) + 1e-12)
+
+
+def _circle_meets_boxes(cx: float, cy: float, r: float, box: np.ndarray,
+                        grow: float) -> np.ndarray:
+    """(K,) bool: does the disc come within ``grow`` of each box?"""
+    dx = np.maximum(np.maximum(box[:, 0] - cx, cx - box[:, 2]), 0.0)
+    dy = np.maximum(np.maximum(box[:, 1] - cy, cy - box[:, 3]), 0.0)
+    return np.hypot(dx, dy) <= (r + grow) * (1 + 1e-9) + 1e-12
+
+
+def _items(prim: Primitives, walls: bool = True) -> list[tuple[int, tuple]]:
+    """(item, geometry) of every primitive: segments (item = index) then circles (-1 - j),
+    the reference's order."""
+    out: list[tuple[int, tuple]] = []
+    for i, row in enumerate(prim.seg):
+        if walls or i >= N_WALLS:
+            out.append((i, ("seg", *row[:4])))
     for j, (cx, cy, r) in enumerate(prim.circ):
-        boxes.append((cx - r, cy - r, cx + r, cy + r, -1 - j))
-    m = margin_m * (1 + 1e-6) + 1e-9
-    lists: list[list[int]] = [[] for _ in range(nx * ny)]
-    for x0, y0, x1, y1, item in boxes:
-        # Robot centres are clamped into the grid, so border cells extend outwards.
-        i0 = max(0, math.floor((x0 - m) / cell_m))
-        i1 = min(nx - 1, math.floor((x1 + m) / cell_m))
-        j0 = max(0, math.floor((y0 - m) / cell_m))
-        j1 = min(ny - 1, math.floor((y1 + m) / cell_m))
-        for jy in range(j0, j1 + 1):
-            for ix in range(i0, i1 + 1):
-                lists[jy * nx + ix].append(item)
-    start = np.zeros(nx * ny + 1, dtype=np.int32)
-    start[1:] = np.cumsum([len(c) for c in lists])
-    items = np.array([it for c in lists for it in c], dtype=np.int32)
-    return nx, ny, start, np.ascontiguousarray(items)
+        out.append((-1 - j, ("circ", cx, cy, r)))
+    return out
 
 
-def _hull(points: list[tuple[float, float]]) -> list[tuple[float, float]]:
-    """Convex hull, counter-clockwise (Andrew's monotone chain)."""
-    pts = sorted(set(points))
-    if len(pts) < 3:
-        return pts
-
-    def cross(o: tuple, a: tuple, b: tuple) -> float:
-        return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
-
-    lower: list[tuple[float, float]] = []
-    for p in pts:
-        while len(lower) >= 2 and cross(lower[-2], lower[-1], p) <= 0:
-            lower.pop()
-        lower.append(p)
-    upper: list[tuple[float, float]] = []
-    for p in reversed(pts):
-        while len(upper) >= 2 and cross(upper[-2], upper[-1], p) <= 0:
-            upper.pop()
-        upper.append(p)
-    return lower[:-1] + upper[:-1]
+def _meets(geom: tuple, box: np.ndarray, grow: float) -> np.ndarray:
+    if geom[0] == "seg":
+        return _seg_meets_boxes(*geom[1:5], box, grow)
+    return _circle_meets_boxes(*geom[1:4], box, grow)
 
 
-def _dist_to_convex(poly: list[tuple[float, float]], x: float, y: float) -> float:
-    """Distance in metres from (x, y) to a counter-clockwise convex polygon (0 inside)."""
-    n = len(poly)
-    edges = [(poly[i], poly[(i + 1) % n]) for i in range(n)]
-    if n >= 3 and all((b[0] - a[0]) * (y - a[1]) - (b[1] - a[1]) * (x - a[0]) >= 0
-                      for a, b in edges):
-        return 0.0
-    best = math.inf
-    for a, b in edges:
-        ex, ey = b[0] - a[0], b[1] - a[1]
-        len2 = ex * ex + ey * ey
-        t = 0.0 if len2 == 0 else max(0.0, min(1.0, ((x - a[0]) * ex + (y - a[1]) * ey) / len2))
-        best = min(best, math.hypot(a[0] + t * ex - x, a[1] + t * ey - y))
-    return best
+def _csr(masks: list[tuple[int, np.ndarray]], n_lists: int,
+         order: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """CSR lists from (item, (n_lists,) bool) pairs, items in the given order per list
+    (``order``: (n_lists, n_items) sort keys, ascending; default: the pairs' order)."""
+    if not masks:
+        return np.zeros(n_lists + 1, dtype=np.int32), np.zeros(0, dtype=np.int32)
+    member = np.stack([m for _, m in masks], axis=1)  # (n_lists, n_items)
+    items = np.array([it for it, _ in masks], dtype=np.int32)
+    keys = np.broadcast_to(np.arange(len(items)), member.shape) if order is None else order
+    idx = np.argsort(np.where(member, keys, np.inf), axis=1, kind="stable")
+    counts = member.sum(axis=1)
+    start = np.zeros(n_lists + 1, dtype=np.int32)
+    start[1:] = np.cumsum(counts)
+    cols = np.arange(member.shape[1])
+    flat = idx[cols[None, :] < counts[:, None]]
+    return start, np.ascontiguousarray(items[flat], dtype=np.int32)
 
 
-def build_shadow_map(arena: Arena, prim: Primitives, reach_m: float, nx: int, ny: int,
-                     cell_m: float = GRID_CELL_M) -> tuple[np.ndarray, np.ndarray]:
-    """Per cell, the obstacles that can cut a line from the light to a point within
+def build_collision_lists(prim: Primitives, radius_m: float, nx: int, ny: int,
+                          cell_m: float) -> tuple[np.ndarray, np.ndarray]:
+    """Per cell, every primitive within ``radius_m`` of a centre in the cell (border cells
+    reach 0.2 m outwards), segments by index then circles, as the reference tests them."""
+    box = _cell_boxes(nx, ny, cell_m, outward=0.2)
+    grow = radius_m * (1 + 1e-6) + 1e-9
+    masks = [(it, _meets(g, box, grow)) for it, g in _items(prim)]
+    return _csr(masks, nx * ny)
+
+
+def _octant_box(o: int, r_in: float, r_out: float) -> tuple[float, float, float, float]:
+    """Bounding box of the ray points s u, s in [r_in, r_out], for directions u in octant o
+    (bit 2: ux < 0, bit 1: uy < 0, bit 0: |ux| < |uy|, as the kernel's ``octant``)."""
+    sx, sy, steep = (o >> 2) & 1, (o >> 1) & 1, o & 1
+    # The octant as an angle range in the first quadrant, then mirrored.
+    a0, a1 = (math.pi / 4, math.pi / 2) if steep else (0.0, math.pi / 4)
+    pts = [(rr * math.cos(a), rr * math.sin(a)) for rr in (r_in, r_out) for a in (a0, a1)]
+    xs = [(-px if sx else px) for px, _ in pts]
+    ys = [(-py if sy else py) for _, py in pts]
+    return min(xs), min(ys), max(xs), max(ys)
+
+
+def build_ray_lists(prim: Primitives, radius_m: float, range_m: float, nx: int, ny: int,
+                    cell_m: float) -> tuple[np.ndarray, np.ndarray]:
+    """Per cell k and octant o (list 8 k + o), every primitive that a ray from the rim of a
+    robot centred in the cell, pointing into the octant, can reach within ``range_m``."""
+    cells = _cell_boxes(nx, ny, cell_m)
+    box = np.empty((nx * ny, 8, 4))
+    for o in range(8):
+        bx0, by0, bx1, by1 = _octant_box(o, radius_m, radius_m + range_m)
+        box[:, o] = cells + np.array([bx0, by0, bx1, by1])
+    box = box.reshape(-1, 4)
+    grow = (radius_m + range_m) * 1e-6 + 1e-9
+    masks = [(it, _meets(g, box, grow)) for it, g in _items(prim)]
+    return _csr(masks, nx * ny * 8)
+
+
+def _occluder_masks(prim: Primitives, light: tuple[float, float], cells: np.ndarray,
+                    grow: float) -> list[tuple[int, np.ndarray]]:
+    """(item, (K,) bool) for obstacle primitives that meet the convex hull of each grown cell
+    and the light, by separating axes (the hull's edges lie along x, y or a line from the
+    light to a cell corner; the primitive adds its own normal or, for a disc, the
+    directions to the hull's points)."""
+    lx, ly = light
+    x0, y0 = cells[:, 0] - grow, cells[:, 1] - grow
+    x1, y1 = cells[:, 2] + grow, cells[:, 3] + grow
+    hull = np.stack([np.stack([x0, y0], 1), np.stack([x1, y0], 1), np.stack([x1, y1], 1),
+                     np.stack([x0, y1], 1), np.broadcast_to([lx, ly], (len(cells), 2))], 1)
+    axes = [np.broadcast_to([1.0, 0.0], (len(cells), 2)),
+            np.broadcast_to([0.0, 1.0], (len(cells), 2))]
+    for c in range(4):
+        d = hull[:, c] - hull[:, 4]
+        axes.append(np.stack([-d[:, 1], d[:, 0]], 1))
+    tol = 1e-9
+
+    def separated(axis: np.ndarray, pts: np.ndarray, radius: float) -> np.ndarray:
+        # pts: (K, m, 2) points of the primitive (a segment's two ends, or a disc centre).
+        norm = np.hypot(axis[:, 0], axis[:, 1])
+        ok = norm > 0
+        u = axis / np.where(ok, norm, 1.0)[:, None]
+        ph = np.einsum("kmi,ki->km", hull, u)
+        pp = np.einsum("kmi,ki->km", pts, u)
+        gap = np.maximum(pp.min(1) - radius - ph.max(1), ph.min(1) - pp.max(1) - radius)
+        return ok & (gap > tol)
+
+    out = []
+    for it, g in _items(prim, walls=False):
+        if g[0] == "seg":
+            ax_, ay_, ex, ey = g[1:5]
+            pts = np.broadcast_to([[ax_, ay_], [ax_ + ex, ay_ + ey]], (len(cells), 2, 2))
+            extra = [np.broadcast_to([-ey, ex], (len(cells), 2))]
+            r = 0.0
+        else:
+            cx, cy, r = g[1:4]
+            pts = np.broadcast_to([[cx, cy]], (len(cells), 1, 2))
+            extra = [hull[:, m] - pts[:, 0] for m in range(5)]
+        sep = np.zeros(len(cells), dtype=bool)
+        for axis in axes + extra:
+            sep |= separated(axis, pts, r)
+        out.append((it, ~sep))
+    return out
+
+
+def _crosses_light(geom: tuple, light: tuple[float, float], px: np.ndarray,
+                   py: np.ndarray) -> np.ndarray:
+    """Does the primitive cut the segment from each point (px, py) to the light?"""
+    lx, ly = light
+    ex, ey = lx - px, ly - py
+    if geom[0] == "circ":
+        cx, cy, r = geom[1:4]
+        t = np.clip(((cx - px) * ex + (cy - py) * ey) / (ex * ex + ey * ey), 0.0, 1.0)
+        return np.hypot(px + t * ex - cx, py + t * ey - cy) < r
+    ax_, ay_, sx, sy = geom[1:5]
+    denom = ex * sy - ey * sx
+    wx, wy = ax_ - px, ay_ - py
+    with np.errstate(divide="ignore", invalid="ignore"):
+        u = (wx * sy - wy * sx) / denom
+        q = (wx * ey - wy * ex) / denom
+    return (u >= 0) & (u <= 1) & (q >= 0) & (q <= 1)
+
+
+def build_shadow_lists(arena: Arena, prim: Primitives, reach_m: float, nx: int, ny: int,
+                       cell_m: float) -> tuple[np.ndarray, np.ndarray]:
+    """Per cell, the obstacle primitives that can cut a line from the light to a point within
     ``reach_m`` of the cell (a light sensor on the rim of a robot centred in it).
 
-    Such lines lie in the convex hull of the expanded cell and the light, so an
-    obstacle whose bounding circle misses that hull can never occlude the light there.
+    Such lines lie in the convex hull of the grown cell and the light, so a primitive that
+    misses that hull can never occlude the light there; a cell with an empty list is always
+    lit. Each list puts first the primitives that occlude the light from most of nine points
+    of the cell, so in a shadowed cell the first test mostly decides.
 
     Returns:
         (occ_start (nx*ny+1,), occ_items) in CSR form.
     """
-    m = reach_m * (1 + 1e-6) + 1e-9
-    lx, ly = arena.light_position_m
-    lists: list[list[int]] = []
-    for jy in range(ny):
-        for ix in range(nx):
-            x0, y0 = ix * cell_m - m, jy * cell_m - m
-            x1, y1 = (ix + 1) * cell_m + m, (jy + 1) * cell_m + m
-            hull = _hull([(x0, y0), (x1, y0), (x1, y1), (x0, y1), (lx, ly)])
-            lists.append([o for o, (cx, cy, r) in enumerate(prim.obs_bound)
-                          if _dist_to_convex(hull, cx, cy) <= r + 1e-9])
-    start = np.zeros(nx * ny + 1, dtype=np.int32)
-    start[1:] = np.cumsum([len(c) for c in lists])
-    items = np.array([it for c in lists for it in c], dtype=np.int32)
-    return start, np.ascontiguousarray(items)
+    cells = _cell_boxes(nx, ny, cell_m)
+    light = arena.light_position_m
+    masks = _occluder_masks(prim, light, cells, reach_m * (1 + 1e-6) + 1e-9)
+    f = np.array([0.1, 0.5, 0.9])
+    px = (cells[:, 0:1] + np.repeat(f, 3)[None, :] * cell_m)
+    py = (cells[:, 1:2] + np.tile(f, 3)[None, :] * cell_m)
+    geoms = dict(_items(prim, walls=False))
+    order = np.stack([-_crosses_light(geoms[it], light, px, py).sum(1) for it, _ in masks], 1) \
+        if masks else None
+    return _csr(masks, nx * ny, order)
 
 
 def inverse_widths(table: np.ndarray) -> np.ndarray:
@@ -181,39 +303,44 @@ class Scene:
         from cfql.sim._kernel import ffi  # Compiled by `pip install`.
 
         self.arena, self.params = arena, params
+        p = params
         self.prim = primitives(arena)
-        margin = params.robot_radius_m + params.ir_range_m
-        nx, ny, start, items = build_grid(arena, self.prim, margin)
-        self.ir_table = np.ascontiguousarray(params.ir_table, dtype=np.float64)
-        self.light_table = np.ascontiguousarray(params.light_table, dtype=np.float64)
-        occ_start, occ_items = build_shadow_map(arena, self.prim, params.robot_radius_m, nx, ny)
-        self._keep: list[Any] = [start, items]
+        nx, ny, cell = grid_shape(arena)
+        col_start, col_items = build_collision_lists(self.prim, p.robot_radius_m, nx, ny, cell)
+        ray_start, ray_items = build_ray_lists(self.prim, p.robot_radius_m, p.ir_range_m, nx,
+                                               ny, cell)
+        occ_start, occ_items = build_shadow_lists(arena, self.prim, p.robot_radius_m, nx, ny,
+                                                  cell)
+        self.ir_table = np.ascontiguousarray(p.ir_table, dtype=np.float64)
+        self.light_table = np.ascontiguousarray(p.light_table, dtype=np.float64)
+        self._keep: list[Any] = []
         s = ffi.new("cfql_sim_scene_t *")
 
         def ptr(ctype: str, arr: np.ndarray) -> Any:
             if arr.size == 0:
                 arr = np.zeros(1, dtype=arr.dtype)  # A valid pointer that is never read.
+            arr = np.ascontiguousarray(arr)
             self._keep.append(arr)
             return ffi.cast(ctype, ffi.from_buffer(arr))
 
         s.n_seg, s.seg = len(self.prim.seg), ptr("double *", self.prim.seg)
         s.n_circ, s.circ = len(self.prim.circ), ptr("double *", self.prim.circ)
-        s.grid_nx, s.grid_ny, s.grid_inv_cell = nx, ny, 1.0 / GRID_CELL_M
-        s.cell_start, s.cell_items = ptr("int32_t *", start), ptr("int32_t *", items)
-        s.n_obs = len(self.prim.obs_bound)
-        s.obs_bound = ptr("double *", self.prim.obs_bound)
-        s.obs_prims = ptr("int32_t *", self.prim.obs_prims)
+        s.grid_nx, s.grid_ny, s.grid_inv_cell = nx, ny, 1.0 / cell
+        s.col_start, s.col_items = ptr("int32_t *", col_start), ptr("int32_t *", col_items)
+        s.ray_start, s.ray_items = ptr("int32_t *", ray_start), ptr("int32_t *", ray_items)
         s.occ_start, s.occ_items = ptr("int32_t *", occ_start), ptr("int32_t *", occ_items)
-        p = params
         s.radius, s.wheel_radius, s.axle = p.robot_radius_m, p.wheel_radius_m, p.axle_length_m
         s.dt, s.speed_unit, s.speed_limit = p.dt_s, p.speed_unit_rad_s, p.speed_limit
         s.slip_noise = p.slip_noise
+        s.ir_rays, s.ir_dir = len(p.ir_ray_angles_rad), ptr("double *", ir_directions(p))
+        s.ir_weight = ptr("double *", np.array(p.ir_ray_weights, dtype=np.float64))
         for i in range(2):
-            s.ir_cos[i], s.ir_sin[i] = direction(p.ir_angles_deg[i])
             s.light_cos[i], s.light_sin[i] = direction(p.light_angles_deg[i])
         s.ir_rows, s.ir_table = len(self.ir_table), ptr("double *", self.ir_table)
+        s.ir_in = ptr("double *", self.ir_table[:, 0].copy())
         s.ir_inv_width = ptr("double *", inverse_widths(self.ir_table))
         s.light_rows, s.light_table = len(self.light_table), ptr("double *", self.light_table)
+        s.light_in = ptr("double *", self.light_table[:, 0].copy())
         s.light_inv_width = ptr("double *", inverse_widths(self.light_table))
         s.light_x, s.light_y = arena.light_position_m
         s.light_intensity, s.light_ambient = arena.light_intensity, arena.light_ambient
@@ -221,9 +348,24 @@ class Scene:
             s.att[i] = arena.light_attenuation[i]
         s.adc_max = float(p.adc_max)
         s.threads = int(threads)
-        self.occ_start = occ_start
-        self.grid_shape = (nx, ny)
+        self.lists = {"col": (col_start, col_items), "ray": (ray_start, ray_items),
+                      "occ": (occ_start, occ_items)}
+        self.grid_shape, self.cell_m = (nx, ny), cell
         self.cdata = s
+
+
+def ir_directions(params: SimParams) -> np.ndarray:
+    """(2 * rays, 2) (cos, sin) of every IR ray's direction from the heading, left sensor's
+    rays first. One ray: the sensor axis, ``direction(angle)``; several: axis + offset."""
+    rows = []
+    for ang in params.ir_angles_deg:
+        if len(params.ir_ray_angles_rad) == 1:
+            rows.append(direction(ang))
+        else:
+            for t in params.ir_ray_angles_rad:
+                a = math.radians(ang) + t
+                rows.append((math.cos(a), math.sin(a)))
+    return np.array(rows, dtype=np.float64)
 
 
 def direction(angle_deg: float) -> tuple[float, float]:
