@@ -102,7 +102,7 @@ GROUPS: list[Group] = [
     Group(
         "cql",
         "core/scripts/avr/main_cql.c",
-        ["core/src/cql.c", "core/src/rewards.c"],
+        ["core/src/cql.c", "core/src/cfql.c", "core/src/rewards.c"],
         [("cfql_cql_t", "cfql/cql.h", None)],
     ),
     Group(

@@ -13,6 +13,13 @@
  * The q table is addressed through a flat pointer with offsets built by
  * additions, because indexing q[rule][k] with a run-time rule makes gcc
  * synthesise a multiplication by the row stride 3.
+ *
+ * Speed on an 8-bit MCU comes from doing only the work of the rules that
+ * fire: a degree of 0 or ONE (an input on a flat part of its sets, most of
+ * the time) removes two of the four rules and one lerp, so one rule costs
+ * one row maximum and no shift-add at all. Each q row is scanned once per
+ * use, giving its maximum, the first maximal action and the set of tied
+ * actions together.
  */
 #include "cfql/cfql.h"
 
@@ -26,17 +33,22 @@
 #define CFQL_D CFQL_CFQL_DEGREE_BITS
 #define CFQL_ONE CFQL_CFQL_DEGREE_ONE
 
-/* The active cell of an input pair. */
+/* The active cell of an input pair, normalised so that a degree is never
+ * ONE: an input whose upper set has degree ONE is moved to the next
+ * segment with degree 0. The cell's rules are then numbered j = 2a + b
+ * from its first rule, a (b) = 1 for input 0's (1's) upper set, and rule j
+ * fires unless a = 1 with t0 = 0 or b = 1 with t1 = 0: t0 = t1 = 0 is one
+ * rule, one of them 0 two rules, none 0 four. */
 typedef struct {
-    uint8_t off; /* Flat q offset of the cell's rule (seg0, seg1). */
-    uint8_t t0;  /* Degree of input 0's upper set, 0..ONE. */
-    uint8_t t1;  /* Degree of input 1's upper set, 0..ONE. */
+    uint8_t off; /* Flat q offset of the cell's first rule, 9 seg0 + 3 seg1. */
+    uint8_t t0;  /* Degree of input 0's upper set, 0..ONE - 1. */
+    uint8_t t1;  /* Degree of input 1's upper set, 0..ONE - 1. */
+    uint8_t sh;  /* Slot of has_last (cfql/cfql.h) that holds rule j = 0. */
 } cfql_cell_t;
 
 cfql_cfql_params_t cfql_cfql_default_params(void)
 {
     cfql_cfql_params_t p;
-    uint32_t q_init;
     p.alpha_shift = 3u;
     p.gamma_shift = 3u;
     p.epsilon = 13u;
@@ -44,9 +56,9 @@ cfql_cfql_params_t cfql_cfql_default_params(void)
     p.seed = 1u;
     p.spin = 0u;
     /* 1 / (1 - gamma) reward units: the value of a policy that always earns
-     * the shifted reward 1, i.e. FQL's q = 0 after the +1 shift. */
-    q_init = (uint32_t)1u << (CFQL_Q_SHIFT + p.gamma_shift);
-    p.q_init = (uint16_t)((q_init > UINT16_MAX) ? UINT16_MAX : q_init);
+     * the shifted reward 1, i.e. FQL's q = 0 after the +1 shift. With the
+     * default gamma_shift 3 this is 2^(CFQL_Q_SHIFT + 3) <= 2^15. */
+    p.q_init = (uint16_t)(1u << (CFQL_Q_SHIFT + 3));
     return p;
 }
 
@@ -68,11 +80,8 @@ int cfql_cfql_init(cfql_cfql_t *s, const cfql_cfql_params_t *p)
     s->rng = cfql_cfql_rng_seed(p->seed);
     s->last_q = 0u;
     s->epsilon = p->epsilon;
-#if CFQL_CFQL_SPIN
+    /* spin is 0 when CFQL_CFQL_SPIN is 0 (checked above). */
     s->speed = (uint8_t)(p->speed | (uint8_t)(p->spin << 7));
-#else
-    s->speed = p->speed;
-#endif
     s->shifts = (uint8_t)(p->alpha_shift | (uint8_t)(p->gamma_shift << 4));
     s->last_pos[0] = 0;
     s->last_pos[1] = 0;
@@ -80,11 +89,11 @@ int cfql_cfql_init(cfql_cfql_t *s, const cfql_cfql_params_t *p)
     return CFQL_OK;
 }
 
+/* Fig. 7: the segment lengths are powers of two, so the degree is the
+ * offset into the segment shifted right by a constant, exact at the chosen
+ * resolution and without a division. */
 uint8_t cfql_cfql_position(uint16_t ir)
 {
-    /* Fig. 7: the segment lengths are powers of two, so the degree is the
-     * offset into the segment shifted right by a constant, exact at the
-     * chosen resolution and without a division. */
     if (ir < CFQL_CFQL_MF_MEDIUM) {
         return (uint8_t)(ir >> (CFQL_CFQL_MF_MEDIUM_LOG2 - CFQL_D));
     }
@@ -96,21 +105,14 @@ uint8_t cfql_cfql_position(uint16_t ir)
     return (uint8_t)(CFQL_ONE + CFQL_ONE);
 }
 
-/* Segment (0 or 1) and upper-set degree of a position. */
-CFQL_INLINE uint8_t cfql_split(uint8_t pos, uint8_t *t)
-{
-    if (pos <= CFQL_ONE) {
-        *t = pos;
-        return 0u;
-    }
-    *t = (uint8_t)(pos - CFQL_ONE);
-    return 1u;
-}
-
 void cfql_cfql_membership(uint16_t ir, uint8_t mu[3])
 {
-    uint8_t t;
-    uint8_t seg = cfql_split(cfql_cfql_position(ir), &t);
+    uint8_t t = cfql_cfql_position(ir);
+    uint8_t seg = 0u;
+    if (t > CFQL_ONE) {
+        seg = 1u;
+        t = (uint8_t)(t - CFQL_ONE);
+    }
     mu[0] = 0u;
     mu[1] = 0u;
     mu[2] = 0u;
@@ -119,57 +121,115 @@ void cfql_cfql_membership(uint16_t ir, uint8_t mu[3])
     mu[seg + 1u] = t;
 }
 
-static cfql_cell_t cfql_cell(uint8_t pos0, uint8_t pos1)
+/* The normalised cell of two positions. has_last numbers the rules from
+ * the cell whose lower sets are far/medium (seg = pos > ONE, the contract
+ * in cfql/cfql.h); a normalised input sits one set higher, so its rules
+ * are 2 (input 0) or 1 (input 1) slots further. */
+static uint8_t cfql_row_offset(uint8_t pos0, uint8_t pos1)
 {
-    cfql_cell_t c;
-    c.off = 0u;
-    /* Row (3 seg0 + seg1) starts at flat offset 9 seg0 + 3 seg1. */
-    if (cfql_split(pos0, &c.t0) != 0u) {
-        c.off = (uint8_t)(c.off + 9u);
+    /* 9 seg0 + 3 seg1 by additions (seg = pos >> D is 0..2): a product
+     * would be a multiplication on the MCU. */
+    uint8_t off = 0u;
+    if (pos0 >= CFQL_ONE) {
+        off = (pos0 >= (uint8_t)(CFQL_ONE + CFQL_ONE)) ? 18u : 9u;
     }
-    if (cfql_split(pos1, &c.t1) != 0u) {
-        c.off = (uint8_t)(c.off + 3u);
+    if (pos1 >= CFQL_ONE) {
+        off = (uint8_t)(off + ((pos1 >= (uint8_t)(CFQL_ONE + CFQL_ONE)) ? 6u : 3u));
     }
-    return c;
+    return off;
 }
 
-/* Step from firing rule j's row to rule j + 1's: +3 (input 1's upper set)
+/* True when both degrees are whole (0 or ONE): exactly one rule fires. */
+CFQL_INLINE uint8_t cfql_one_rule(uint8_t pos0, uint8_t pos1)
+{
+    return (uint8_t)(((pos0 | pos1) & (CFQL_ONE - 1u)) == 0u);
+}
+
+/* The has_last slot of the one firing rule of whole positions: 2a + b,
+ * a (b) = 1 when input 0 (1) sits on the upper set of its cell. */
+static uint8_t cfql_one_slot(uint8_t pos0, uint8_t pos1)
+{
+    uint8_t slot = (pos0 != 0u) ? 2u : 0u;
+    return (pos1 != 0u) ? (uint8_t)(slot + 1u) : slot;
+}
+
+static void cfql_cell(cfql_cell_t *c, uint8_t pos0, uint8_t pos1)
+{
+    uint8_t sh = 0u;
+    uint8_t t0 = (uint8_t)(pos0 & (CFQL_ONE - 1u));
+    uint8_t t1 = (uint8_t)(pos1 & (CFQL_ONE - 1u));
+    if ((t0 == 0u) && (pos0 != 0u)) {
+        sh = 2u;
+    }
+    if ((t1 == 0u) && (pos1 != 0u)) {
+        sh = (uint8_t)(sh + 1u);
+    }
+    c->off = cfql_row_offset(pos0, pos1);
+    c->t0 = t0;
+    c->t1 = t1;
+    c->sh = sh;
+}
+
+/* Which of the cell's rules fire: bit j for rule j. */
+static uint8_t cfql_firing(const cfql_cell_t *c)
+{
+    uint8_t fire = (c->t1 != 0u) ? 0x03u : 0x01u;
+    if (c->t0 != 0u) {
+        fire = (uint8_t)(fire | (uint8_t)(fire << 2));
+    }
+    return fire;
+}
+
+/* Step from rule j's flat offset to rule j + 1's: +3 (input 1's upper set)
  * after j = 0 and 2, +6 (back to input 1's lower set, one set of input 0
- * further) after j = 1: rows off, off + 3, off + 9, off + 12. */
+ * further) after j = 1: offsets off, off + 3, off + 9, off + 12. Offsets of
+ * rules that do not fire may lie beyond the table; they are never used. */
 CFQL_INLINE uint8_t cfql_next_rule(uint8_t j)
 {
     return ((j & 1u) != 0u) ? 6u : 3u;
 }
 
-/* floor(d * t / ONE) for t in 0..ONE by shift-add over the D bits of t,
- * least significant first: acc = floor((acc + bit d) / 2) at each step,
- * which nests to the exact floor without needing a 17-bit intermediate.
- * The ends t = 0 and t = ONE (an input in a flat part of its sets) are
- * the common case and cost nothing. */
-static uint16_t cfql_scale(uint16_t d, uint8_t t)
+/* has_last (slots from the cell's first rule) -> codes from rule j = 0. */
+static uint8_t cfql_from_slots(uint8_t packed, uint8_t sh)
+{
+    for (; sh != 0u; --sh) {
+        packed = (uint8_t)(packed >> 2);
+    }
+    return packed;
+}
+
+/* floor(d * t / ONE) for t in 1..ONE - 1 by shift-add over the D bits of
+ * t, least significant first: acc = floor((acc + bit d) / 2) at each step,
+ * which nests to the exact floor without needing a 17-bit intermediate. */
+CFQL_INLINE uint16_t cfql_scale(uint16_t d, uint8_t t)
 {
     uint16_t acc = 0u;
+    uint16_t half = (uint16_t)(d >> 1);
+    uint8_t odd = (uint8_t)(d & 1u);
     uint8_t i;
-    if (t == 0u) {
-        return 0u;
-    }
-    if (t >= CFQL_ONE) {
-        return d;
-    }
     for (i = 0; i < CFQL_D; ++i) {
+        /* floor((acc + d) / 2) = acc/2 + d/2 + (both odd), all floored. */
+        uint16_t carry = (uint16_t)(acc & odd);
+        acc = (uint16_t)(acc >> 1);
         if ((t & 1u) != 0u) {
-            acc = (uint16_t)((acc >> 1) + (d >> 1) + (acc & d & 1u));
-        } else {
-            acc = (uint16_t)(acc >> 1);
+            acc = (uint16_t)(acc + half + carry);
         }
         t = (uint8_t)(t >> 1);
     }
     return acc;
 }
 
-/* a + (b - a) t / ONE without a sign: the lerp between two rules. */
+/* a + (b - a) t / ONE without a sign: the lerp between two rules. The ends
+ * t = 0 and t = ONE (an input on a flat part of its sets, the common case)
+ * cost no shift-add and do not read the other value. */
 static uint16_t cfql_lerp(uint16_t a, uint16_t b, uint8_t t)
 {
+    if (t == 0u) {
+        return a;
+    }
+    if (t >= CFQL_ONE) {
+        return b;
+    }
     if (b >= a) {
         return (uint16_t)(a + cfql_scale((uint16_t)(b - a), t));
     }
@@ -177,95 +237,49 @@ static uint16_t cfql_lerp(uint16_t a, uint16_t b, uint8_t t)
 }
 
 /* sum_j phi_j v_j for a cell: the bilinear interpolation equal to FQL's
- * weighted sum with product t-norm (lerp along input 1, then input 0). */
-static uint16_t cfql_bilinear(uint16_t v0, uint16_t v1, uint16_t v2, uint16_t v3,
-                              const cfql_cell_t *c)
+ * weighted sum with product t-norm (lerp along input 1, then input 0).
+ * Only the firing rules' v_j are read. */
+static uint16_t cfql_bilinear(const uint16_t v[4], const cfql_cell_t *c)
 {
-    uint16_t lower;
-    uint16_t upper;
-    /* An input in a flat part of its sets (t = 0 or ONE) needs no lerp. */
-    if (c->t1 == 0u) {
-        lower = v0;
-        upper = v2;
-    } else if (c->t1 >= CFQL_ONE) {
-        lower = v1;
-        upper = v3;
-    } else {
-        lower = cfql_lerp(v0, v1, c->t1);
-        upper = cfql_lerp(v2, v3, c->t1);
+    uint16_t lower = cfql_lerp(v[0], v[1], c->t1);
+    if (c->t0 == 0u) {
+        return lower;
     }
-    return cfql_lerp(lower, upper, c->t0);
+    return cfql_lerp(lower, cfql_lerp(v[2], v[3], c->t1), c->t0);
 }
 
-/* Splits x into the 4 products x phi_j of a cell; the parts sum to x. */
+/* Splits x into the 4 products x phi_j of a cell; the parts sum to x, and
+ * the parts of rules that do not fire are 0. */
 static void cfql_split4(uint16_t x, const cfql_cell_t *c, uint16_t part[4])
 {
-    uint16_t upper = cfql_scale(x, c->t0);
+    uint16_t upper = cfql_lerp(0u, x, c->t0);
     uint16_t lower = (uint16_t)(x - upper);
-    part[1] = cfql_scale(lower, c->t1);
+    part[1] = cfql_lerp(0u, lower, c->t1);
     part[0] = (uint16_t)(lower - part[1]);
-    part[3] = cfql_scale(upper, c->t1);
+    part[3] = cfql_lerp(0u, upper, c->t1);
     part[2] = (uint16_t)(upper - part[3]);
 }
 
-CFQL_INLINE uint8_t cfql_argmax(const uint16_t *row)
+/* One pass over a row: its first maximal action, and in *ties the set of
+ * actions (bit k for action k) that reach the maximum. */
+static uint8_t cfql_best(const uint16_t *row, uint8_t *ties)
 {
-    uint8_t best = (row[1] > row[0]) ? 1u : 0u;
-    return (row[2] > row[best]) ? 2u : best;
-}
-
-/* q-value of a row for a choice code (k + 1), or the row's largest for 0. */
-CFQL_INLINE uint16_t cfql_pick(const uint16_t *row, uint8_t code)
-{
-    if (code == 0u) {
-        return row[cfql_argmax(row)];
+    uint8_t k = 0u;
+    uint8_t set = 1u;
+    if (row[1] > row[0]) {
+        k = 1u;
+        set = 2u;
+    } else if (row[1] == row[0]) {
+        set = 3u;
     }
-    return row[code - 1u];
-}
-
-/* The global action of a cell for packed choices: rule j contributes
- * v phi_j to the left wheel unless it turns left (0, v) and to the right
- * wheel unless it turns right (v, 0) (Fig. 9). */
-static cfql_wheels_t cfql_wheels(const cfql_cfql_t *s, const cfql_cell_t *c, uint8_t packed)
-{
-    uint16_t part[4];
-    cfql_wheels_t w;
-#if CFQL_CFQL_SPIN
-    uint8_t spin = (uint8_t)(s->speed & 0x80u);
-#else
-    const uint8_t spin = 0u;
-#endif
-    uint8_t j;
-    cfql_split4((uint8_t)(s->speed & 0x7Fu), c, part);
-    w.left = 0;
-    w.right = 0;
-    for (j = 0; j < 4u; ++j) {
-        int16_t on = (int16_t)part[j];
-        /* A wheel a rule stops gets 0 (Fig. 9) or, with spin, -v phi_j
-         * (Fig. 8): the blend is then 2 w - v, FQL's global action. */
-        int16_t off = spin ? (int16_t)-on : (int16_t)0;
-        uint8_t code = (uint8_t)(packed & 3u);
-        w.left = (int16_t)(w.left + ((code != (uint8_t)(CFQL_ACTION_LEFT + 1)) ? on : off));
-        w.right = (int16_t)(w.right + ((code != (uint8_t)(CFQL_ACTION_RIGHT + 1)) ? on : off));
-        packed = (uint8_t)(packed >> 2);
+    if (row[2] > row[k]) {
+        k = 2u;
+        set = 4u;
+    } else if (row[2] == row[k]) {
+        set = (uint8_t)(set | 4u);
     }
-    return w;
-}
-
-/* sum_j phi_j q_j over a cell, where q_j is the q-value of rule j's
- * remembered choice (packed as in has_last) or, for packed = 0, its largest
- * q-value. One helper for V(x) and Q(x, A) keeps the flash small. */
-static uint16_t cfql_cell_sum(const cfql_cfql_t *s, const cfql_cell_t *c, uint8_t packed)
-{
-    const uint16_t *row = &s->q[0][0] + c->off;
-    uint16_t v[4];
-    uint8_t j;
-    for (j = 0; j < 4u; ++j) {
-        v[j] = cfql_pick(row, (uint8_t)(packed & 3u));
-        packed = (uint8_t)(packed >> 2);
-        row += cfql_next_rule(j);
-    }
-    return cfql_bilinear(v[0], v[1], v[2], v[3], c);
+    *ties = set;
+    return k;
 }
 
 uint16_t cfql_cfql_rng_seed(uint32_t seed)
@@ -287,99 +301,255 @@ uint16_t cfql_cfql_rng_next(uint16_t *state)
     return x;
 }
 
-/* A uniform random action 0..2: the low two bits of a fresh draw, 3
- * rejected. (Not the top bits: gcc extracts those on the ATmega328P with
- * a mul-by-4 trick, which the integer-only check rightly rejects.) */
-static uint8_t cfql_random_action(uint16_t *rng)
+uint8_t cfql_cfql_rng_pick(uint16_t *state, uint8_t set)
 {
+    /* Rejection sampling on the low two bits of fresh draws: every value
+     * 0..3 is equally likely, so the accepted ones are uniform over set.
+     * (Not the top bits: gcc extracts those on the ATmega328P with a
+     * mul-by-4 trick, which the integer-only check rightly rejects.) */
     for (;;) {
-        uint8_t v = (uint8_t)(cfql_cfql_rng_next(rng) & 3u);
-        if (v < 3u) {
-            return v;
+        uint8_t k = (uint8_t)(cfql_cfql_rng_next(state) & 3u);
+        if (((uint8_t)(set >> k) & 1u) != 0u) {
+            return k;
         }
     }
 }
 
-/* Chooses the 4 rules' actions (greedy unless explore) and returns them
- * packed as k + 1, rule j in bits 2j..2j+1. */
-static uint8_t cfql_choose(cfql_cfql_t *s, const cfql_cell_t *c, uint8_t explore)
+/* has_last slots for codes from rule j = 0: the rules below the cell's
+ * first rule do not fire and get the code of k = 0. */
+static uint8_t cfql_to_slots(uint8_t packed, uint8_t sh)
 {
-    const uint16_t *row = &s->q[0][0] + c->off;
-    uint16_t r = 0u;
-    uint8_t packed = 0u;
-    uint8_t j;
-    for (j = 0; j < 4u; ++j) {
-        uint8_t k = cfql_argmax(row);
-        /* Two exploration bytes per draw (epsilon is in 1/256). */
-        if (explore) {
-            if ((j & 1u) == 0u) {
-                r = cfql_cfql_rng_next(&s->rng);
-            }
-            /* A rule with phi_j = 0 may explore too: its choice has no
-             * weight in A, Q(x, A) or the update, so this is FQL's
-             * firing-rule exploration, without a test. */
-            if ((uint8_t)r < s->epsilon) {
-                k = cfql_random_action(&s->rng);
-            }
-            r = (uint16_t)(r >> 8);
-        }
-        /* Rule j's code lands in bits 2j..2j+1 after the 4 shifts. */
-        packed = (uint8_t)((packed >> 2) | (uint8_t)((uint8_t)(k + 1u) << 6));
-        row += cfql_next_rule(j);
+    for (; sh != 0u; --sh) {
+        packed = (uint8_t)((uint8_t)(packed << 2) | 1u);
     }
     return packed;
 }
 
-/* Remembers x, the choices and Q(x, A) for learn(); returns A(x). */
-static cfql_wheels_t cfql_commit(cfql_cfql_t *s, const cfql_cell_t *c, uint8_t pos0,
-                                 uint8_t pos1, uint8_t packed)
+/* The action of one firing rule. Greedy: the first maximal action, or with
+ * explore (epsilon > 0) one drawn uniformly among tied maxima, because the
+ * lowest index would turn every untried rule left whatever side the
+ * obstacle is on. Exploring (byte < epsilon): uniform over all 3. */
+static uint8_t cfql_choose_rule(cfql_cfql_t *s, const uint16_t *row, uint8_t explore,
+                                uint8_t byte)
 {
-    s->last_pos[0] = pos0;
-    s->last_pos[1] = pos1;
+    uint8_t ties;
+    uint8_t k = cfql_best(row, &ties);
+    if (explore) {
+        if (byte < s->epsilon) {
+            ties = 7u;
+        }
+        /* More than one candidate: draw among them. */
+        if ((ties & (uint8_t)(ties - 1u)) != 0u) {
+            k = cfql_cfql_rng_pick(&s->rng, ties);
+        }
+    }
+    return k;
+}
+
+/* Chooses the firing rules' actions, writes each one's q-value to v[j]
+ * and returns the choices as has_last (k + 1 in each slot; a rule that does
+ * not fire gets k = 0). Exploration bytes: two per draw, in rule order. */
+static uint8_t cfql_choose(cfql_cfql_t *s, const cfql_cell_t *c, uint8_t explore,
+                           uint16_t v[4])
+{
+    const uint16_t *q = &s->q[0][0];
+    uint16_t r = 0u;
+    uint8_t fire = cfql_firing(c);
+    uint8_t off = c->off;
+    uint8_t spare = 0u;
+    uint8_t packed = 0u;
+    uint8_t j;
+    for (j = 0; j < 4u; ++j) {
+        uint8_t k = 0u;
+        if ((fire & 1u) != 0u) {
+            if (explore) {
+                r = (spare == 0u) ? cfql_cfql_rng_next(&s->rng) : (uint16_t)(r >> 8);
+                spare = (uint8_t)(spare ^ 1u);
+            }
+            k = cfql_choose_rule(s, q + off, explore, (uint8_t)r);
+            v[j] = q[off + k];
+        }
+        /* Rule j's code lands in bits 2j..2j+1 after the 4 shifts. */
+        packed = (uint8_t)((packed >> 2) | (uint8_t)((uint8_t)(k + 1u) << 6));
+        fire = (uint8_t)(fire >> 1);
+        off = (uint8_t)(off + cfql_next_rule(j));
+    }
+    return cfql_to_slots(packed, c->sh);
+}
+
+/* The global action of one rule's action k (Fig. 9), or with spin Fig. 8's
+ * (the 2 w - v mapping below). */
+static cfql_wheels_t cfql_action(const cfql_cfql_t *s, uint8_t left, uint8_t right)
+{
+    cfql_wheels_t w;
+    w.left = (int16_t)left;
+    w.right = (int16_t)right;
+#if CFQL_CFQL_SPIN
+    /* With spin, a wheel a rule stops gets -v phi_j instead of 0 (Fig. 8):
+     * the blend is then sum(on) - sum(off) = 2 w - v, FQL's global action. */
+    if ((s->speed & 0x80u) != 0u) {
+        int16_t speed = (int16_t)(s->speed & 0x7Fu);
+        w.left = (int16_t)(w.left + w.left - speed);
+        w.right = (int16_t)(w.right + w.right - speed);
+    }
+#else
+    (void)s;
+#endif
+    return w;
+}
+
+/* The global action of a cell for has_last codes: rule j contributes
+ * v phi_j to the left wheel unless it turns left (0, v) and to the right
+ * wheel unless it turns right (v, 0) (Fig. 9). */
+static cfql_wheels_t cfql_wheels(const cfql_cfql_t *s, const cfql_cell_t *c, uint8_t packed)
+{
+    uint16_t part[4];
+    uint8_t left = 0u;
+    uint8_t right = 0u;
+    uint8_t j;
+    packed = cfql_from_slots(packed, c->sh);
+    cfql_split4((uint8_t)(s->speed & 0x7Fu), c, part);
+    for (j = 0; j < 4u; ++j) {
+        uint8_t code = (uint8_t)(packed & 3u);
+        /* The parts are at most v <= 127 and 0 for rules that do not fire,
+         * so the sums stay 8-bit. */
+        if (code != (uint8_t)(CFQL_ACTION_LEFT + 1)) {
+            left = (uint8_t)(left + (uint8_t)part[j]);
+        }
+        if (code != (uint8_t)(CFQL_ACTION_RIGHT + 1)) {
+            right = (uint8_t)(right + (uint8_t)part[j]);
+        }
+        packed = (uint8_t)(packed >> 2);
+    }
+    return cfql_action(s, left, right);
+}
+
+/* Remembers the choices and Q(x, A) for learn(); returns A(x). */
+static cfql_wheels_t cfql_commit(cfql_cfql_t *s, const cfql_cell_t *c, uint8_t packed,
+                                 const uint16_t v[4])
+{
     s->has_last = packed;
     /* Q(x, A) = sum_i phi_i q[i][k_i], kept for learn() as in FQL. */
-    s->last_q = cfql_cell_sum(s, c, packed);
+    s->last_q = cfql_bilinear(v, c);
     return cfql_wheels(s, c, packed);
+}
+
+/* act() at the positions of x. */
+static cfql_wheels_t cfql_act_at(cfql_cfql_t *s, uint8_t pos0, uint8_t pos1)
+{
+    uint8_t explore = (uint8_t)(s->epsilon != 0u);
+    s->last_pos[0] = pos0;
+    s->last_pos[1] = pos1;
+    if (cfql_one_rule(pos0, pos1)) {
+        /* One rule fires with phi = 1 (an input on a flat part of its sets,
+         * most steps): its action is A, its q-value Q(x, A); no lerp. */
+        const uint16_t *row = &s->q[0][0] + cfql_row_offset(pos0, pos1);
+        uint8_t byte = explore ? (uint8_t)cfql_cfql_rng_next(&s->rng) : 0u;
+        uint8_t k = cfql_choose_rule(s, row, explore, byte);
+        uint8_t slot = cfql_one_slot(pos0, pos1);
+        uint8_t packed = k;
+        uint8_t speed = (uint8_t)(s->speed & 0x7Fu);
+        s->last_q = row[k];
+        /* Every slot holds k + 1 = 1 (k = 0) but the rule's, k + 1. */
+        for (; slot != 0u; --slot) {
+            packed = (uint8_t)(packed << 2);
+        }
+        s->has_last = (uint8_t)(0x55u + packed);
+        return cfql_action(s, (k != (uint8_t)CFQL_ACTION_LEFT) ? speed : 0u,
+                           (k != (uint8_t)CFQL_ACTION_RIGHT) ? speed : 0u);
+    }
+    {
+        cfql_cell_t c;
+        uint16_t v[4];
+        cfql_cell(&c, pos0, pos1);
+        return cfql_commit(s, &c, cfql_choose(s, &c, explore, v), v);
+    }
 }
 
 cfql_wheels_t cfql_cfql_act(cfql_cfql_t *s, uint16_t ir0, uint16_t ir1)
 {
-    uint8_t pos0 = cfql_cfql_position(ir0);
-    uint8_t pos1 = cfql_cfql_position(ir1);
-    cfql_cell_t c = cfql_cell(pos0, pos1);
-    return cfql_commit(s, &c, pos0, pos1, cfql_choose(s, &c, (uint8_t)(s->epsilon != 0u)));
+    return cfql_act_at(s, cfql_cfql_position(ir0), cfql_cfql_position(ir1));
 }
 
 cfql_wheels_t cfql_cfql_act_choice(cfql_cfql_t *s, uint16_t ir0, uint16_t ir1,
                                    const uint8_t choice[CFQL_RULES])
 {
-    uint8_t pos0 = cfql_cfql_position(ir0);
-    uint8_t pos1 = cfql_cfql_position(ir1);
-    cfql_cell_t c = cfql_cell(pos0, pos1);
-    /* Rule index of the cell's first rule: its flat offset is 3 times it. */
-    const uint8_t *k = choice + (c.off == 0u ? 0u : (c.off == 3u ? 1u : (c.off == 9u ? 3u : 4u)));
+    cfql_cell_t c;
+    uint16_t v[4];
     uint8_t packed = 0u;
+    uint8_t fire;
+    uint8_t off;
+    uint8_t rule;
     uint8_t j;
-    for (j = 0; j < 4u; ++j) {
-        uint8_t code = (uint8_t)((k[0] < 3u ? k[0] : 0u) + 1u);
-        packed = (uint8_t)((packed >> 2) | (uint8_t)(code << 6));
-        k += ((j & 1u) != 0u) ? 2u : 1u;
+    s->last_pos[0] = cfql_cfql_position(ir0);
+    s->last_pos[1] = cfql_cfql_position(ir1);
+    cfql_cell(&c, s->last_pos[0], s->last_pos[1]);
+    fire = cfql_firing(&c);
+    off = c.off;
+    /* Rule index (Table 1, 3 seg0 + seg1) of the cell's first rule, by
+     * additions: off / 3 would be a division. */
+    rule = (s->last_pos[0] >= CFQL_ONE) ? 3u : 0u;
+    if (s->last_pos[0] >= (uint8_t)(CFQL_ONE + CFQL_ONE)) {
+        rule = 6u;
     }
-    return cfql_commit(s, &c, pos0, pos1, packed);
+    if (s->last_pos[1] >= CFQL_ONE) {
+        rule = (uint8_t)(rule + ((s->last_pos[1] >= (uint8_t)(CFQL_ONE + CFQL_ONE)) ? 2u : 1u));
+    }
+    for (j = 0; j < 4u; ++j) {
+        uint8_t k = 0u;
+        if ((fire & 1u) != 0u) {
+            k = (choice[rule] < 3u) ? choice[rule] : 0u;
+            v[j] = (&s->q[0][0])[off + k];
+        }
+        packed = (uint8_t)((packed >> 2) | (uint8_t)((uint8_t)(k + 1u) << 6));
+        fire = (uint8_t)(fire >> 1);
+        off = (uint8_t)(off + cfql_next_rule(j));
+        rule = (uint8_t)(rule + (((j & 1u) != 0u) ? 2u : 1u));
+    }
+    return cfql_commit(s, &c, cfql_to_slots(packed, c.sh), v);
 }
 
 cfql_wheels_t cfql_cfql_greedy(const cfql_cfql_t *s, uint16_t ir0, uint16_t ir1)
 {
-    cfql_cell_t c = cfql_cell(cfql_cfql_position(ir0), cfql_cfql_position(ir1));
-    /* A greedy choice never touches the PRNG, so the cast is safe. */
-    return cfql_wheels(s, &c, cfql_choose((cfql_cfql_t *)s, &c, 0u));
+    cfql_cell_t c;
+    uint16_t v[4];
+    cfql_cell(&c, cfql_cfql_position(ir0), cfql_cfql_position(ir1));
+    /* Without exploration the choice never touches the PRNG (ties go to
+     * the lowest index), so the cast is safe. */
+    return cfql_wheels(s, &c, cfql_choose((cfql_cfql_t *)s, &c, 0u, v));
+}
+
+/* V(x) = sum_i phi_i max_k q[i][k] at the positions of x. */
+static uint16_t cfql_value_at(const cfql_cfql_t *s, uint8_t pos0, uint8_t pos1)
+{
+    const uint16_t *q = &s->q[0][0];
+    cfql_cell_t c;
+    uint16_t v[4];
+    uint8_t ties;
+    uint8_t fire;
+    uint8_t off;
+    uint8_t j;
+    if (cfql_one_rule(pos0, pos1)) {
+        /* One rule with phi = 1: its row maximum. */
+        q += cfql_row_offset(pos0, pos1);
+        return q[cfql_best(q, &ties)];
+    }
+    cfql_cell(&c, pos0, pos1);
+    fire = cfql_firing(&c);
+    off = c.off;
+    for (j = 0; j < 4u; ++j) {
+        if ((fire & 1u) != 0u) {
+            v[j] = q[off + cfql_best(q + off, &ties)];
+        }
+        fire = (uint8_t)(fire >> 1);
+        off = (uint8_t)(off + cfql_next_rule(j));
+    }
+    return cfql_bilinear(v, &c);
 }
 
 uint16_t cfql_cfql_value(const cfql_cfql_t *s, uint16_t ir0, uint16_t ir1)
 {
-    cfql_cell_t c = cfql_cell(cfql_cfql_position(ir0), cfql_cfql_position(ir1));
-    /* V(x) = sum_i phi_i max_k q[i][k]. */
-    return cfql_cell_sum(s, &c, 0u);
+    return cfql_value_at(s, cfql_cfql_position(ir0), cfql_cfql_position(ir1));
 }
 
 uint16_t cfql_cfql_last_q(const cfql_cfql_t *s)
@@ -388,7 +558,7 @@ uint16_t cfql_cfql_last_q(const cfql_cfql_t *s)
 }
 
 /* Saturating q += d (increase) or q -= d: never wraps. */
-CFQL_INLINE void cfql_saturate(uint16_t *q, uint16_t d, uint8_t increase)
+static void cfql_saturate(uint16_t *q, uint16_t d, uint8_t increase)
 {
     if (increase) {
         uint16_t room = (uint16_t)(UINT16_MAX - *q);
@@ -407,24 +577,47 @@ static uint16_t cfql_shr(uint16_t x, uint8_t n)
     return x;
 }
 
-void cfql_cfql_learn(cfql_cfql_t *s, uint8_t reward, uint16_t ir0, uint16_t ir1)
+/* q[i][k_i] += beta e phi_i(x) over the cell of the remembered x: the 4
+ * shares of beta |e| (they sum to it exactly), of which only the firing
+ * rules' can be non-zero. */
+static void cfql_update_cell(cfql_cfql_t *s, uint8_t packed, uint16_t magnitude,
+                             uint8_t increase)
 {
-    uint16_t *row = &s->q[0][0];
+    uint16_t *q = &s->q[0][0];
     cfql_cell_t c;
     uint16_t part[4];
+    uint8_t off;
+    uint8_t n;
+    cfql_cell(&c, s->last_pos[0], s->last_pos[1]);
+    cfql_split4(magnitude, &c, part);
+    packed = cfql_from_slots(packed, c.sh);
+    off = c.off;
+    for (n = 0; n < 4u; ++n) {
+        if (part[n] != 0u) {
+            cfql_saturate(q + (uint8_t)(off + (uint8_t)((packed & 3u) - 1u)), part[n], increase);
+        }
+        packed = (uint8_t)(packed >> 2);
+        off = (uint8_t)(off + cfql_next_rule(n));
+    }
+}
+
+/* learn() at the positions of x'. */
+static void cfql_learn_at(cfql_cfql_t *s, uint8_t reward, uint8_t pos0, uint8_t pos1)
+{
     uint16_t target;
     uint16_t magnitude;
     uint8_t increase;
     uint8_t packed = s->has_last;
-    uint8_t n;
+    uint8_t last0 = s->last_pos[0];
+    uint8_t last1 = s->last_pos[1];
+    s->has_last = 0u;
     /* Every 2-bit slot of a remembered act() is 1..3; anything else (e.g. a
      * caller wrote has_last = 1) is treated as nothing remembered. */
     if ((uint8_t)((packed | (packed >> 1)) & 0x55u) != 0x55u) {
-        s->has_last = 0u;
         return;
     }
     /* gamma V(x') with gamma = 1 - 2^-gamma_shift is V - (V >> g). */
-    target = cfql_cfql_value(s, ir0, ir1);
+    target = cfql_value_at(s, pos0, pos1);
     target = (uint16_t)(target - cfql_shr(target, (uint8_t)(s->shifts >> 4)));
     /* + r in fixed point; the target saturates at UINT16_MAX like every
      * q-value, so all of the update is 16-bit (rewards of the contract are
@@ -435,20 +628,36 @@ void cfql_cfql_learn(cfql_cfql_t *s, uint8_t reward, uint16_t ir0, uint16_t ir1)
     } else
 #endif
     {
-        cfql_saturate(&target, (uint16_t)((unsigned)reward << CFQL_Q_SHIFT), 1u);
+        cfql_saturate(&target, (uint16_t)((uint16_t)reward << CFQL_Q_SHIFT), 1u);
     }
     /* The TD error e = target - Q(x, A) as (magnitude, sign), then beta. */
     increase = (uint8_t)(target >= s->last_q);
     magnitude = increase ? (uint16_t)(target - s->last_q) : (uint16_t)(s->last_q - target);
     magnitude = cfql_shr(magnitude, (uint8_t)(s->shifts & 15u));
-    /* q[i][k_i] += beta e phi_i(x): the 4 shares of beta |e|. */
-    c = cfql_cell(s->last_pos[0], s->last_pos[1]);
-    cfql_split4(magnitude, &c, part);
-    row += c.off;
-    for (n = 0; n < 4u; ++n) {
-        cfql_saturate(row + ((packed & 3u) - 1u), part[n], increase);
-        packed = (uint8_t)(packed >> 2);
-        row += cfql_next_rule(n);
+    if (cfql_one_rule(last0, last1)) {
+        /* One rule fired in x (phi = 1): it takes all of beta |e|. */
+        uint8_t slot = cfql_one_slot(last0, last1);
+        for (; slot != 0u; --slot) {
+            packed = (uint8_t)(packed >> 2);
+        }
+        cfql_saturate(&s->q[0][0] + (uint8_t)(cfql_row_offset(last0, last1) +
+                                              (uint8_t)((packed & 3u) - 1u)),
+                      magnitude, increase);
+        return;
     }
-    s->has_last = 0u;
+    cfql_update_cell(s, packed, magnitude, increase);
+}
+
+void cfql_cfql_learn(cfql_cfql_t *s, uint8_t reward, uint16_t ir0, uint16_t ir1)
+{
+    cfql_learn_at(s, reward, cfql_cfql_position(ir0), cfql_cfql_position(ir1));
+}
+
+cfql_wheels_t cfql_cfql_step(cfql_cfql_t *s, uint8_t reward, uint16_t ir0, uint16_t ir1)
+{
+    uint8_t pos0 = cfql_cfql_position(ir0);
+    uint8_t pos1 = cfql_cfql_position(ir1);
+    /* x' of the update is x of the next action: one fuzzification. */
+    cfql_learn_at(s, reward, pos0, pos1);
+    return cfql_act_at(s, pos0, pos1);
 }

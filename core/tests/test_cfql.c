@@ -393,6 +393,111 @@ static void test_act_choice(void)
     }
 }
 
+/* With epsilon > 0, act() breaks ties between maximal q-values uniformly
+ * at random instead of taking the lowest index (which always turns left at
+ * the start, whatever side the obstacle is on). */
+static void test_random_ties(void)
+{
+    cfql_cfql_t s;
+    cfql_cfql_params_t p = cfql_cfql_default_params();
+    int count[3] = {0, 0, 0};
+    int n;
+    p.epsilon = 1u; /* Explores 1/256 of the time: nearly pure greedy. */
+    cfql_cfql_init(&s, &p);
+    /* All three tied in the one firing rule (0, 0): each about 1/3. */
+    for (n = 0; n < 3000; ++n) {
+        cfql_wheels_t w = cfql_cfql_act(&s, 0, 0);
+        int k = (w.left == 0) ? 0 : ((w.right == 0) ? 2 : 1);
+        CHECK_EQ_INT((s.has_last & 3u), k + 1);
+        ++count[k];
+    }
+    /* 1000 +- 5 sigma (sigma = 25.8). */
+    for (n = 0; n < 3; ++n) {
+        CHECK(count[n] > 871 && count[n] < 1129);
+    }
+    /* Two tied maxima (left, right), forward lower: only those two, each
+     * about 1/2, apart from the rare exploration. */
+    s.q[0][1] = 100u;
+    count[0] = count[1] = count[2] = 0;
+    for (n = 0; n < 3000; ++n) {
+        cfql_wheels_t w = cfql_cfql_act(&s, 0, 0);
+        ++count[(w.left == 0) ? 0 : ((w.right == 0) ? 2 : 1)];
+    }
+    CHECK(count[1] < 40);
+    CHECK(count[0] > 1400 - 140 && count[0] < 1500 + 140);
+    CHECK(count[2] > 1400 - 140 && count[2] < 1500 + 140);
+    /* A unique maximum is always taken (bar exploration). */
+    s.q[0][2] = 101u;
+    s.q[0][0] = 99u;
+    s.q[0][1] = 5000u;
+    count[0] = count[1] = count[2] = 0;
+    for (n = 0; n < 3000; ++n) {
+        cfql_wheels_t w = cfql_cfql_act(&s, 0, 0);
+        ++count[(w.left == 0) ? 0 : ((w.right == 0) ? 2 : 1)];
+    }
+    CHECK(count[1] > 2950);
+    /* The four rules of a cell break their ties independently: at
+     * (64, 256) all 4 fire; over many acts every rule sees every action. */
+    cfql_cfql_init(&s, &p);
+    {
+        int seen[4][3];
+        int j;
+        memset(seen, 0, sizeof seen);
+        for (n = 0; n < 400; ++n) {
+            cfql_cfql_act(&s, 64, 256);
+            for (j = 0; j < 4; ++j) {
+                seen[j][((s.has_last >> (2 * j)) & 3u) - 1u] = 1;
+            }
+        }
+        for (j = 0; j < 4; ++j) {
+            CHECK(seen[j][0] && seen[j][1] && seen[j][2]);
+        }
+    }
+    /* greedy() is a read-only query: ties go to the lowest index. */
+    {
+        cfql_wheels_t w = cfql_cfql_greedy(&s, 0, 0);
+        CHECK_EQ_INT(w.left, 0);
+        CHECK_EQ_INT(w.right, p.speed);
+    }
+}
+
+/* step() is learn() then act() on the same inputs, bit for bit, over random
+ * streams that visit 1-, 2- and 4-rule cells and every option. */
+static void test_step(void)
+{
+    cfql_cfql_t a;
+    cfql_cfql_t b;
+    cfql_cfql_params_t p = cfql_cfql_default_params();
+    cfql_rng_t rng;
+    int n;
+    cfql_rng_seed(&rng, 31u);
+    for (n = 0; n < 50000; ++n) {
+        /* Half of the inputs on whole degrees (one rule), half anywhere. */
+        uint32_t r = cfql_rng_next(&rng);
+        uint16_t ir0 = (r & 1u) ? (uint16_t)((r >> 8) % SPAN) : (uint16_t)((r >> 8) & 1u ? 0u : M);
+        uint16_t ir1 = (r & 2u) ? (uint16_t)((r >> 12) % SPAN) : (uint16_t)((r >> 9) & 1u ? 0u : N);
+        uint8_t reward = (uint8_t)((r >> 20) % 3u);
+        cfql_wheels_t wa;
+        cfql_wheels_t wb;
+        if ((n % 1000) == 0) {
+            p.epsilon = (uint8_t)(cfql_rng_next(&rng) & 63u);
+            p.alpha_shift = (uint8_t)(cfql_rng_next(&rng) & 7u);
+            p.seed = cfql_rng_next(&rng);
+#if CFQL_CFQL_SPIN
+            p.spin = (uint8_t)(cfql_rng_next(&rng) & 1u);
+#endif
+            cfql_cfql_init(&a, &p);
+            b = a;
+        }
+        cfql_cfql_learn(&a, reward, ir0, ir1);
+        wa = cfql_cfql_act(&a, ir0, ir1);
+        wb = cfql_cfql_step(&b, reward, ir0, ir1);
+        CHECK_EQ_INT(wa.left, wb.left);
+        CHECK_EQ_INT(wa.right, wb.right);
+        CHECK(memcmp(&a, &b, sizeof a) == 0);
+    }
+}
+
 static void test_rng16(void)
 {
     uint16_t x = 1u;
@@ -414,6 +519,8 @@ static void test_rng16(void)
 int main(void)
 {
     test_rng16();
+    test_random_ties();
+    test_step();
     test_spin();
     test_act_choice();
     test_init_rejects();

@@ -122,7 +122,7 @@ static void test_exploration(void)
     cfql_cql_t s;
     cfql_cql_params_t p = cfql_cql_default_params(100, 500);
     unsigned counts[3] = {0, 0, 0};
-    uint32_t state;
+    uint16_t state;
     int i;
     p.epsilon = 255;
     cfql_cql_init(&s, &p);
@@ -135,16 +135,53 @@ static void test_exploration(void)
     p.epsilon = 0;
     cfql_cql_init(&s, &p);
     s.q[3][2] = 60000u;
-    state = s.rng.state;
+    state = s.rng;
     for (i = 0; i < 100; ++i) {
         CHECK_EQ_INT(cfql_cql_act(&s, 200, 0), 2);
     }
     /* Greedy (epsilon 0) never draws. */
-    CHECK_EQ_INT(s.rng.state, state);
+    CHECK_EQ_INT(s.rng, state);
+}
+
+/* With epsilon > 0, ties between maximal q-values are broken uniformly at
+ * random, not towards the lowest index (always "left" in an untried
+ * state); epsilon 0 keeps the deterministic greedy(). */
+static void test_random_ties(void)
+{
+    cfql_cql_params_t p = cfql_cql_default_params(100, 300);
+    cfql_cql_t s;
+    unsigned counts[3] = {0u, 0u, 0u};
+    int i;
+    p.epsilon = 1;
+    cfql_cql_init(&s, &p);
+    for (i = 0; i < 3000; ++i) {
+        ++counts[cfql_cql_act(&s, 0, 0)];
+    }
+    /* 1000 +- 5 sigma each. */
+    for (i = 0; i < 3; ++i) {
+        CHECK(counts[i] > 871u && counts[i] < 1129u);
+    }
+    /* Two tied maxima: only those two (bar exploration), about half each. */
+    s.q[0][0] = 100u;
+    counts[0] = counts[1] = counts[2] = 0u;
+    for (i = 0; i < 3000; ++i) {
+        ++counts[cfql_cql_act(&s, 0, 0)];
+    }
+    CHECK(counts[0] < 40u);
+    CHECK(counts[1] > 1260u && counts[1] < 1640u);
+    CHECK(counts[2] > 1260u && counts[2] < 1640u);
+    /* greedy() and epsilon 0: the lowest index. */
+    CHECK_EQ_INT(cfql_cql_greedy(&s, 0), 1);
+    p.epsilon = 0;
+    cfql_cql_init(&s, &p);
+    for (i = 0; i < 100; ++i) {
+        CHECK_EQ_INT(cfql_cql_act(&s, 0, 0), 0);
+    }
 }
 
 int main(void)
 {
+    test_random_ties();
     test_init_rejects();
     test_worked_example();
     test_saturation();

@@ -84,7 +84,7 @@ typedef struct {
 } cfql_cql_params_t;
 
 typedef struct {
-    cfql_rng_t rng;
+    uint16_t rng;
     uint16_t q[9][3];
     uint16_t low;
     uint16_t high;

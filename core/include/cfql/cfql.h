@@ -139,6 +139,10 @@ cfql_wheels_t cfql_cfql_act_choice(cfql_cfql_t *s, uint16_t ir0, uint16_t ir1,
 cfql_wheels_t cfql_cfql_greedy(const cfql_cfql_t *s, uint16_t ir0, uint16_t ir1);
 /* The update on the remembered act(), with reward r (0..2) seen in x'. */
 void cfql_cfql_learn(cfql_cfql_t *s, uint8_t reward, uint16_t ir0, uint16_t ir1);
+/* One control step: learn(s, reward, ir0, ir1) then act(s, ir0, ir1), with
+ * the same result, but the inputs are fuzzified once (x' of the update is x
+ * of the next action). The robot's step when its learner acts every step. */
+cfql_wheels_t cfql_cfql_step(cfql_cfql_t *s, uint8_t reward, uint16_t ir0, uint16_t ir1);
 
 /* Quantised position of one IR value on the membership axis, 0..2 *
  * CFQL_CFQL_DEGREE_ONE: p <= DEGREE_ONE lies between far and medium with
@@ -156,5 +160,10 @@ uint16_t cfql_cfql_last_q(const cfql_cfql_t *s);
  * state) and one xorshift16 step, exposed for tests and oracles. */
 uint16_t cfql_cfql_rng_seed(uint32_t seed);
 uint16_t cfql_cfql_rng_next(uint16_t *state);
+/* A uniform draw from the non-empty set of actions set (bit k for action
+ * k, k in 0..2) by rejection on the low two bits of xorshift16 draws (no %
+ * or /): exploration (set = 7) and random tie-breaking. Shared with the
+ * compact QL. */
+uint8_t cfql_cfql_rng_pick(uint16_t *state, uint8_t set);
 
 #endif /* CFQL_CFQL_H */

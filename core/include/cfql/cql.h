@@ -30,7 +30,8 @@ typedef struct {
 } cfql_cql_params_t;
 
 typedef struct {
-    cfql_rng_t rng;                        /* Exploration PRNG. */
+    uint16_t rng;                          /* Exploration PRNG: xorshift16 of
+                                              cfql/cfql.h, never 0. */
     uint16_t q[CFQL_STATES][CFQL_ACTIONS]; /* Fixed-point q-values. */
     uint16_t low;
     uint16_t high;
@@ -45,7 +46,10 @@ cfql_cql_params_t cfql_cql_default_params(uint16_t low, uint16_t high);
 int cfql_cql_init(cfql_cql_t *s, const cfql_cql_params_t *p);
 uint8_t cfql_cql_state(const cfql_cql_t *s, uint16_t in0, uint16_t in1);
 uint8_t cfql_cql_greedy(const cfql_cql_t *s, uint8_t state);
-/* Epsilon-greedy action of the state of (in0, in1); remembers (s, a). */
+/* Epsilon-greedy action of the state of (in0, in1); remembers (s, a).
+ * With epsilon > 0, ties between maximal q-values are broken uniformly at
+ * random (cfql_cfql_rng_pick()); with epsilon = 0 it equals greedy(), whose
+ * ties go to the lowest index. */
 uint8_t cfql_cql_act(cfql_cql_t *s, uint16_t in0, uint16_t in1);
 /* Integer eq. (1) on the remembered (s, a); reward is non-negative. */
 void cfql_cql_learn(cfql_cql_t *s, uint8_t reward, uint16_t in0, uint16_t in1);
