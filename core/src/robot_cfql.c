@@ -44,6 +44,8 @@ cfql_robot_cfql_params_t cfql_robot_cfql_default_params(void)
     p.escape = cfql_escape_default_params();
     p.avoid = cfql_cfql_default_params();
     p.avoid.seed = 2u;
+    /* The same v as the float robots' OA actions (Fig. 9 pairs). */
+    p.avoid.speed = (uint8_t)CFQL_ROBOT_AVOID_SPEED_DEFAULT;
     p.seek_enc = cfql_seek_default_params();
     p.seek = cfql_cql_default_params(0u, 1u);
     /* About 5 % exploration, as in the float robots (13 / 256). */

@@ -22,7 +22,7 @@ cfql_robot_fql_params_t cfql_robot_fql_default_params(void)
     /* Fig. 9's forward pivots instead of the learner's Fig. 8 default (in
      * place turns): the three robots then share one action set, and every
      * action moves the robot forward (docs/controller.md, "Avoid mode"). */
-    cfql_robot_avoid_actions_fig9(p.avoid.actions, CFQL_FQL_SPEED_DEFAULT);
+    cfql_robot_avoid_actions_fig9(p.avoid.actions, CFQL_ROBOT_AVOID_SPEED_DEFAULT);
     p.seek_enc = cfql_seek_default_params();
     p.seek = cfql_robot_seek_ql_default_params();
     cfql_seek_actions(p.seek_actions, CFQL_SEEK_INNER_DEFAULT, CFQL_SEEK_OUTER_DEFAULT);

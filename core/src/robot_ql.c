@@ -49,7 +49,6 @@ cfql_ql_params_t cfql_robot_seek_ql_default_params(void)
 cfql_robot_ql_params_t cfql_robot_ql_default_params(void)
 {
     cfql_robot_ql_params_t p;
-    cfql_fql_params_t f = cfql_fql_default_params();
     p.mode = (uint8_t)CFQL_MODE_NAVIGATE;
     p.learning = 1u;
     p.avoid_level = CFQL_AVOID_LEVEL_DEFAULT;
@@ -62,7 +61,7 @@ cfql_robot_ql_params_t cfql_robot_ql_default_params(void)
      * robots: Fig. 9's forward pivots (0, v), (v, v), (v, 0). Every action
      * moves the robot forward, so the OA reward measures avoidance skill
      * rather than spinning in place (docs/controller.md, "Avoid mode"). */
-    cfql_robot_avoid_actions_fig9(p.avoid_actions, f.actions[CFQL_ACTION_FORWARD][0]);
+    cfql_robot_avoid_actions_fig9(p.avoid_actions, CFQL_ROBOT_AVOID_SPEED_DEFAULT);
     p.seek_enc = cfql_seek_default_params();
     p.seek = cfql_robot_seek_ql_default_params();
     cfql_seek_actions(p.seek_actions, CFQL_SEEK_INNER_DEFAULT, CFQL_SEEK_OUTER_DEFAULT);

@@ -17,9 +17,14 @@
 cfql_wander_params_t cfql_wander_default_params(void)
 {
     cfql_wander_params_t p;
-    /* 50 speed units = 5 rad/s, about 4 cm/s on a Khepera-sized wheel. */
-    p.speed = 50;
-    p.turn_speed = 25;
+    /* 80 speed units = 8 rad/s, about 6.4 cm/s on a Khepera-sized wheel:
+     * faster than the first default (50) because the robot explores by a
+     * random walk and the navigation budget is counted in steps; at 80 the
+     * measured success within 6000 steps rose by 10-25 points for FQL and
+     * CFQL (docs/controller.md). Turns at +-20 keep both wheels within the
+     * speed limit 100. */
+    p.speed = 80;
+    p.turn_speed = 20;
     /* One turn every 32 steps on average (about 1 s at 32 ms per step). */
     p.turn_shift = 5;
     /* Turns of 1..16 steps, i.e. up to about half a second. */

@@ -33,7 +33,7 @@ static void test_wander_params(void)
 {
     cfql_wander_t w;
     cfql_wander_params_t p = cfql_wander_default_params();
-    CHECK(p.speed == 50);
+    CHECK(p.speed == 80 && p.turn_speed == 20);
     CHECK(cfql_wander_init(&w, &p) == CFQL_OK);
     CHECK(cfql_wander_init(NULL, &p) == CFQL_ERR_NULL);
     CHECK(cfql_wander_init(&w, NULL) == CFQL_ERR_NULL);
@@ -80,8 +80,8 @@ static void test_wander_sequence(void)
         if (wa.left != wc.left || wa.right != wc.right) {
             differ++;
         }
-        CHECK((wa.left == 50 && wa.right == 50) || (wa.left == 25 && wa.right == 75) ||
-              (wa.left == 75 && wa.right == 25));
+        CHECK((wa.left == 80 && wa.right == 80) || (wa.left == 60 && wa.right == 100) ||
+              (wa.left == 100 && wa.right == 60));
         if (turning) {
             run++;
         } else {
@@ -208,8 +208,65 @@ static void test_wheel_pairs(void)
     CHECK(cfql_check_wheel_pairs(a) == CFQL_OK);
 }
 
+/* Escape reflex: starts after `patience` blocked steps (both IR > level),
+ * turns away from the nearer side for `steps` steps with non-negative
+ * pivots, is reset by one clear step, and is disabled by patience 0. */
+static void test_escape(void)
+{
+    cfql_escape_t e;
+    cfql_escape_params_t p = cfql_escape_default_params();
+    cfql_sensors_t pinned_right = sensors(201, 900, 0, 0);
+    cfql_sensors_t pinned_left = sensors(900, 201, 0, 0);
+    cfql_sensors_t at_level = sensors(200, 900, 0, 0);
+    cfql_wheels_t w = {7, 7};
+    uint8_t i;
+    CHECK(p.level == 200u && p.patience == 4u && p.steps == 64u && p.speed == 80);
+    CHECK(cfql_escape_init(NULL, &p) == CFQL_ERR_NULL);
+    CHECK(cfql_escape_init(&e, NULL) == CFQL_ERR_NULL);
+    p.steps = 0u;
+    CHECK(cfql_escape_init(&e, &p) == CFQL_ERR_PARAM);
+    p.steps = 64u;
+    p.speed = CFQL_SPEED_LIMIT + 1;
+    CHECK(cfql_escape_init(&e, &p) == CFQL_ERR_PARAM);
+    p.speed = 0;
+    CHECK(cfql_escape_init(&e, &p) == CFQL_ERR_PARAM);
+    p = cfql_escape_default_params();
+    CHECK(cfql_escape_init(&e, &p) == CFQL_OK);
+    /* Three blocked steps leave the learner in charge and write nothing. */
+    for (i = 0u; i < 3u; i++) {
+        CHECK(cfql_escape_step(&e, &pinned_right, &w) == 0u);
+    }
+    CHECK(w.left == 7 && w.right == 7);
+    /* A step exactly at the level is clear: the count starts again. */
+    CHECK(cfql_escape_step(&e, &at_level, &w) == 0u);
+    for (i = 0u; i < 3u; i++) {
+        CHECK(cfql_escape_step(&e, &pinned_right, &w) == 0u);
+    }
+    /* The 4th blocked step in a row starts a left pivot (right IR higher),
+     * which lasts 64 steps whatever the sensors say. */
+    for (i = 0u; i < 64u; i++) {
+        cfql_sensors_t any = (i & 1u) ? pinned_left : sensors(0, 0, 0, 0);
+        CHECK(cfql_escape_step(&e, i == 0u ? &pinned_right : &any, &w) == 1u);
+        CHECK(w.left == 0 && w.right == 80);
+    }
+    CHECK(cfql_escape_step(&e, &at_level, &w) == 0u);
+    /* Left IR higher: a right pivot. */
+    for (i = 0u; i < 4u; i++) {
+        CHECK(cfql_escape_step(&e, &pinned_left, &w) == (i == 3u ? 1u : 0u));
+    }
+    CHECK(w.left == 80 && w.right == 0);
+    cfql_escape_reset(&e);
+    CHECK(e.left == 0u && e.blocked == 0u);
+    p.patience = 0u;
+    CHECK(cfql_escape_init(&e, &p) == CFQL_OK);
+    for (i = 0u; i < 200u; i++) {
+        CHECK(cfql_escape_step(&e, &pinned_left, &w) == 0u);
+    }
+}
+
 int main(void)
 {
+    test_escape();
     test_wander_params();
     test_wander_sequence();
     test_wander_always_turning();

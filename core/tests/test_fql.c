@@ -185,8 +185,38 @@ static void test_act_choice(void)
     CHECK_NEAR(s.q[3][2], 0.0625, 1e-7);
 }
 
+/* Greedy ties of a firing rule are broken at random in act(); a rule with
+ * a unique maximum always takes it; greedy() keeps the lowest index. */
+static void test_random_ties(void)
+{
+    cfql_fql_t s;
+    cfql_fql_params_t p = cfql_fql_default_params();
+    unsigned left = 0, right = 0;
+    int i;
+    cfql_wheels_t w;
+    p.epsilon = 0.0f;
+    CHECK(cfql_fql_init(&s, &p) == CFQL_OK);
+    /* ir = (0, 0): only rule 0 fires (phi = 1), so A is that rule's action. */
+    for (i = 0; i < 3000; i++) {
+        w = cfql_fql_act(&s, 0, 0);
+        left += (w.left < w.right);
+        right += (w.left > w.right);
+    }
+    CHECK(left > 900 && left < 1100);
+    CHECK(right > 900 && right < 1100);
+    w = cfql_fql_greedy(&s, 0, 0);
+    CHECK_EQ_INT(w.left, p.actions[0][0]);
+    s.q[0][1] = 0.25f;
+    for (i = 0; i < 100; i++) {
+        w = cfql_fql_act(&s, 0, 0);
+        CHECK_EQ_INT(w.left, p.actions[1][0]);
+        CHECK_EQ_INT(w.right, p.actions[1][1]);
+    }
+}
+
 int main(void)
 {
+    test_random_ties();
     test_act_choice();
     test_init_rejects();
     test_membership();

@@ -101,8 +101,40 @@ static void test_exploration(void)
     }
 }
 
+/* Greedy ties in act() are broken uniformly at random (about 1/3 each among
+ * three equal q-values, 1/2 each among two), never towards an action that
+ * is not a maximum; greedy() keeps the lowest index. */
+static void test_random_ties(void)
+{
+    cfql_ql_t s;
+    cfql_ql_params_t p = cfql_ql_default_params(100, 300);
+    unsigned count[3] = {0, 0, 0};
+    int i;
+    p.epsilon = 0.0f;
+    CHECK(cfql_ql_init(&s, &p) == CFQL_OK);
+    for (i = 0; i < 3000; i++) {
+        count[cfql_ql_act(&s, 0, 0)]++;
+    }
+    for (i = 0; i < 3; i++) {
+        CHECK(count[i] > 900 && count[i] < 1100);
+    }
+    CHECK_EQ_INT(cfql_ql_greedy(&s, 0), 0);
+    s.q[0][0] = -1.0f;
+    count[0] = count[1] = count[2] = 0;
+    for (i = 0; i < 2000; i++) {
+        count[cfql_ql_act(&s, 0, 0)]++;
+    }
+    CHECK_EQ_INT(count[0], 0);
+    CHECK(count[1] > 900 && count[1] < 1100);
+    s.q[0][2] = 0.5f;
+    for (i = 0; i < 100; i++) {
+        CHECK_EQ_INT(cfql_ql_act(&s, 0, 0), 2);
+    }
+}
+
 int main(void)
 {
+    test_random_ties();
     test_init_rejects();
     test_state();
     test_worked_example();

@@ -300,8 +300,8 @@ static void test_seek_prior_and_frozen(void)
     static const struct {
         uint16_t l0, l1;
         int16_t left, right;
-    } cases[] = {{200, 100, 20, 50}, {100, 200, 50, 20}, {150, 152, 50, 50},
-                 {290, 180, 20, 50}, {40, 90, 50, 20}};
+    } cases[] = {{200, 100, 32, 80}, {100, 200, 80, 32}, {150, 152, 80, 80},
+                 {290, 180, 32, 80}, {40, 90, 80, 32}};
     cfql_robot_ql_params_t pq = cfql_robot_ql_default_params();
     cfql_robot_fql_params_t pf = cfql_robot_fql_default_params();
     cfql_robot_cfql_params_t pc = cfql_robot_cfql_default_params();

@@ -189,10 +189,10 @@ def test_wander_is_seeded_and_turns_about_once_per_32_steps() -> None:
     wc = [c.step(dark).wheels for _ in range(20000)]
     assert wa == wb
     assert wa != wc
-    assert set(wa) == {(50, 50), (25, 75), (75, 25)}
-    straight = sum(w == (50, 50) for w in wa)
+    assert set(wa) == {(80, 80), (60, 100), (100, 60)}
+    straight = sum(w == (80, 80) for w in wa)
     starts = sum(1 for prev, cur in zip(wa, wa[1:], strict=False)
-                 if prev == (50, 50) and cur != (50, 50))
+                 if prev == (80, 80) and cur != (80, 80))
     # A turn starts with probability 1/32 per straight step.
     assert 0.026 < starts / straight < 0.037
 
@@ -229,8 +229,8 @@ def test_frozen_robot_is_greedy_and_never_learns(agent: str) -> None:
     s = np.tile(np.array([[0, 0, 200, 100]], dtype=np.uint16), (4, 1))
     first, _, _ = batch.step(s)
     assert (first == first[0]).all()
-    # The phototactic prior: light brighter on the left -> turn left, arc (20, 50).
-    assert first[0].tolist() == [20, 50]
+    # The phototactic prior: light brighter on the left -> turn left, arc (32, 80).
+    assert first[0].tolist() == [32, 80]
     batch.learning = True
     assert batch.learning is True
 
@@ -284,11 +284,11 @@ def test_loaded_table_drives_the_frozen_robot(agent: str) -> None:
     table = np.zeros((9, 3))
     table[:, 1] = 5  # Forward everywhere.
     robot.set_q("seek", table)
-    assert robot.step([0, 0, 200, 100]).wheels == (50, 50)
+    assert robot.step([0, 0, 200, 100]).wheels == (80, 80)
     table = np.zeros((9, 3))
     table[:, 2] = 5  # Turn right everywhere.
     robot.set_q("seek", table)
-    assert robot.step([0, 0, 200, 100]).wheels == (50, 20)
+    assert robot.step([0, 0, 200, 100]).wheels == (80, 32)
 
 
 def test_bad_arguments_are_rejected() -> None:

@@ -92,13 +92,14 @@ typedef struct {
 } cfql_escape_t;
 
 #ifndef CFQL_ESCAPE_PATIENCE_DEFAULT
-/* Defaults (docs/controller.md): both IR > 300 (both "near" in the QL
- * discretisation) for 16 steps (0.5 s), then a 64-step pivot at speed 50
- * (about 1.5 rad). */
-#define CFQL_ESCAPE_LEVEL_DEFAULT 300u
-#define CFQL_ESCAPE_PATIENCE_DEFAULT 16u
+/* Defaults (docs/controller.md): both IR > 200 (about 4 cm, inside the
+ * OA reward's "near" zone) for 4 steps in a row, then a 64-step pivot at
+ * speed 80 (about 2.4 rad, 2 s). Measured against 300 / 16 steps / speed 50:
+ * navigation success up, OA learning unchanged within noise. */
+#define CFQL_ESCAPE_LEVEL_DEFAULT 200u
+#define CFQL_ESCAPE_PATIENCE_DEFAULT 4u
 #define CFQL_ESCAPE_STEPS_DEFAULT 64u
-#define CFQL_ESCAPE_SPEED_DEFAULT 50
+#define CFQL_ESCAPE_SPEED_DEFAULT 80
 #endif
 
 cfql_escape_params_t cfql_escape_default_params(void);
@@ -152,8 +153,8 @@ void cfql_seek_encode(const cfql_sensors_t *s, const cfql_seek_params_t *p,
 #ifndef CFQL_SEEK_INNER_DEFAULT
 /* Default seek wheel speeds: turns are arcs (inner, outer), forward is
  * (outer, outer), speed units (docs/controller.md). */
-#define CFQL_SEEK_INNER_DEFAULT 20
-#define CFQL_SEEK_OUTER_DEFAULT 50
+#define CFQL_SEEK_INNER_DEFAULT 32
+#define CFQL_SEEK_OUTER_DEFAULT 80
 #endif
 
 /* The seek wheel pairs: left = (inner, outer), forward = (outer, outer),

@@ -56,6 +56,12 @@ void cfql_seek_prior_cql(cfql_cql_t *q, uint16_t bonus);
  * actions of the CFQL robot's learner, so all three robots share them. */
 void cfql_robot_avoid_actions_fig9(int16_t actions[CFQL_ACTIONS][2], int16_t v);
 
+#ifndef CFQL_ROBOT_AVOID_SPEED_DEFAULT
+/* v of every robot's OA actions (the CFQL learner's speed parameter too),
+ * speed units: 80, as wander and the search target (docs/controller.md). */
+#define CFQL_ROBOT_AVOID_SPEED_DEFAULT 80
+#endif
+
 /* Search-target QL defaults of the QL and FQL robots (thresholds 0/1 for
  * the encoded levels, small exploration). */
 cfql_ql_params_t cfql_robot_seek_ql_default_params(void);
