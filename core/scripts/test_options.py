@@ -7,7 +7,7 @@ with the options passed through ``CFQL_DEFINES``, then CTest. Options and the va
 
   CFQL_CFQL_DEGREE_BITS                           4, 1, 6        (cfql/cfql.h)
   CFQL_CFQL_MF_MEDIUM_LOG2 / _NEAR_SPAN_LOG2      7/8, 6/6       (cfql/cfql.h)
-  CFQL_Q_SHIFT                                    10, 6          (cfql/cfql.h)
+  CFQL_Q_SHIFT / CFQL_CFQL_RANDOM_TIES            10/0, 6/1      (cfql/cfql.h)
   CFQL_CFQL_SPIN                                  1, 0           (cfql/cfql.h)
   CFQL_IR_FAR_THRESHOLD / CFQL_LIGHT_NEAR_THRESHOLD  100/300, 60/500 (cfql/rewards.h)
 
@@ -40,7 +40,9 @@ MATRIX: list[list[dict[str, int]]] = [
         {"CFQL_CFQL_MF_MEDIUM_LOG2": 7, "CFQL_CFQL_MF_NEAR_SPAN_LOG2": 8},
         {"CFQL_CFQL_MF_MEDIUM_LOG2": 6, "CFQL_CFQL_MF_NEAR_SPAN_LOG2": 6},
     ],
-    [{"CFQL_Q_SHIFT": v} for v in (10, 6)],
+    # Random tie-breaking rides with the fixed point (both only change CFQL's arithmetic
+    # paths), so the matrix stays at 48 builds.
+    [{"CFQL_Q_SHIFT": 10, "CFQL_CFQL_RANDOM_TIES": 0}, {"CFQL_Q_SHIFT": 6, "CFQL_CFQL_RANDOM_TIES": 1}],
     [{"CFQL_CFQL_SPIN": v} for v in (1, 0)],
     [
         {"CFQL_IR_FAR_THRESHOLD": 100, "CFQL_LIGHT_NEAR_THRESHOLD": 300},

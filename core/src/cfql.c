@@ -335,6 +335,9 @@ static uint8_t cfql_choose_rule(cfql_cfql_t *s, const uint16_t *row, uint8_t exp
     uint8_t ties;
     uint8_t k = cfql_best(row, &ties);
     if (explore) {
+#if !CFQL_CFQL_RANDOM_TIES
+        ties = 1u;
+#endif
         if (byte < s->epsilon) {
             ties = 7u;
         }

@@ -398,6 +398,7 @@ static void test_act_choice(void)
  * the start, whatever side the obstacle is on). */
 static void test_random_ties(void)
 {
+#if CFQL_CFQL_RANDOM_TIES
     cfql_cfql_t s;
     cfql_cfql_params_t p = cfql_cfql_default_params();
     int count[3] = {0, 0, 0};
@@ -459,6 +460,19 @@ static void test_random_ties(void)
         CHECK_EQ_INT(w.left, 0);
         CHECK_EQ_INT(w.right, p.speed);
     }
+#else
+    /* Lowest index wins ties even while exploring: all tied -> left. */
+    cfql_cfql_t s;
+    cfql_cfql_params_t p = cfql_cfql_default_params();
+    int n;
+    int left = 0;
+    p.epsilon = 1u;
+    cfql_cfql_init(&s, &p);
+    for (n = 0; n < 3000; ++n) {
+        left += cfql_cfql_act(&s, 0, 0).left == 0;
+    }
+    CHECK(left > 2950);
+#endif
 }
 
 /* step() is learn() then act() on the same inputs, bit for bit, over random

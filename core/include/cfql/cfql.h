@@ -69,6 +69,15 @@
 #define CFQL_CFQL_SPIN 1
 #endif
 
+#ifndef CFQL_CFQL_RANDOM_TIES
+/* 1: with epsilon > 0, act() draws a greedy choice uniformly among tied
+ * maximal q-values (cfql_cfql_rng_pick()); 0: the lowest index wins ties,
+ * as in greedy(). Default 0: measured in tests/core/agreement.py (20 seeds
+ * online, spin = 1), random ties cut CFQL's accumulated reward from 2884 to
+ * 2315 (FQL: 2870), see docs/algorithms.md. */
+#define CFQL_CFQL_RANDOM_TIES 0
+#endif
+
 #if (CFQL_CFQL_DEGREE_BITS < 1) || (CFQL_CFQL_DEGREE_BITS > 6)
 #error "CFQL_CFQL_DEGREE_BITS must be in 1..6"
 #endif
