@@ -57,47 +57,47 @@ static inline void share(int32_t n, int t, int nt, int32_t *lo, int32_t *hi)
 #endif
 
 /* The grid cell of a robot centre; centres outside the arena use the
- * nearest border cell, whose lists reach outwards far enough. */
+ * nearest border cell, whose lists reach outwards far enough. Clamping
+ * before the conversion gives the cell that clamping the index would. */
 static inline int32_t cell_of(const cfql_sim_scene_t *s, double x, double y)
 {
-    int32_t ix = (int32_t)(x * s->grid_inv_cell);
-    int32_t iy = (int32_t)(y * s->grid_inv_cell);
-    if (x < 0.0 || ix < 0) ix = 0;
-    if (ix >= s->grid_nx) ix = s->grid_nx - 1;
-    if (y < 0.0 || iy < 0) iy = 0;
-    if (iy >= s->grid_ny) iy = s->grid_ny - 1;
-    return iy * s->grid_nx + ix;
+    double fx = x * s->grid_inv_cell, fy = y * s->grid_inv_cell;
+    double mx = (double)(s->grid_nx - 1), my = (double)(s->grid_ny - 1);
+    fx = fx > 0.0 ? fx : 0.0;
+    fx = fx < mx ? fx : mx;
+    fy = fy > 0.0 ? fy : 0.0;
+    fy = fy < my ? fy : my;
+    return (int32_t)fy * s->grid_nx + (int32_t)fx;
 }
 
 /* Webots lookup: linear interpolation of output and noise between rows,
  * input clamped to the first and last rows. The interval j is the number of
- * interior rows with input <= x (the inputs increase), found by a binary
- * search whose steps depend only on the table size, so it has no
- * data-dependent branch; it is the interval a scan for the first row above
- * x finds. */
+ * interior rows with input <= x (the inputs increase), the interval a scan
+ * for the first row above x finds. For x > 0 the search starts at the count
+ * for x's binary exponent (bin), so with rows a factor 2 or more apart, as in
+ * the light table, one comparison without a branch finishes it. */
 static inline double lookup(const double *tab, const double *in, const double *inv_width,
-                            int32_t rows, double x, double *noise)
+                            const int16_t *bin, int32_t rows, double x, double *noise)
 {
-    const double *base = in + 1;
-    int32_t len = rows - 2;
-    while (len > 1) {
-        int32_t half = len >> 1;
-        base = base[half - 1] <= x ? base + half : base;
-        len -= half;
+    int32_t j = 0, top = rows - 2;
+    if (top > 0) {
+        union {
+            double d;
+            uint64_t u;
+        } bits;
+        bits.d = x;
+        if (x > 0.0) j = bin[bits.u >> 52];
+        j += (j < top) & (x >= in[j + 1]);
+        while (j < top && x >= in[j + 1]) j++;
     }
-    int32_t j = (int32_t)(base - (in + 1)) + (len == 1 && base[0] <= x);
     const double *r0 = tab + 3 * j, *r1 = r0 + 3;
     double f = (x - r0[0]) * inv_width[j];
     double nz = r0[2] + (r1[2] - r0[2]) * f;
     double v = r0[1] + (r1[1] - r0[1]) * f;
-    if (x <= in[0]) {
-        nz = tab[2];
-        v = tab[1];
-    }
-    if (x >= in[rows - 1]) {
-        nz = tab[3 * rows - 1];
-        v = tab[3 * rows - 2];
-    }
+    nz = x <= in[0] ? tab[2] : nz;
+    v = x <= in[0] ? tab[1] : v;
+    nz = x >= in[rows - 1] ? tab[3 * rows - 1] : nz;
+    v = x >= in[rows - 1] ? tab[3 * rows - 2] : v;
     *noise = nz;
     return v;
 }
@@ -162,33 +162,52 @@ void cfql_sim_normals(int32_t n, const uint32_t *bits, double *out)
     for (int32_t i = 0; i < n; i++) out[i] = normal_from_bits(bits[i]);
 }
 
-/* The deviates of the two light words (offsets 2 and 3 of each robot's four)
- * of m robots. The central formula runs for all words in a loop without
- * branches, which the compiler vectorises (the same operations in the same
- * order, so the same values); the few tail words are redone afterwards. */
-static void light_normals(int32_t m, const uint32_t *noise, double *z)
+/* Machines with AVX2 get a second build of the bulk deviate loop, picked at
+ * load time; it makes the same IEEE operations in the same order, four at a
+ * time, so the values are the same. */
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && defined(__linux__)
+#define CFQL_SIM_CLONES __attribute__((target_clones("avx2", "default")))
+#else
+#define CFQL_SIM_CLONES
+#endif
+
+/* The central formula of Acklam's approximation for n words, in a loop
+ * without branches that the compiler vectorises. */
+CFQL_SIM_CLONES static void central_normals(int32_t n, const uint32_t *bits, double *z)
 {
-    for (int32_t j = 0; j < 2 * m; j++) {
-        uint32_t b = noise[4 * (j >> 1) + 2 + (j & 1)];
+    for (int32_t j = 0; j < n; j++) {
         /* (double)b exactly, through a signed conversion that vectorises. */
-        double bd = (double)(int32_t)(b ^ 0x80000000u) + 2147483648.0;
+        double bd = (double)(int32_t)(bits[j] ^ 0x80000000u) + 2147483648.0;
         z[j] = normal_central((bd + 0.5) * (1.0 / 4294967296.0));
     }
+}
+
+/* The deviates of the two light words (offsets 2 and 3 of each robot's four)
+ * of m robots: the central formula for all of them in bulk, then the few
+ * tail words redone one by one. */
+static void light_normals(int32_t m, const uint32_t *noise, double *z)
+{
+    uint32_t words[2 * CFQL_SIM_BLOCK];
+    for (int32_t i = 0; i < m; i++) {
+        words[2 * i] = noise[4 * i + 2];
+        words[2 * i + 1] = noise[4 * i + 3];
+    }
+    central_normals(2 * m, words, z);
     for (int32_t j = 0; j < 2 * m; j++) {
-        double p = unit_from_bits(noise[4 * (j >> 1) + 2 + (j & 1)]);
+        double p = unit_from_bits(words[j]);
         if (in_tail(p)) z[j] = normal_tail(p);
     }
 }
 
 /* A reading as the robot's ADC gives it: relative Gaussian noise
- * value * (1 + noise * z) as in Webots, rounded half up and clamped. A zero
- * reading or a zero noise entry is unchanged by the noise. Rounding: for
- * v + 0.5 >= 1, truncation equals floor(), and anything below rounds to 0. */
-static inline uint16_t adc(const cfql_sim_scene_t *s, double value, double noise, int noisy,
-                           double z)
+ * value * (1 + noise * z) as in Webots, rounded half up and clamped. The
+ * deviate z is finite, and 0 without noise, so the product is the value
+ * itself whenever the value, the noise entry or z is 0, and needs no test.
+ * Rounding: for v + 0.5 >= 1, truncation equals floor(), and anything below
+ * rounds to 0. */
+static inline uint16_t adc(const cfql_sim_scene_t *s, double value, double noise, double z)
 {
-    double v = value;
-    if (noisy && value != 0.0 && noise != 0.0) v = value * (1.0 + noise * z);
+    double v = value * (1.0 + noise * z);
     v = v + 0.5;
     v = !(v >= 1.0) ? 0.0 : v;
     v = v >= s->adc_max ? s->adc_max : v;
@@ -367,9 +386,12 @@ static inline double irradiance(const cfql_sim_scene_t *s, int32_t k, double px,
     double d = sqrt(d2);
     double ndotl = nx * lx + ny * ly;
     double att = s->att[0] + s->att[1] * d + s->att[2] * d2;
-    if (ndotl > 0.0 && !occluded(s, k, px, py, d2))
-        return (s->light_ambient * d + s->light_intensity * ndotl) / (d * att);
-    return s->light_ambient / att;
+    /* Both cases end in one division; selecting its operands instead of
+     * branching keeps the processor from guessing which one applies. */
+    int lit = ndotl > 0.0 && !occluded(s, k, px, py, d2);
+    double num = lit ? s->light_ambient * d + s->light_intensity * ndotl : s->light_ambient;
+    double den = lit ? d * att : att;
+    return num / den;
 }
 
 /* The distance IR sensor i measures: one ray along its axis, or with several
@@ -434,15 +456,16 @@ static void sense_range(const cfql_sim_scene_t *s, int32_t lo, int32_t hi, const
         for (int32_t j = 0; j < 2 * m; j++) {
             /* IR: a deviate is only made for a non-zero reading with noise,
              * which is rare, so it is made here rather than in bulk. */
-            double nz, v = lookup(s->ir_table, s->ir_in, s->ir_inv_width, s->ir_rows, dist[j], &nz);
+            double nz, v = lookup(s->ir_table, s->ir_in, s->ir_inv_width, s->ir_bin, s->ir_rows,
+                                  dist[j], &nz);
             int use = noisy && v != 0.0 && nz != 0.0;
             double z = use ? normal_from_bits(noise[4 * (b + (j >> 1)) + (j & 1)]) : 0.0;
-            out[4 * (b + (j >> 1)) + (j & 1)] = adc(s, v, nz, use, z);
+            out[4 * (b + (j >> 1)) + (j & 1)] = adc(s, v, nz, z);
         }
         for (int32_t j = 0; j < 2 * m; j++) {
-            double nz, v = lookup(s->light_table, s->light_in, s->light_inv_width, s->light_rows,
-                                  irr[j], &nz);
-            out[4 * (b + (j >> 1)) + 2 + (j & 1)] = adc(s, v, nz, noisy, noisy ? zl[j] : 0.0);
+            double nz, v = lookup(s->light_table, s->light_in, s->light_inv_width, s->light_bin,
+                                  s->light_rows, irr[j], &nz);
+            out[4 * (b + (j >> 1)) + 2 + (j & 1)] = adc(s, v, nz, noisy ? zl[j] : 0.0);
         }
     }
 }
@@ -585,9 +608,12 @@ static void step_range(const cfql_sim_scene_t *s, int32_t lo, int32_t hi, double
                 p[1] = ny;
             }
             if (dth[i] != 0.0) {
-                p[2] = q[3 * i + 2];
-                cs[2 * r] = cos(p[2]);
-                cs[2 * r + 1] = sin(p[2]);
+                /* A local copy lets the compiler make one sincos call of the two. */
+                double nth = q[3 * i + 2];
+                double cn = cos(nth), sn = sin(nth);
+                p[2] = nth;
+                cs[2 * r] = cn;
+                cs[2 * r + 1] = sn;
             }
         }
     }

@@ -56,16 +56,20 @@ typedef struct {
     /* Light sensor directions relative to the heading: cos and sin, left then right. */
     double light_cos[2], light_sin[2];
     /* Webots lookup tables, rows (input, output, noise), their inputs again as
-     * a contiguous array, and the inverse input width of each interval
-     * (rows - 1 entries) so that interpolation multiplies instead of dividing. */
+     * a contiguous array, the inverse input width of each interval (rows - 1
+     * entries) so that interpolation multiplies instead of dividing, and per
+     * binary exponent e (2048 entries) the number of interior rows with input
+     * <= 2^(e - 1023), where the search for a positive input starts. */
     int32_t ir_rows;
     const double *ir_table;
     const double *ir_in;
     const double *ir_inv_width;
+    const int16_t *ir_bin;
     int32_t light_rows;
     const double *light_table;
     const double *light_in;
     const double *light_inv_width;
+    const int16_t *light_bin;
     /* Point light: position, intensity, ambient, attenuation (a1, a2, a3). */
     double light_x, light_y, light_intensity, light_ambient;
     double att[3];

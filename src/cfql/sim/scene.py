@@ -291,6 +291,16 @@ def build_shadow_lists(arena: Arena, prim: Primitives, reach_m: float, nx: int, 
     return _csr(masks, nx * ny, order)
 
 
+def exponent_bins(table: np.ndarray) -> np.ndarray:
+    """(2048,) int16: per binary exponent field e of a positive double, the number of interior
+    rows whose input is <= the smallest positive double with that exponent (where the
+    kernel's interval search starts)."""
+    interior = table[1:-1, 0]
+    lowest = np.array([math.ldexp(1.0, -1074)] + [math.ldexp(1.0, e - 1023)
+                                                   for e in range(1, 2047)] + [math.inf])
+    return np.ascontiguousarray((interior[None, :] <= lowest[:, None]).sum(1), dtype=np.int16)
+
+
 def inverse_widths(table: np.ndarray) -> np.ndarray:
     """1 / (x[i+1] - x[i]) for each interval of a lookup table (the kernel multiplies)."""
     return np.ascontiguousarray(1.0 / np.diff(table[:, 0]))
@@ -339,9 +349,11 @@ class Scene:
         s.ir_rows, s.ir_table = len(self.ir_table), ptr("double *", self.ir_table)
         s.ir_in = ptr("double *", self.ir_table[:, 0].copy())
         s.ir_inv_width = ptr("double *", inverse_widths(self.ir_table))
+        s.ir_bin = ptr("int16_t *", exponent_bins(self.ir_table))
         s.light_rows, s.light_table = len(self.light_table), ptr("double *", self.light_table)
         s.light_in = ptr("double *", self.light_table[:, 0].copy())
         s.light_inv_width = ptr("double *", inverse_widths(self.light_table))
+        s.light_bin = ptr("int16_t *", exponent_bins(self.light_table))
         s.light_x, s.light_y = arena.light_position_m
         s.light_intensity, s.light_ambient = arena.light_intensity, arena.light_ambient
         for i in range(3):
