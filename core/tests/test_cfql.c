@@ -437,15 +437,20 @@ static void test_random_ties(void)
         ++count[(w.left == 0) ? 0 : ((w.right == 0) ? 2 : 1)];
     }
     CHECK(count[1] > 2950);
-    /* The four rules of a cell break their ties independently: at
-     * (64, 256) all 4 fire; over many acts every rule sees every action. */
+    /* The four rules of a cell break their ties independently: at the
+     * middle of each input's segment (M / 2, between far and medium, and
+     * M + (N - M) / 2, between medium and near; degree ONE / 2 each with
+     * any membership option) all 4 fire; over many acts every rule sees
+     * every action. Fixed IR values such as (64, 256) are not enough:
+     * with CFQL_CFQL_MF_MEDIUM_LOG2 = 6 they sit on whole degrees, where
+     * one rule fires and the others keep k = 0. */
     cfql_cfql_init(&s, &p);
     {
         int seen[4][3];
         int j;
         memset(seen, 0, sizeof seen);
         for (n = 0; n < 400; ++n) {
-            cfql_cfql_act(&s, 64, 256);
+            cfql_cfql_act(&s, (uint16_t)(M / 2), (uint16_t)(M + ((N - M) / 2)));
             for (j = 0; j < 4; ++j) {
                 seen[j][((s.has_last >> (2 * j)) & 3u) - 1u] = 1;
             }
