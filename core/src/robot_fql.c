@@ -94,6 +94,7 @@ uint8_t cfql_robot_fql_step(cfql_robot_fql_t *r, const cfql_sensors_t *s,
     }
     /* (2) Arbitration. */
     b = cfql_robot_select(r->p.mode, s, r->p.avoid_level, &r->p.seek_enc);
+    b = cfql_robot_unstick(&r->wander, r->p.mode, s, b);
     /* (3) The winner acts on x_t. */
     switch (b) {
     case CFQL_BEHAVIOUR_AVOID:

@@ -47,3 +47,22 @@ cfql_behaviour_t cfql_robot_select(uint8_t mode, const cfql_sensors_t *s,
     a.seek = cfql_seek_active(s, seek);
     return cfql_subsumption_arbitrate(&a);
 }
+
+/* Why a watch above the arbiter: the robot's two IR rays miss obstacles
+ * touched at 60-90 degrees from the heading (wall ends, posts), and the
+ * learned OA policy can push into one it sees on one side only, where every
+ * action earns the same reward; in both cases the layers below keep
+ * commanding a move the world refuses, for thousands of steps. Light
+ * readings that do not change while the robot drives are the one sign of
+ * that the controller can sense (docs/controller.md, "Stuck watch"). */
+cfql_behaviour_t cfql_robot_unstick(cfql_wander_t *w, uint8_t mode, const cfql_sensors_t *s,
+                                    cfql_behaviour_t b)
+{
+    uint8_t drives = (uint8_t)((mode == (uint8_t)CFQL_MODE_NAVIGATE) &&
+                               (b != CFQL_BEHAVIOUR_STOP));
+    cfql_wander_watch(w, s, drives);
+    if (drives && w->unstick != 0u) {
+        return CFQL_BEHAVIOUR_WANDER;
+    }
+    return b;
+}

@@ -27,6 +27,9 @@ cfql_wander_params_t cfql_wander_default_params(void)
     p.turn_speed = 20;
     /* One turn every 32 steps on average (about 1 s at 32 ms per step). */
     p.turn_shift = 5;
+    p.stuck_steps = 64u;
+    p.stuck_band = 12u;
+    p.unstick_steps = 48u;
     /* Turns of 1..16 steps, i.e. up to about half a second. */
     p.turn_bits = 4;
     p.seed = 1u;
@@ -38,7 +41,7 @@ int cfql_wander_init(cfql_wander_t *w, const cfql_wander_params_t *p)
     if (w == NULL || p == NULL) {
         return CFQL_ERR_NULL;
     }
-    if (p->turn_shift > 16u || p->turn_bits > 8u) {
+    if (p->turn_shift > 16u || p->turn_bits > 8u || p->unstick_steps == 0u) {
         return CFQL_ERR_PARAM;
     }
     /* Both wheel speeds of a turn must stay within the speed limit. */
@@ -54,12 +57,70 @@ int cfql_wander_init(cfql_wander_t *w, const cfql_wander_params_t *p)
     w->length_mask = (uint8_t)((1u << p->turn_bits) - 1u);
     w->turn_left = 0u;
     w->turn_to_left = 0u;
+    w->ref[0] = 0u;
+    w->ref[1] = 0u;
+    w->still = 0u;
+    w->windows = 0u;
+    w->unstick = 0u;
     return CFQL_OK;
+}
+
+/* |a - b| <= band without a signed type. */
+static uint8_t cfql_wander_close(uint16_t a, uint16_t b, uint8_t band)
+{
+    return (uint8_t)((a > b) ? ((uint16_t)(a - b) <= band) : ((uint16_t)(b - a) <= band));
+}
+
+void cfql_wander_watch(cfql_wander_t *w, const cfql_sensors_t *s, uint8_t drives)
+{
+    if (!drives || w->p.stuck_steps == 0u) {
+        w->still = 0u;
+        w->windows = 0u;
+        w->unstick = drives ? w->unstick : 0u;
+        w->ref[0] = s->light[0];
+        w->ref[1] = s->light[1];
+        return;
+    }
+    if (w->unstick != 0u) {
+        return;
+    }
+    /* Compare with a checkpoint once per window of stuck_steps driving
+     * steps, not step by step: a pinned robot's readings jitter by several
+     * units (sensor noise, heading slip), while a driving robot moves
+     * 2 mm per step, so over a window its readings drift well beyond the
+     * band except in rare tangential runs; two still windows in a row are
+     * required. */
+    w->still++;
+    if (w->still < w->p.stuck_steps) {
+        return;
+    }
+    w->still = 0u;
+    if (cfql_wander_close(s->light[0], w->ref[0], w->p.stuck_band) &&
+        cfql_wander_close(s->light[1], w->ref[1], w->p.stuck_band)) {
+        w->windows++;
+    } else {
+        w->windows = 0u;
+    }
+    w->ref[0] = s->light[0];
+    w->ref[1] = s->light[1];
+    if (w->windows >= 2u) {
+        /* Stuck: pivot, in a random direction (bit 31 of a fresh draw). */
+        w->windows = 0u;
+        w->unstick = w->p.unstick_steps;
+        w->turn_left = 0u;
+        w->turn_to_left = (uint8_t)(cfql_rng_next(&w->rng) >> 31);
+    }
 }
 
 cfql_wheels_t cfql_wander_step(cfql_wander_t *w)
 {
     cfql_wheels_t out;
+    if (w->unstick != 0u) {
+        w->unstick--;
+        out.left = w->turn_to_left ? 0 : w->p.speed;
+        out.right = w->turn_to_left ? w->p.speed : 0;
+        return out;
+    }
     if (w->turn_left == 0u) {
         uint32_t r = cfql_rng_next(&w->rng);
         /* The low bits decide whether a turn starts; independent higher bits

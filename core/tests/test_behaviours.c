@@ -264,9 +264,62 @@ static void test_escape(void)
     }
 }
 
+/* Stuck watch: light unchanged at the ends of two driving windows in a row
+ * (the first window end records the reference) starts an unstick pivot of
+ * unstick_steps steps; a step that does not drive resets the watch; drift
+ * beyond the band never trips it. */
+static void test_wander_stuck_watch(void)
+{
+    cfql_wander_t w;
+    cfql_wander_params_t p = cfql_wander_default_params();
+    cfql_sensors_t still = sensors(0, 0, 120, 118);
+    cfql_wheels_t out;
+    unsigned t;
+    CHECK(p.stuck_steps == 64u && p.stuck_band == 12u && p.unstick_steps == 48u);
+    p.unstick_steps = 0u;
+    CHECK(cfql_wander_init(&w, &p) == CFQL_ERR_PARAM);
+    p = cfql_wander_default_params();
+    CHECK(cfql_wander_init(&w, &p) == CFQL_OK);
+    for (t = 0u; t < 3u * 64u - 1u; t++) {
+        cfql_wander_watch(&w, &still, 1u);
+        CHECK(w.unstick == 0u);
+        (void)cfql_wander_step(&w);
+    }
+    cfql_wander_watch(&w, &still, 1u);
+    CHECK(w.unstick == 48u);
+    for (t = 0u; t < 48u; t++) {
+        cfql_wander_watch(&w, &still, 1u);
+        out = cfql_wander_step(&w);
+        CHECK((out.left == 0 && out.right == 80) || (out.left == 80 && out.right == 0));
+    }
+    CHECK(w.unstick == 0u);
+    /* A non-driving step resets the window and any running pivot. */
+    CHECK(cfql_wander_init(&w, &p) == CFQL_OK);
+    for (t = 0u; t < 1000u; t++) {
+        cfql_wander_watch(&w, &still, (uint8_t)((t & 127u) != 127u));
+        CHECK(w.unstick == 0u);
+    }
+    /* Drift of 13 units per window never trips it. */
+    CHECK(cfql_wander_init(&w, &p) == CFQL_OK);
+    for (t = 0u; t < 1000u; t++) {
+        uint16_t l = (uint16_t)(100u + (13u * (t >> 6)));
+        cfql_sensors_t s = sensors(0, 0, l, l);
+        cfql_wander_watch(&w, &s, 1u);
+        CHECK(w.unstick == 0u);
+    }
+    /* stuck_steps = 0 disables the watch. */
+    p.stuck_steps = 0u;
+    CHECK(cfql_wander_init(&w, &p) == CFQL_OK);
+    for (t = 0u; t < 1000u; t++) {
+        cfql_wander_watch(&w, &still, 1u);
+        CHECK(w.unstick == 0u);
+    }
+}
+
 int main(void)
 {
     test_escape();
+    test_wander_stuck_watch();
     test_wander_params();
     test_wander_sequence();
     test_wander_always_turning();

@@ -10,6 +10,9 @@ typedef struct {
     uint8_t turn_shift;
     uint8_t turn_bits;
     uint32_t seed;
+    uint8_t stuck_steps;
+    uint8_t stuck_band;
+    uint8_t unstick_steps;
 } cfql_wander_params_t;
 
 typedef struct {

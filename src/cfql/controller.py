@@ -79,7 +79,8 @@ _SEEK_ENC = {
     "seek_bright_high": "bright_high",
     "seek_diff_band": "diff_band",
 }
-_WANDER = ("speed", "turn_speed", "turn_shift", "turn_bits", "seed")
+_WANDER = ("speed", "turn_speed", "turn_shift", "turn_bits", "seed", "stuck_steps", "stuck_band",
+           "unstick_steps")
 #: Escape reflex of the avoid layer, keyword ``escape_<field>`` (cfql/behaviours.h).
 _ESCAPE = ("level", "patience", "steps", "speed")
 

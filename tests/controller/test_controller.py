@@ -35,7 +35,7 @@ def paper_seek(l_l: int, l_r: int) -> int:
 
 
 def expected_behaviour(s: tuple[int, int, int, int], avoid_level: int = 50,
-                       seek_level: int = 190) -> str:
+                       seek_level: int = 160) -> str:
     """Priority order: obstacle sensed -> avoid; light very near -> stop; sensed -> seek."""
     if s[0] > avoid_level or s[1] > avoid_level:
         return "avoid"
@@ -183,7 +183,8 @@ def test_seed_reaches_the_learners_exploration(agent: str, mode: str) -> None:
 
 def test_wander_is_seeded_and_turns_about_once_per_32_steps() -> None:
     dark = [0, 0, 0, 0]
-    a, b, c = Robot("cfql", seed=9), Robot("cfql", seed=9), Robot("cfql", seed=10)
+    # Constant sensors would trip the stuck watch (tested below); it is off here.
+    a, b, c = (Robot("cfql", seed=s, wander_stuck_steps=0) for s in (9, 9, 10))
     wa = [a.step(dark).wheels for _ in range(20000)]
     wb = [b.step(dark).wheels for _ in range(20000)]
     wc = [c.step(dark).wheels for _ in range(20000)]
@@ -206,8 +207,45 @@ def test_seek_actions_are_overridable() -> None:
         assert r.step([0, 0, 150, 150]).wheels == (40, 40)
 
 
+@pytest.mark.parametrize("agent", AGENTS)
+def test_stuck_watch_pivots_a_robot_that_does_not_move(agent: str) -> None:
+    """Light readings unchanged (within 12) at the ends of two 64-step windows of driving in a
+    row: the next 48 steps are a non-negative wander pivot, which also suppresses the search
+    target; readings that drift, or the learning modes, never trigger it."""
+    # The first window end only records the reference; the ends of windows 2 and 3 find the
+    # light unchanged, so the pivot starts at the last step of window 3.
+    start = 3 * 64 - 1
+    r = Robot(agent, seed=3)
+    outs = [r.step([0, 0, 120 + (t % 5), 118]) for t in range(start + 48 + 10)]
+    assert not any(o.wheels in ((0, 80), (80, 0)) for o in outs[:start])
+    pivot = [o.wheels for o in outs[start:start + 48]]
+    assert set(pivot) in ({(0, 80)}, {(80, 0)}), set(pivot)
+    assert all(o.behaviour_name == "wander" for o in outs[start:start + 48])
+    assert outs[start + 48].wheels not in ((0, 80), (80, 0))
+    # The search target (light > 160 on one side) is suppressed while the pivot runs.
+    r = Robot(agent, seed=3, learning=False)
+    outs = [r.step([0, 0, 200, 150]) for _ in range(start + 10)]
+    assert outs[start - 1].behaviour_name == "seek"
+    assert outs[start + 5].behaviour_name == "wander"
+    assert outs[start + 5].wheels in ((0, 80), (80, 0))
+    # Drifting light (a robot that moves) never trips it.
+    r = Robot(agent, seed=3)
+    outs = [r.step([0, 0, 40 + t // 4, 40 + t // 4]) for t in range(400)]
+    assert not any(o.wheels in ((0, 80), (80, 0)) for o in outs)
+    # Learning modes are driven by their behaviour alone.
+    for mode in ("avoid", "seek"):
+        r = Robot(agent, mode=mode, seed=3)
+        outs = [r.step([0, 0, 120, 118]) for _ in range(300)]
+        assert all(o.behaviour_name == mode for o in outs)
+    # stuck_steps = 0 disables it.
+    r = Robot(agent, seed=3, wander_stuck_steps=0)
+    outs = [r.step([0, 0, 120, 118]) for _ in range(400)]
+    assert not any(o.wheels in ((0, 80), (80, 0)) for o in outs)
+
+
 def test_wander_parameters_are_overridable() -> None:
-    r = Robot("ql", seed=1, wander_speed=30, wander_turn_speed=10, wander_turn_shift=0)
+    r = Robot("ql", seed=1, wander_speed=30, wander_turn_speed=10, wander_turn_shift=0,
+              wander_stuck_steps=0)
     outs = {r.step([0, 0, 0, 0]).wheels for _ in range(200)}
     assert outs == {(20, 40), (40, 20)}
 

@@ -34,6 +34,17 @@ typedef struct {
     uint8_t turn_bits;  /* A turn lasts 1 + (random & (2^turn_bits - 1))
                            steps; 0..8. */
     uint32_t seed;      /* PRNG seed of the turn decisions. */
+    uint8_t stuck_steps;   /* Watch window, driving steps: the robot is
+                              stuck after two windows in a row at whose ends
+                              both light values are within stuck_band of
+                              the previous end's (0 = never; default 64,
+                              2 s). */
+    uint8_t stuck_band;    /* Light change below which the robot has not
+                              moved, ADC units (default 12: a pinned robot's
+                              readings jitter by +-5 with sensor noise and
+                              heading slip). */
+    uint8_t unstick_steps; /* Length of the pivot that frees a stuck robot,
+                              steps, >= 1 (default 48, about 1.9 rad). */
 } cfql_wander_params_t;
 
 typedef struct {
@@ -43,6 +54,10 @@ typedef struct {
     uint8_t length_mask;  /* 2^turn_bits - 1. */
     uint8_t turn_left;    /* Steps left in the current turn, 0 = going straight. */
     uint8_t turn_to_left; /* 1 while turning left, 0 while turning right. */
+    uint16_t ref[2];      /* Light values when the robot last moved. */
+    uint8_t still;        /* Driving steps in the current watch window. */
+    uint8_t windows;      /* Still windows in a row. */
+    uint8_t unstick;      /* Steps left in the current unstick pivot. */
 } cfql_wander_t;
 
 cfql_wander_params_t cfql_wander_default_params(void);
@@ -50,6 +65,17 @@ cfql_wander_params_t cfql_wander_default_params(void);
 int cfql_wander_init(cfql_wander_t *w, const cfql_wander_params_t *p);
 /* Wander is always active; one driving step. */
 cfql_wheels_t cfql_wander_step(cfql_wander_t *w);
+/* The stuck watch of wander, called at every control step before the
+ * winner acts: `drives` = 1 when the robot drives this step (in navigation
+ * mode: wander, search target or obstacle avoidance, see
+ * cfql_robot_unstick()). The robot's two IR rays miss obstacles touched at
+ * 60-90 degrees (wall ends, posts), so the layers can push into one for
+ * thousands of steps. A robot whose light readings, sampled at the ends of
+ * windows of stuck_steps driving steps, stayed within stuck_band for two
+ * windows in a row has not moved; its next unstick_steps steps are a wander
+ * pivot, (0, speed) or (speed, 0) in a random direction (non-negative, so
+ * legal in the CFQL robot). A step that does not drive resets the watch. */
+void cfql_wander_watch(cfql_wander_t *w, const cfql_sensors_t *s, uint8_t drives);
 
 /* ---- Obstacle avoidance (highest priority): activation ---------------- */
 
@@ -127,7 +153,7 @@ cfql_wheels_t cfql_stop_output(void);
  * simulator's reference light table: within about 0.45 m of the light and
  * facing it; shadowed readings stay below it), so that wander explores
  * elsewhere (measured in docs/controller.md). */
-#define CFQL_SEEK_LEVEL_DEFAULT 190u
+#define CFQL_SEEK_LEVEL_DEFAULT 160u
 #endif
 
 typedef struct {

@@ -45,6 +45,15 @@ cfql_behaviour_t cfql_robot_select(uint8_t mode, const cfql_sensors_t *s,
                                    uint16_t avoid_level,
                                    const cfql_seek_params_t *seek);
 
+/* The stuck watch of navigation (cfql_wander_watch()): in
+ * CFQL_MODE_NAVIGATE, every driving step (wander, search target, obstacle
+ * avoidance) feeds the watch, and while wander's unstick pivot runs it
+ * suppresses all three (the winner becomes wander); stop is never
+ * overridden. The other modes return b unchanged and keep the watch idle,
+ * so the learning experiments are driven by their behaviour alone. */
+cfql_behaviour_t cfql_robot_unstick(cfql_wander_t *w, uint8_t mode, const cfql_sensors_t *s,
+                                    cfql_behaviour_t b);
+
 /* The phototactic prior of the search target (docs/controller.md): the
  * action turning towards the brighter side (direction level 0 -> turn right,
  * 1 -> forward, 2 -> turn left) starts at base + bonus, the others at base. */
