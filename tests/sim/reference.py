@@ -168,6 +168,40 @@ class Reference:
         v = math.floor(v + 0.5)
         return int(min(max(v, 0.0), float(self.p.adc_max)))
 
+    def ir_rays(self) -> list[tuple[float, float]]:
+        """(angle from the sensor axis in rad, weight) of each IR ray, after the Webots
+        DistanceSensor reference: numberOfRays rays spread uniformly over the aperture (here
+        in the plane, the outer ones at +-aperture/2), weights exp(-(t/(aperture *
+        gaussianWidth))^2) normalised to sum 1; one ray when the aperture is 0."""
+        p = self.p
+        n, a, g = p.ir_rays, p.ir_aperture_rad, p.ir_gaussian_width
+        if n == 1 or a == 0:
+            return [(0.0, 1.0)]
+        angles = [a * (j / (n - 1) - 0.5) for j in range(n)]
+        raw = [math.exp(-((abs(t) / (a * g)) ** 2)) for t in angles]
+        total = sum(raw)
+        return [(t, w / total) for t, w in zip(angles, raw, strict=True)]
+
+    def ir_distance(self, x: float, y: float, c: float, s: float, ang_deg: float) -> float:
+        """Distance measured by the IR sensor at ``ang_deg`` of a robot at (x, y) with heading
+        cos/sin (c, s): the ray's, or the weighted average of the rays' (a ray that hits
+        nothing counts as the range, Webots' "generic"/"infra-red" averaging)."""
+        r, tmax = self.p.robot_radius_m, self.p.ir_table[-1][0]
+        rays = self.ir_rays()
+        # Every ray starts at the sensor: on the rim, where the sensor's axis leaves the body.
+        ca, sa = math.cos(math.radians(ang_deg)), math.sin(math.radians(ang_deg))
+        ox, oy = x + r * (c * ca - s * sa), y + r * (s * ca + c * sa)
+        dist = 0.0
+        for t, w in rays:
+            if len(rays) > 1:
+                ca, sa = math.cos(math.radians(ang_deg) + t), math.sin(math.radians(ang_deg) + t)
+            ux, uy = c * ca - s * sa, s * ca + c * sa
+            d = self.ray(ox, oy, ux, uy, tmax)
+            if len(rays) == 1:
+                return d
+            dist += d * w
+        return dist
+
     def sense(self, pose: tuple, words: tuple | None = None) -> list[int]:
         """[ir_left, ir_right, light_left, light_right] at pose (x, y, theta)."""
         x, y, th = pose
@@ -175,9 +209,7 @@ class Reference:
         p, r = self.p, self.p.robot_radius_m
         out = []
         for i, ang in enumerate(p.ir_angles_deg):
-            ca, sa = math.cos(math.radians(ang)), math.sin(math.radians(ang))
-            ux, uy = c * ca - s * sa, s * ca + c * sa
-            dist = self.ray(x + r * ux, y + r * uy, ux, uy, p.ir_table[-1][0])
+            dist = self.ir_distance(x, y, c, s, ang)
             v, nz = lookup(p.ir_table, dist)
             out.append(self.adc(v, nz, None if words is None else words[i]))
         for i, ang in enumerate(p.light_angles_deg):

@@ -5,7 +5,9 @@ cffi's cdef does not take them). The kernel is built with ``-O3`` and, when
 the compiler supports it, OpenMP: each robot's update reads only its own row,
 so threads give bit-identical results. ``-ffp-contract=off`` keeps the
 arithmetic exactly as written, which the plain-Python reference in
-``tests/sim/reference.py`` relies on.
+``tests/sim/reference.py`` relies on; ``-fno-math-errno`` only drops the
+errno bookkeeping of ``sqrt`` (its values are IEEE-exact either way), so
+loops with square roots can be vectorised.
 """
 
 from __future__ import annotations
@@ -57,7 +59,7 @@ ffibuilder.set_source(
     sources=[_rel(os.path.join(HERE, "kernel.c"))],
     include_dirs=[_rel(HERE)],
     extra_compile_args=["-std=c99", "-O3", "-ffp-contract=off", "-fno-fast-math",
-                        "-Wall", "-Wextra", *_omp],
+                        "-fno-math-errno", "-Wall", "-Wextra", *_omp],
     extra_link_args=[*_omp],
     libraries=["m"],
 )

@@ -56,6 +56,15 @@ static inline void share(int32_t n, int t, int nt, int32_t *lo, int32_t *hi)
 }
 #endif
 
+/* Machines with AVX2 get a second build of the bulk deviate loop, picked at
+ * load time; it makes the same IEEE operations in the same order, four at a
+ * time, so the values are the same. */
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && defined(__linux__)
+#define CFQL_SIM_CLONES __attribute__((target_clones("avx2", "default")))
+#else
+#define CFQL_SIM_CLONES
+#endif
+
 /* The grid cell of a robot centre; centres outside the arena use the
  * nearest border cell, whose lists reach outwards far enough. Clamping
  * before the conversion gives the cell that clamping the index would. */
@@ -161,15 +170,6 @@ void cfql_sim_normals(int32_t n, const uint32_t *bits, double *out)
 {
     for (int32_t i = 0; i < n; i++) out[i] = normal_from_bits(bits[i]);
 }
-
-/* Machines with AVX2 get a second build of the bulk deviate loop, picked at
- * load time; it makes the same IEEE operations in the same order, four at a
- * time, so the values are the same. */
-#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && defined(__linux__)
-#define CFQL_SIM_CLONES __attribute__((target_clones("avx2", "default")))
-#else
-#define CFQL_SIM_CLONES
-#endif
 
 /* The central formula of Acklam's approximation for n words, in a loop
  * without branches that the compiler vectorises. */
@@ -377,64 +377,125 @@ static int occluded(const cfql_sim_scene_t *s, int32_t k, double px, double py, 
  * att = 1 / (a1 + a2 d + a3 d^2); the direct term is dropped when an
  * obstacle is between the sensor and the light. With the unnormalised
  * ndotl = d * cos(incidence), a lit sensor's E is computed with a single
- * division as (ambient d + I ndotl) / (d (a1 + a2 d + a3 d^2)). */
-static inline double irradiance(const cfql_sim_scene_t *s, int32_t k, double px, double py,
-                                double nx, double ny)
+ * division as (ambient d + I ndotl) / (d (a1 + a2 d + a3 d^2)).
+ *
+ * It is computed for a block of m robots in three passes: the geometry of
+ * both light sensors of every robot (arithmetic only, which the compiler
+ * vectorises), then which sensors are lit (facing the light, and not
+ * occluded: the branchy part), then the division, whose operands are
+ * selected rather than branched on. */
+typedef struct {
+    double px[2 * CFQL_SIM_BLOCK], py[2 * CFQL_SIM_BLOCK];
+    double d2[2 * CFQL_SIM_BLOCK], d[2 * CFQL_SIM_BLOCK];
+    double ndotl[2 * CFQL_SIM_BLOCK], att[2 * CFQL_SIM_BLOCK];
+    int64_t lit[2 * CFQL_SIM_BLOCK];
+} light_block_t;
+
+CFQL_SIM_CLONES static void light_geometry(const cfql_sim_scene_t *s, int32_t m,
+                                           const double *restrict pose,
+                                           const double *restrict cs,
+                                           light_block_t *restrict lb)
 {
-    double lx = s->light_x - px, ly = s->light_y - py;
-    double d2 = lx * lx + ly * ly;
-    double d = sqrt(d2);
-    double ndotl = nx * lx + ny * ly;
-    double att = s->att[0] + s->att[1] * d + s->att[2] * d2;
-    /* Both cases end in one division; selecting its operands instead of
-     * branching keeps the processor from guessing which one applies. */
-    int lit = ndotl > 0.0 && !occluded(s, k, px, py, d2);
-    double num = lit ? s->light_ambient * d + s->light_intensity * ndotl : s->light_ambient;
-    double den = lit ? d * att : att;
-    return num / den;
+    /* Local copies of the constants: the compiler then knows that the stores
+     * into the block cannot change them, and vectorises the loop. */
+    const double lc0 = s->light_cos[0], ls0 = s->light_sin[0];
+    const double lc1 = s->light_cos[1], ls1 = s->light_sin[1];
+    const double r = s->radius, lxp = s->light_x, lyp = s->light_y;
+    const double a1 = s->att[0], a2 = s->att[1], a3 = s->att[2];
+    for (int32_t i = 0; i < m; i++) {
+        double c = cs[2 * i], sn = cs[2 * i + 1], x = pose[3 * i], y = pose[3 * i + 1];
+        for (int32_t side = 0; side < 2; side++) {
+            /* The sensor on the rim, with its outward normal along its direction. */
+            double lc = side ? lc1 : lc0, ls = side ? ls1 : ls0;
+            double nx = c * lc - sn * ls;
+            double ny = sn * lc + c * ls;
+            double px = x + r * nx, py = y + r * ny;
+            double lx = lxp - px, ly = lyp - py;
+            double d2 = lx * lx + ly * ly;
+            double d = sqrt(d2);
+            int32_t j = 2 * i + side;
+            lb->px[j] = px;
+            lb->py[j] = py;
+            lb->d2[j] = d2;
+            lb->d[j] = d;
+            lb->ndotl[j] = nx * lx + ny * ly;
+            lb->att[j] = a1 + a2 * d + a3 * d2;
+        }
+    }
+}
+
+/* a where mask is all ones, b where it is zero: a select done with bit
+ * operations, which the compiler keeps free of branches and vectorises. */
+static inline double select_bits(uint64_t mask, double a, double b)
+{
+    union {
+        double d;
+        uint64_t u;
+    } ua, ub, r;
+    ua.d = a;
+    ub.d = b;
+    r.u = (ua.u & mask) | (ub.u & ~mask);
+    return r.d;
+}
+
+CFQL_SIM_CLONES static void light_irradiance(const cfql_sim_scene_t *s, int32_t n,
+                                             const light_block_t *restrict lb,
+                                             double *restrict e)
+{
+    const double amb = s->light_ambient, inten = s->light_intensity;
+    for (int32_t j = 0; j < n; j++) {
+        /* Both operand pairs are computed, then selected (no branch). */
+        double lit_num = amb * lb->d[j] + inten * lb->ndotl[j];
+        double lit_den = lb->d[j] * lb->att[j];
+        uint64_t mask = (uint64_t)0 - (uint64_t)(lb->lit[j] != 0);
+        e[j] = select_bits(mask, lit_num, amb) / select_bits(mask, lit_den, lb->att[j]);
+    }
 }
 
 /* The distance IR sensor i measures: one ray along its axis, or with several
  * rays (Webots numberOfRays) the weighted average sum_j w_j d_j of the ray
  * distances, a ray that hits nothing counting as the range (Webots
- * DistanceSensor, "generic" and "infra-red" types, white surfaces). */
+ * DistanceSensor, "generic" and "infra-red" types, white surfaces). All rays
+ * start at the sensor, on the rim where its axis leaves the body. */
 static inline double ir_distance(const cfql_sim_scene_t *s, int32_t k, int32_t i, double x,
                                  double y, double c, double sn, double range)
 {
     int32_t nr = s->ir_rays;
     const double *dir = s->ir_dir + 2 * nr * i;
+    if (nr == 1) {
+        double ux = c * dir[0] - sn * dir[1];
+        double uy = sn * dir[0] + c * dir[1];
+        int32_t j = 8 * k + octant(ux, uy);
+        if (s->ray_start[j] == s->ray_start[j + 1]) return range;
+        return ray_cast(s, j, x + s->radius * ux, y + s->radius * uy, ux, uy, range);
+    }
+    const double *axis = s->ir_axis + 2 * i;
+    double ax = c * axis[0] - sn * axis[1];
+    double ay = sn * axis[0] + c * axis[1];
+    double ox = x + s->radius * ax, oy = y + s->radius * ay;
     double dist = 0.0;
     for (int32_t r = 0; r < nr; r++) {
         double ux = c * dir[2 * r] - sn * dir[2 * r + 1];
         double uy = sn * dir[2 * r] + c * dir[2 * r + 1];
-        double ox = x + s->radius * ux, oy = y + s->radius * uy;
         int32_t j = 8 * k + octant(ux, uy);
         double d = s->ray_start[j] == s->ray_start[j + 1]
                        ? range
                        : ray_cast(s, j, ox, oy, ux, uy, range);
-        if (nr == 1) return d;
         dist += d * s->ir_weight[r];
     }
     return dist;
 }
 
-/* The distances of both IR sensors and the irradiance at both light sensors
- * of one robot (d[0], d[1], e[0], e[1]). */
-static inline void measure_one(const cfql_sim_scene_t *s, const double *p, const double *cs,
-                               double range, double *d, double *e)
+/* The distances of both IR sensors of one robot, and its grid cell. */
+static inline int32_t measure_ir(const cfql_sim_scene_t *s, const double *p, const double *cs,
+                                 double range, double *d)
 {
     double x = p[0], y = p[1];
     double c = cs[0], sn = cs[1];
     int32_t k = cell_of(s, x, y);
     d[0] = ir_distance(s, k, 0, x, y, c, sn, range);
     d[1] = ir_distance(s, k, 1, x, y, c, sn, range);
-    /* Light sensors on the rim, with outward normals along their directions. */
-    for (int i = 0; i < 2; i++) {
-        double nx = c * s->light_cos[i] - sn * s->light_sin[i];
-        double ny = sn * s->light_cos[i] + c * s->light_sin[i];
-        double px = x + s->radius * nx, py = y + s->radius * ny;
-        e[i] = irradiance(s, k, px, py, nx, ny);
-    }
+    return k;
 }
 
 /* Senses robots [lo, hi) block by block, in passes over the block: the
@@ -446,12 +507,19 @@ static void sense_range(const cfql_sim_scene_t *s, int32_t lo, int32_t hi, const
                         const double *cs, const uint32_t *noise, uint16_t *out)
 {
     double zl[2 * CFQL_SIM_BLOCK], dist[2 * CFQL_SIM_BLOCK], irr[2 * CFQL_SIM_BLOCK];
+    int32_t cell[CFQL_SIM_BLOCK];
+    light_block_t lb;
     double range = s->ir_in[s->ir_rows - 1];
     int noisy = noise != NULL;
     for (int32_t b = lo; b < hi; b += CFQL_SIM_BLOCK) {
         int32_t m = hi - b < CFQL_SIM_BLOCK ? hi - b : CFQL_SIM_BLOCK;
         for (int32_t i = 0; i < m; i++)
-            measure_one(s, pose + 3 * (b + i), cs + 2 * (b + i), range, dist + 2 * i, irr + 2 * i);
+            cell[i] = measure_ir(s, pose + 3 * (b + i), cs + 2 * (b + i), range, dist + 2 * i);
+        light_geometry(s, m, pose + 3 * b, cs + 2 * b, &lb);
+        for (int32_t j = 0; j < 2 * m; j++)
+            lb.lit[j] = lb.ndotl[j] > 0.0
+                        && !occluded(s, cell[j >> 1], lb.px[j], lb.py[j], lb.d2[j]);
+        light_irradiance(s, 2 * m, &lb, irr);
         if (noisy) light_normals(m, noise + 4 * b, zl);
         for (int32_t j = 0; j < 2 * m; j++) {
             /* IR: a deviate is only made for a non-zero reading with noise,

@@ -47,9 +47,12 @@ typedef struct {
     /* Robot body and wheels (SI units; speed_unit in rad/s per unit). */
     double radius, wheel_radius, axle, dt, speed_unit, slip_noise;
     int32_t speed_limit;
-    /* IR rays: ir_rays rays per sensor, ir_dir holds (cos, sin) of each ray's
-     * direction relative to the heading, the left sensor's rays first; the
-     * distance is sum_j ir_weight[j] * d_j when ir_rays > 1 (Webots). */
+    /* IR sensors: (cos, sin) of each sensor's axis relative to the heading
+     * (left, right); the sensor sits on the rim on its axis. ir_rays rays per
+     * sensor start there; ir_dir holds (cos, sin) of each ray's direction
+     * relative to the heading, the left sensor's rays first; the distance is
+     * sum_j ir_weight[j] * d_j when ir_rays > 1 (Webots). */
+    const double *ir_axis;
     int32_t ir_rays;
     const double *ir_dir;
     const double *ir_weight;

@@ -175,27 +175,46 @@ def build_collision_lists(prim: Primitives, radius_m: float, nx: int, ny: int,
     return _csr(masks, nx * ny)
 
 
-def _octant_box(o: int, r_in: float, r_out: float) -> tuple[float, float, float, float]:
-    """Bounding box of the ray points s u, s in [r_in, r_out], for directions u in octant o
-    (bit 2: ux < 0, bit 1: uy < 0, bit 0: |ux| < |uy|, as the kernel's ``octant``)."""
-    sx, sy, steep = (o >> 2) & 1, (o >> 1) & 1, o & 1
-    # The octant as an angle range in the first quadrant, then mirrored.
-    a0, a1 = (math.pi / 4, math.pi / 2) if steep else (0.0, math.pi / 4)
-    pts = [(rr * math.cos(a), rr * math.sin(a)) for rr in (r_in, r_out) for a in (a0, a1)]
-    xs = [(-px if sx else px) for px, _ in pts]
-    ys = [(-py if sy else py) for _, py in pts]
-    return min(xs), min(ys), max(xs), max(ys)
+def _arc_box(a0: float, a1: float, s0: float, s1: float) -> tuple[float, float, float, float]:
+    """Bounding box of the points s (cos a, sin a), a in [a0, a1] (rad), s in [s0, s1]."""
+    angles = [a0, a1] + [k * math.pi / 2 for k in range(math.floor(a0 / (math.pi / 2)) - 1,
+                                                         math.ceil(a1 / (math.pi / 2)) + 2)
+                         if a0 <= k * math.pi / 2 <= a1]
+    pts = [(rr * math.cos(a), rr * math.sin(a)) for rr in (s0, s1) for a in angles]
+    return (min(x for x, _ in pts), min(y for _, y in pts),
+            max(x for x, _ in pts), max(y for _, y in pts))
+
+
+#: Angle range in rad of each direction octant (bit 2: ux < 0, bit 1: uy < 0,
+#: bit 0: |ux| < |uy|, as the kernel's ``octant``).
+OCTANT_RANGES = {
+    0b000: (0.0, 0.25), 0b001: (0.25, 0.5), 0b101: (0.5, 0.75), 0b100: (0.75, 1.0),
+    0b110: (1.0, 1.25), 0b111: (1.25, 1.5), 0b011: (1.5, 1.75), 0b010: (1.75, 2.0),
+}
+
+
+def _octant_box(o: int, radius_m: float, range_m: float,
+                spread_rad: float) -> tuple[float, float, float, float]:
+    """Bounding box, relative to the robot centre, of the points of a ray pointing into octant
+    o: it starts on the rim on its sensor's axis, at most ``spread_rad`` from the ray, and
+    runs ``range_m``. With no spread (one ray per sensor) the points form an annular sector."""
+    a0, a1 = (f * math.pi for f in OCTANT_RANGES[o])
+    if spread_rad == 0:
+        return _arc_box(a0, a1, radius_m, radius_m + range_m)
+    start = _arc_box(a0 - spread_rad, a1 + spread_rad, radius_m, radius_m)
+    run = _arc_box(a0, a1, 0.0, range_m)
+    return (start[0] + run[0], start[1] + run[1], start[2] + run[2], start[3] + run[3])
 
 
 def build_ray_lists(prim: Primitives, radius_m: float, range_m: float, nx: int, ny: int,
-                    cell_m: float) -> tuple[np.ndarray, np.ndarray]:
-    """Per cell k and octant o (list 8 k + o), every primitive that a ray from the rim of a
-    robot centred in the cell, pointing into the octant, can reach within ``range_m``."""
+                    cell_m: float, spread_rad: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
+    """Per cell k and octant o (list 8 k + o), every primitive that a ray from a robot centred
+    in the cell, pointing into the octant, can reach within ``range_m`` (rays start on the rim
+    on their sensor's axis, at most ``spread_rad`` from the ray's direction)."""
     cells = _cell_boxes(nx, ny, cell_m)
     box = np.empty((nx * ny, 8, 4))
     for o in range(8):
-        bx0, by0, bx1, by1 = _octant_box(o, radius_m, radius_m + range_m)
-        box[:, o] = cells + np.array([bx0, by0, bx1, by1])
+        box[:, o] = cells + np.array(_octant_box(o, radius_m, range_m, spread_rad))
     box = box.reshape(-1, 4)
     grow = (radius_m + range_m) * 1e-6 + 1e-9
     masks = [(it, _meets(g, box, grow)) for it, g in _items(prim)]
@@ -317,8 +336,9 @@ class Scene:
         self.prim = primitives(arena)
         nx, ny, cell = grid_shape(arena)
         col_start, col_items = build_collision_lists(self.prim, p.robot_radius_m, nx, ny, cell)
+        spread = max(abs(t) for t in p.ir_ray_angles_rad)
         ray_start, ray_items = build_ray_lists(self.prim, p.robot_radius_m, p.ir_range_m, nx,
-                                               ny, cell)
+                                               ny, cell, spread)
         occ_start, occ_items = build_shadow_lists(arena, self.prim, p.robot_radius_m, nx, ny,
                                                   cell)
         self.ir_table = np.ascontiguousarray(p.ir_table, dtype=np.float64)
@@ -342,6 +362,7 @@ class Scene:
         s.radius, s.wheel_radius, s.axle = p.robot_radius_m, p.wheel_radius_m, p.axle_length_m
         s.dt, s.speed_unit, s.speed_limit = p.dt_s, p.speed_unit_rad_s, p.speed_limit
         s.slip_noise = p.slip_noise
+        s.ir_axis = ptr("double *", np.array([direction(a) for a in p.ir_angles_deg]))
         s.ir_rays, s.ir_dir = len(p.ir_ray_angles_rad), ptr("double *", ir_directions(p))
         s.ir_weight = ptr("double *", np.array(p.ir_ray_weights, dtype=np.float64))
         for i in range(2):

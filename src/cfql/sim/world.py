@@ -37,16 +37,38 @@ class _Draws:
         self.steps = max(1, min(64, _BLOCK_VALUES // (n * k)))
         self.buf = np.empty((0, n, k), dtype=np.uint32)
         self.pos = 0
+        self._ptr: Any = None  # cffi pointer to buf (not pickled).
+
+    def __getstate__(self) -> dict[str, Any]:
+        return {k: v for k, v in self.__dict__.items() if k != "_ptr"}
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        self.__dict__.update(state)
+        self._ptr = None
+
+    def _refill(self) -> None:
+        count = self.steps * self.shape[0] * self.shape[1]
+        raw = self.rng.bit_generator.random_raw((count + 1) // 2)
+        words = np.ascontiguousarray(raw, dtype=np.uint64).view(np.uint32)[:count]
+        self.buf = words.reshape(self.steps, *self.shape)
+        self.pos = 0
+        self._ptr = None
 
     def next(self) -> np.ndarray:
         """The next (n, k) C-contiguous uint32 array of random words."""
         if self.pos >= len(self.buf):
-            count = self.steps * self.shape[0] * self.shape[1]
-            raw = self.rng.bit_generator.random_raw((count + 1) // 2)
-            words = np.ascontiguousarray(raw, dtype=np.uint64).view(np.uint32)[:count]
-            self.buf = words.reshape(self.steps, *self.shape)
-            self.pos = 0
+            self._refill()
         out = self.buf[self.pos]
+        self.pos += 1
+        return out
+
+    def next_ptr(self, ffi: Any) -> Any:
+        """Like :meth:`next`, as a ``uint32_t *`` into the block (no array made)."""
+        if self.pos >= len(self.buf):
+            self._refill()
+        if self._ptr is None:
+            self._ptr = ffi.cast("uint32_t *", ffi.from_buffer(self.buf))
+        out = self._ptr + self.pos * self.shape[0] * self.shape[1]
         self.pos += 1
         return out
 
@@ -205,15 +227,27 @@ class World:
 
     def sense(self) -> np.ndarray:
         """(N, 4) uint16 readings [ir_left, ir_right, light_left, light_right] (a new array)."""
-        ffi = self._ffi
-        if self._noise is not None:
-            z = self._noise.next()
-            pz = ffi.cast("uint32_t *", ffi.from_buffer(z))
-        else:
-            pz = ffi.NULL
+        pz = self._noise.next_ptr(self._ffi) if self._noise is not None else self._ffi.NULL
         self._lib.cfql_sim_sense(self._scene.cdata, self.n_robots, self._p_pose, self._p_cs, pz,
                                  self._p_sensors)
         return self._sensors.copy()
+
+    def _wheels(self, wheels: Any) -> Any:
+        """The wheel commands as a ``int16_t *`` (after checking and converting them)."""
+        w = np.asarray(wheels)
+        if w.dtype != np.int16:
+            if w.dtype.kind not in "iu":
+                raise TypeError(f"wheels must be integer speed units (got dtype {w.dtype})")
+            w = np.clip(w, -32768, 32767).astype(np.int16)
+        if w.shape != (self.n_robots, 2):
+            if w.shape == (2,) and self.n_robots == 1:
+                w = w.reshape(1, 2)
+            else:
+                raise ValueError(f"wheels must have shape ({self.n_robots}, 2) (got {w.shape})")
+        if not w.flags.c_contiguous:
+            w = np.ascontiguousarray(w)
+        self._w_keep = w  # Alive until the kernel call returns.
+        return self._ffi.cast("int16_t *", self._ffi.from_buffer(w))
 
     def step(self, wheels: Any) -> np.ndarray:
         """Advance every robot by ``params.dt_s`` seconds.
@@ -223,26 +257,28 @@ class World:
                 (1 unit = ``params.speed_unit_rad_s``); clamped to +-``params.speed_limit``.
 
         Returns:
-            (N,) bool: True where the move was refused because the body would have
-            overlapped a wall or obstacle (a collision event; the pose is unchanged).
+            (N,) bool: True where the move was refused as it was, because the body would
+            have overlapped a wall or obstacle (a collision event; the robot keeps its turn
+            and slides along the contact when it can).
         """
-        w = np.asarray(wheels)
-        if w.dtype != np.int16:
-            if w.dtype.kind not in "iu":
-                raise TypeError(f"wheels must be integer speed units (got dtype {w.dtype})")
-            w = np.clip(w, -32768, 32767).astype(np.int16)
-        if w.shape == (2,) and self.n_robots == 1:
-            w = w.reshape(1, 2)
-        if w.shape != (self.n_robots, 2):
-            raise ValueError(f"wheels must have shape ({self.n_robots}, 2) (got {w.shape})")
-        w = np.ascontiguousarray(w)
+        pw = self._wheels(wheels)
+        ps = self._slip.next_ptr(self._ffi) if self._slip is not None else self._ffi.NULL
+        self._lib.cfql_sim_step(self._scene.cdata, self.n_robots, self._p_pose, self._p_cs, pw,
+                                ps, self._p_collided, self._p_collisions)
+        return self._collided.view(bool).copy()
+
+    def step_sense(self, wheels: Any) -> tuple[np.ndarray, np.ndarray]:
+        """``step(wheels)`` then ``sense()`` in one kernel call, with the same results and the
+        same random draws as the two calls: ``(collided (N,) bool, readings (N, 4) uint16)``.
+
+        A control loop that senses once, then alternates controller and ``step_sense``,
+        saves one call into the kernel per step.
+        """
+        pw = self._wheels(wheels)
         ffi = self._ffi
-        if self._slip is not None:
-            sl = self._slip.next()
-            ps = ffi.cast("uint32_t *", ffi.from_buffer(sl))
-        else:
-            ps = ffi.NULL
-        self._lib.cfql_sim_step(self._scene.cdata, self.n_robots, self._p_pose, self._p_cs,
-                                ffi.cast("int16_t *", ffi.from_buffer(w)), ps,
-                                self._p_collided, self._p_collisions)
-        return self._collided.astype(bool)
+        ps = self._slip.next_ptr(ffi) if self._slip is not None else ffi.NULL
+        pz = self._noise.next_ptr(ffi) if self._noise is not None else ffi.NULL
+        self._lib.cfql_sim_step_sense(self._scene.cdata, self.n_robots, self._p_pose, self._p_cs,
+                                      pw, ps, self._p_collided, self._p_collisions, pz,
+                                      self._p_sensors)
+        return self._collided.view(bool).copy(), self._sensors.copy()
