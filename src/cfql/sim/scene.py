@@ -14,6 +14,7 @@ and gets the reference's answers:
 """
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 from typing import Any
@@ -285,7 +286,7 @@ def _crosses_light(geom: tuple, light: tuple[float, float], px: np.ndarray,
     return (u >= 0) & (u <= 1) & (q >= 0) & (q <= 1)
 
 
-def build_shadow_lists(arena: Arena, prim: Primitives, reach_m: float, nx: int, ny: int,
+def build_shadow_lists(arena: Arena | Any, prim: Primitives, reach_m: float, nx: int, ny: int,
                        cell_m: float) -> tuple[np.ndarray, np.ndarray]:
     """Per cell, the obstacle primitives that can cut a line from the light to a point within
     ``reach_m`` of the cell (a light sensor on the rim of a robot centred in it).
@@ -325,6 +326,33 @@ def inverse_widths(table: np.ndarray) -> np.ndarray:
     return np.ascontiguousarray(1.0 / np.diff(table[:, 0]))
 
 
+@functools.lru_cache(maxsize=32)
+def _cell_lists(seg: bytes, circ: bytes, light: tuple[float, float], radius_m: float,
+                range_m: float, spread_rad: float, nx: int, ny: int, cell_m: float
+                ) -> tuple[tuple[np.ndarray, np.ndarray], ...]:
+    """The collision, ray and shadow lists of a scene, memoised: building them takes tens of
+    milliseconds, and experiments make many Worlds of the same arena. The arrays are
+    read-only, since Worlds share them."""
+    prim = Primitives(seg=np.frombuffer(seg).reshape(-1, 5),
+                      circ=np.frombuffer(circ).reshape(-1, 3),
+                      obs_bound=np.zeros((0, 3)), obs_prims=np.zeros((0, 3), dtype=np.int32))
+    light_arena = _LightOnly(light)
+    out = (build_collision_lists(prim, radius_m, nx, ny, cell_m),
+           build_ray_lists(prim, radius_m, range_m, nx, ny, cell_m, spread_rad),
+           build_shadow_lists(light_arena, prim, radius_m, nx, ny, cell_m))
+    for pair in out:
+        for arr in pair:
+            arr.setflags(write=False)
+    return out
+
+
+@dataclass(frozen=True)
+class _LightOnly:
+    """The one arena attribute the shadow lists need."""
+
+    light_position_m: tuple[float, float]
+
+
 class Scene:
     """The kernel's ``cfql_sim_scene_t`` for one arena and parameter set, with its arrays."""
 
@@ -335,12 +363,11 @@ class Scene:
         p = params
         self.prim = primitives(arena)
         nx, ny, cell = grid_shape(arena)
-        col_start, col_items = build_collision_lists(self.prim, p.robot_radius_m, nx, ny, cell)
         spread = max(abs(t) for t in p.ir_ray_angles_rad)
-        ray_start, ray_items = build_ray_lists(self.prim, p.robot_radius_m, p.ir_range_m, nx,
-                                               ny, cell, spread)
-        occ_start, occ_items = build_shadow_lists(arena, self.prim, p.robot_radius_m, nx, ny,
-                                                  cell)
+        lists = _cell_lists(self.prim.seg.tobytes(), self.prim.circ.tobytes(),
+                            tuple(arena.light_position_m), p.robot_radius_m, p.ir_range_m,
+                            spread, nx, ny, cell)
+        (col_start, col_items), (ray_start, ray_items), (occ_start, occ_items) = lists
         self.ir_table = np.ascontiguousarray(p.ir_table, dtype=np.float64)
         self.light_table = np.ascontiguousarray(p.light_table, dtype=np.float64)
         self._keep: list[Any] = []
