@@ -40,10 +40,11 @@
  * fires unless a = 1 with t0 = 0 or b = 1 with t1 = 0: t0 = t1 = 0 is one
  * rule, one of them 0 two rules, none 0 four. */
 typedef struct {
-    uint8_t off; /* Flat q offset of the cell's first rule, 9 seg0 + 3 seg1. */
-    uint8_t t0;  /* Degree of input 0's upper set, 0..ONE - 1. */
-    uint8_t t1;  /* Degree of input 1's upper set, 0..ONE - 1. */
-    uint8_t sh;  /* Slot of has_last (cfql/cfql.h) that holds rule j = 0. */
+    uint8_t rule; /* Table 1 index of the cell's first rule, 3 seg0 + seg1. */
+    uint8_t off;  /* Flat q offset of the cell's first rule, 3 rule. */
+    uint8_t t0;   /* Degree of input 0's upper set, 0..ONE - 1. */
+    uint8_t t1;   /* Degree of input 1's upper set, 0..ONE - 1. */
+    uint8_t sh;   /* Slot of has_last (cfql/cfql.h) that holds rule j = 0. */
 } cfql_cell_t;
 
 cfql_cfql_params_t cfql_cfql_default_params(void)
@@ -124,54 +125,37 @@ void cfql_cfql_membership(uint16_t ir, uint8_t mu[3])
 /* The normalised cell of two positions. has_last numbers the rules from
  * the cell whose lower sets are far/medium (seg = pos > ONE, the contract
  * in cfql/cfql.h); a normalised input sits one set higher, so its rules
- * are 2 (input 0) or 1 (input 1) slots further. */
-static uint8_t cfql_row_offset(uint8_t pos0, uint8_t pos1)
+ * are 2 (input 0) or 1 (input 1) slots further. The one function every
+ * operation starts with, a leaf on the MCU (no register saves). */
+CFQL_INLINE void cfql_cell(cfql_cell_t *c, uint8_t pos0, uint8_t pos1)
 {
-    /* 9 seg0 + 3 seg1 by additions (seg = pos >> D is 0..2): a product
-     * would be a multiplication on the MCU. */
-    uint8_t off = 0u;
-    if (pos0 >= CFQL_ONE) {
-        off = (pos0 >= (uint8_t)(CFQL_ONE + CFQL_ONE)) ? 18u : 9u;
-    }
-    if (pos1 >= CFQL_ONE) {
-        off = (uint8_t)(off + ((pos1 >= (uint8_t)(CFQL_ONE + CFQL_ONE)) ? 6u : 3u));
-    }
-    return off;
-}
-
-/* True when both degrees are whole (0 or ONE): exactly one rule fires. */
-CFQL_INLINE uint8_t cfql_one_rule(uint8_t pos0, uint8_t pos1)
-{
-    return (uint8_t)(((pos0 | pos1) & (CFQL_ONE - 1u)) == 0u);
-}
-
-/* The has_last slot of the one firing rule of whole positions: 2a + b,
- * a (b) = 1 when input 0 (1) sits on the upper set of its cell. */
-static uint8_t cfql_one_slot(uint8_t pos0, uint8_t pos1)
-{
-    uint8_t slot = (pos0 != 0u) ? 2u : 0u;
-    return (pos1 != 0u) ? (uint8_t)(slot + 1u) : slot;
-}
-
-static void cfql_cell(cfql_cell_t *c, uint8_t pos0, uint8_t pos1)
-{
+    uint8_t rule = 0u;
     uint8_t sh = 0u;
     uint8_t t0 = (uint8_t)(pos0 & (CFQL_ONE - 1u));
     uint8_t t1 = (uint8_t)(pos1 & (CFQL_ONE - 1u));
-    if ((t0 == 0u) && (pos0 != 0u)) {
-        sh = 2u;
+    /* Table 1's 3 seg0 + seg1 (seg = pos >> D is 0..2) by additions: a
+     * product would be a multiplication on the MCU. */
+    if (pos0 >= CFQL_ONE) {
+        rule = (pos0 >= (uint8_t)(CFQL_ONE + CFQL_ONE)) ? 6u : 3u;
+        if (t0 == 0u) {
+            sh = 2u;
+        }
     }
-    if ((t1 == 0u) && (pos1 != 0u)) {
-        sh = (uint8_t)(sh + 1u);
+    if (pos1 >= CFQL_ONE) {
+        rule = (uint8_t)(rule + ((pos1 >= (uint8_t)(CFQL_ONE + CFQL_ONE)) ? 2u : 1u));
+        if (t1 == 0u) {
+            sh = (uint8_t)(sh + 1u);
+        }
     }
-    c->off = cfql_row_offset(pos0, pos1);
+    c->rule = rule;
+    c->off = (uint8_t)(rule + rule + rule);
     c->t0 = t0;
     c->t1 = t1;
     c->sh = sh;
 }
 
 /* Which of the cell's rules fire: bit j for rule j. */
-static uint8_t cfql_firing(const cfql_cell_t *c)
+CFQL_INLINE uint8_t cfql_firing(const cfql_cell_t *c)
 {
     uint8_t fire = (c->t1 != 0u) ? 0x03u : 0x01u;
     if (c->t0 != 0u) {
@@ -189,51 +173,59 @@ CFQL_INLINE uint8_t cfql_next_rule(uint8_t j)
     return ((j & 1u) != 0u) ? 6u : 3u;
 }
 
-/* has_last (slots from the cell's first rule) -> codes from rule j = 0. */
-static uint8_t cfql_from_slots(uint8_t packed, uint8_t sh)
+/* One step of the shift-add below for a bit of t (bit != 0 when set):
+ * floor((acc + bit d) / 2) = acc/2 + bit (d/2 + (acc and d both odd)). */
+CFQL_INLINE uint16_t cfql_scale_bit(uint16_t acc, uint16_t half, uint8_t odd, uint8_t bit)
 {
-    for (; sh != 0u; --sh) {
-        packed = (uint8_t)(packed >> 2);
-    }
-    return packed;
-}
-
-/* floor(d * t / ONE) for t in 1..ONE - 1 by shift-add over the D bits of
- * t, least significant first: acc = floor((acc + bit d) / 2) at each step,
- * which nests to the exact floor without needing a 17-bit intermediate. */
-CFQL_INLINE uint16_t cfql_scale(uint16_t d, uint8_t t)
-{
-    uint16_t acc = 0u;
-    uint16_t half = (uint16_t)(d >> 1);
-    uint8_t odd = (uint8_t)(d & 1u);
-    uint8_t i;
-    for (i = 0; i < CFQL_D; ++i) {
-        /* floor((acc + d) / 2) = acc/2 + d/2 + (both odd), all floored. */
-        uint16_t carry = (uint16_t)(acc & odd);
-        acc = (uint16_t)(acc >> 1);
-        if ((t & 1u) != 0u) {
-            acc = (uint16_t)(acc + half + carry);
-        }
-        t = (uint8_t)(t >> 1);
+    uint8_t carry = (uint8_t)((uint8_t)acc & odd);
+    acc = (uint16_t)(acc >> 1);
+    if (bit != 0u) {
+        acc = (uint16_t)(acc + half + carry);
     }
     return acc;
 }
 
-/* a + (b - a) t / ONE without a sign: the lerp between two rules. The ends
- * t = 0 and t = ONE (an input on a flat part of its sets, the common case)
- * cost no shift-add and do not read the other value. */
+/* a + (b - a) t / ONE without a sign, for t in 0..ONE - 1: the lerp
+ * between two rules. t = 0 (an input on a flat part of its sets, the
+ * common case) costs no shift-add. The product floor(|b - a| t / ONE) is a
+ * shift-add over the D bits of t, least significant first: acc =
+ * floor((acc + bit d) / 2) at each step, which nests to the exact floor
+ * without a 17-bit intermediate. One leaf function for every lerp of the
+ * learner: on the MCU it needs no register saves, and one copy of the loop
+ * keeps the flash small. */
 static uint16_t cfql_lerp(uint16_t a, uint16_t b, uint8_t t)
 {
+    uint16_t d;
+    uint16_t acc = 0u;
+    uint16_t half;
+    uint8_t odd;
+    uint8_t up = (uint8_t)(b >= a);
     if (t == 0u) {
         return a;
     }
-    if (t >= CFQL_ONE) {
-        return b;
-    }
-    if (b >= a) {
-        return (uint16_t)(a + cfql_scale((uint16_t)(b - a), t));
-    }
-    return (uint16_t)(a - cfql_scale((uint16_t)(a - b), t));
+    d = up ? (uint16_t)(b - a) : (uint16_t)(a - b);
+    half = (uint16_t)(d >> 1);
+    odd = (uint8_t)(d & 1u);
+    /* Unrolled (the count is the constant D, and avr-gcc 5 has no unroll
+     * pragma): a loop counter and a run-time shift of t would cost as
+     * much as the shift-add itself. */
+    acc = cfql_scale_bit(acc, half, odd, (uint8_t)(t & 1u));
+#if CFQL_D > 1
+    acc = cfql_scale_bit(acc, half, odd, (uint8_t)(t & 2u));
+#endif
+#if CFQL_D > 2
+    acc = cfql_scale_bit(acc, half, odd, (uint8_t)(t & 4u));
+#endif
+#if CFQL_D > 3
+    acc = cfql_scale_bit(acc, half, odd, (uint8_t)(t & 8u));
+#endif
+#if CFQL_D > 4
+    acc = cfql_scale_bit(acc, half, odd, (uint8_t)(t & 16u));
+#endif
+#if CFQL_D > 5
+    acc = cfql_scale_bit(acc, half, odd, (uint8_t)(t & 32u));
+#endif
+    return up ? (uint16_t)(a + acc) : (uint16_t)(a - acc);
 }
 
 /* sum_j phi_j v_j for a cell: the bilinear interpolation equal to FQL's
@@ -315,81 +307,69 @@ uint8_t cfql_cfql_rng_pick(uint16_t *state, uint8_t set)
     }
 }
 
-/* has_last slots for codes from rule j = 0: the rules below the cell's
- * first rule do not fire and get the code of k = 0. */
-static uint8_t cfql_to_slots(uint8_t packed, uint8_t sh)
-{
-    for (; sh != 0u; --sh) {
-        packed = (uint8_t)((uint8_t)(packed << 2) | 1u);
-    }
-    return packed;
-}
-
-/* The action of one firing rule. Greedy: the first maximal action, or with
- * explore (epsilon > 0) one drawn uniformly among tied maxima, because the
- * lowest index would turn every untried rule left whatever side the
- * obstacle is on. Exploring (byte < epsilon): uniform over all 3. */
-static uint8_t cfql_choose_rule(cfql_cfql_t *s, const uint16_t *row, uint8_t explore,
-                                uint8_t byte)
-{
-    uint8_t ties;
-    uint8_t k = cfql_best(row, &ties);
-    if (explore) {
-#if !CFQL_CFQL_RANDOM_TIES
-        ties = 1u;
-#endif
-        if (byte < s->epsilon) {
-            ties = 7u;
-        }
-        /* More than one candidate: draw among them. */
-        if ((ties & (uint8_t)(ties - 1u)) != 0u) {
-            k = cfql_cfql_rng_pick(&s->rng, ties);
-        }
-    }
-    return k;
-}
-
-/* Chooses the firing rules' actions, writes each one's q-value to v[j]
- * and returns the choices as has_last (k + 1 in each slot; a rule that does
- * not fire gets k = 0). Exploration bytes: two per draw, in rule order. */
+/* Chooses the firing rules' actions and writes each one's q-value to
+ * v[j]; returns the choices as codes k + 1 of rule j in bits 2j..2j+1 (a
+ * rule that does not fire gets k = 0). With choice, rule i takes choice[i]
+ * (0..2, anything else 0) and nothing is drawn. Otherwise the greedy
+ * choice is the first maximal action, or with explore (epsilon > 0) and
+ * CFQL_CFQL_RANDOM_TIES one drawn uniformly among tied maxima; a rule
+ * explores (uniform over all 3) when its exploration byte is below
+ * epsilon, two bytes per xorshift16 draw in rule order. One loop serves
+ * act(), act_choice() and greedy(), so the flash holds one copy. */
 static uint8_t cfql_choose(cfql_cfql_t *s, const cfql_cell_t *c, uint8_t explore,
-                           uint16_t v[4])
+                           const uint8_t *choice, uint16_t v[4])
 {
     const uint16_t *q = &s->q[0][0];
     uint16_t r = 0u;
     uint8_t fire = cfql_firing(c);
     uint8_t off = c->off;
+    uint8_t rule = c->rule;
     uint8_t spare = 0u;
     uint8_t packed = 0u;
     uint8_t j;
     for (j = 0; j < 4u; ++j) {
         uint8_t k = 0u;
         if ((fire & 1u) != 0u) {
-            if (explore) {
-                r = (spare == 0u) ? cfql_cfql_rng_next(&s->rng) : (uint16_t)(r >> 8);
-                spare = (uint8_t)(spare ^ 1u);
+            if (choice != NULL) {
+                k = (choice[rule] < 3u) ? choice[rule] : 0u;
+            } else {
+                uint8_t ties;
+                k = cfql_best(q + off, &ties);
+                if (explore) {
+                    r = (spare == 0u) ? cfql_cfql_rng_next(&s->rng) : (uint16_t)(r >> 8);
+                    spare = (uint8_t)(spare ^ 1u);
+#if !CFQL_CFQL_RANDOM_TIES
+                    ties = 1u;
+#endif
+                    if ((uint8_t)r < s->epsilon) {
+                        ties = 7u;
+                    }
+                    /* More than one candidate: draw among them. */
+                    if ((ties & (uint8_t)(ties - 1u)) != 0u) {
+                        k = cfql_cfql_rng_pick(&s->rng, ties);
+                    }
+                }
             }
-            k = cfql_choose_rule(s, q + off, explore, (uint8_t)r);
             v[j] = q[off + k];
         }
         /* Rule j's code lands in bits 2j..2j+1 after the 4 shifts. */
         packed = (uint8_t)((packed >> 2) | (uint8_t)((uint8_t)(k + 1u) << 6));
         fire = (uint8_t)(fire >> 1);
         off = (uint8_t)(off + cfql_next_rule(j));
+        rule = (uint8_t)(rule + (((j & 1u) != 0u) ? 2u : 1u));
     }
-    return cfql_to_slots(packed, c->sh);
+    return packed;
 }
 
-/* The global action of one rule's action k (Fig. 9), or with spin Fig. 8's
- * (the 2 w - v mapping below). */
-static cfql_wheels_t cfql_action(const cfql_cfql_t *s, uint8_t left, uint8_t right)
+/* The wheel pair of the blended non-negative action (Fig. 9), or with spin
+ * Fig. 8's: a wheel a rule stops gets -v phi_j instead of 0, so the blend
+ * is sum(on) - sum(off) = 2 w - v per wheel, FQL's global action. */
+static cfql_wheels_t cfql_spin(const cfql_cfql_t *s, uint8_t left, uint8_t right)
 {
     cfql_wheels_t w;
     w.left = (int16_t)left;
     w.right = (int16_t)right;
 #if CFQL_CFQL_SPIN
-    /* With spin, a wheel a rule stops gets -v phi_j instead of 0 (Fig. 8):
-     * the blend is then sum(on) - sum(off) = 2 w - v, FQL's global action. */
     if ((s->speed & 0x80u) != 0u) {
         int16_t speed = (int16_t)(s->speed & 0x7Fu);
         w.left = (int16_t)(w.left + w.left - speed);
@@ -401,16 +381,16 @@ static cfql_wheels_t cfql_action(const cfql_cfql_t *s, uint8_t left, uint8_t rig
     return w;
 }
 
-/* The global action of a cell for has_last codes: rule j contributes
- * v phi_j to the left wheel unless it turns left (0, v) and to the right
- * wheel unless it turns right (v, 0) (Fig. 9). */
+/* The global action of a cell for the codes of cfql_choose(): rule j
+ * contributes v phi_j to the left wheel unless it turns left (0, v) and to
+ * the right wheel unless it turns right (v, 0) (Fig. 9); with spin, Fig.
+ * 8's actions through w' = 2 w - v. */
 static cfql_wheels_t cfql_wheels(const cfql_cfql_t *s, const cfql_cell_t *c, uint8_t packed)
 {
     uint16_t part[4];
     uint8_t left = 0u;
     uint8_t right = 0u;
     uint8_t j;
-    packed = cfql_from_slots(packed, c->sh);
     cfql_split4((uint8_t)(s->speed & 0x7Fu), c, part);
     for (j = 0; j < 4u; ++j) {
         uint8_t code = (uint8_t)(packed & 3u);
@@ -424,92 +404,74 @@ static cfql_wheels_t cfql_wheels(const cfql_cfql_t *s, const cfql_cell_t *c, uin
         }
         packed = (uint8_t)(packed >> 2);
     }
-    return cfql_action(s, left, right);
+    return cfql_spin(s, left, right);
 }
 
-/* Remembers the choices and Q(x, A) for learn(); returns A(x). */
-static cfql_wheels_t cfql_commit(cfql_cfql_t *s, const cfql_cell_t *c, uint8_t packed,
-                                 const uint16_t v[4])
+/* act() (choice NULL, explore = epsilon > 0) or act_choice() (choice, no
+ * draw) at the positions of x: remembers x, the choices and Q(x, A) for
+ * learn(), returns A(x). */
+static cfql_wheels_t cfql_act_at(cfql_cfql_t *s, uint8_t pos0, uint8_t pos1,
+                                 const uint8_t *choice)
 {
-    s->has_last = packed;
-    /* Q(x, A) = sum_i phi_i q[i][k_i], kept for learn() as in FQL. */
-    s->last_q = cfql_bilinear(v, c);
-    return cfql_wheels(s, c, packed);
-}
-
-/* act() at the positions of x. */
-static cfql_wheels_t cfql_act_at(cfql_cfql_t *s, uint8_t pos0, uint8_t pos1)
-{
-    uint8_t explore = (uint8_t)(s->epsilon != 0u);
+    cfql_cell_t c;
+    uint16_t v[4];
+    uint8_t packed;
+    uint8_t slots;
+    uint8_t sh;
     s->last_pos[0] = pos0;
     s->last_pos[1] = pos1;
-    if (cfql_one_rule(pos0, pos1)) {
+    cfql_cell(&c, pos0, pos1);
+    if ((choice == NULL) && ((uint8_t)(c.t0 | c.t1) == 0u)) {
         /* One rule fires with phi = 1 (an input on a flat part of its sets,
-         * most steps): its action is A, its q-value Q(x, A); no lerp. */
-        const uint16_t *row = &s->q[0][0] + cfql_row_offset(pos0, pos1);
-        uint8_t byte = explore ? (uint8_t)cfql_cfql_rng_next(&s->rng) : 0u;
-        uint8_t k = cfql_choose_rule(s, row, explore, byte);
-        uint8_t slot = cfql_one_slot(pos0, pos1);
-        uint8_t packed = k;
+         * most steps): its action is A, its q-value Q(x, A); no lerp. The
+         * same draws and choice as cfql_choose() for one firing rule. */
+        const uint16_t *row = &s->q[0][0] + c.off;
+        uint8_t ties;
+        uint8_t k = cfql_best(row, &ties);
         uint8_t speed = (uint8_t)(s->speed & 0x7Fu);
+        if (s->epsilon != 0u) {
+#if !CFQL_CFQL_RANDOM_TIES
+            ties = 1u;
+#endif
+            if ((uint8_t)cfql_cfql_rng_next(&s->rng) < s->epsilon) {
+                ties = 7u;
+            }
+            if ((ties & (uint8_t)(ties - 1u)) != 0u) {
+                k = cfql_cfql_rng_pick(&s->rng, ties);
+            }
+        }
         s->last_q = row[k];
         /* Every slot holds k + 1 = 1 (k = 0) but the rule's, k + 1. */
-        for (; slot != 0u; --slot) {
+        packed = k;
+        for (sh = c.sh; sh != 0u; --sh) {
             packed = (uint8_t)(packed << 2);
         }
         s->has_last = (uint8_t)(0x55u + packed);
-        return cfql_action(s, (k != (uint8_t)CFQL_ACTION_LEFT) ? speed : 0u,
-                           (k != (uint8_t)CFQL_ACTION_RIGHT) ? speed : 0u);
+        return cfql_spin(s, (k != (uint8_t)CFQL_ACTION_LEFT) ? speed : 0u,
+                         (k != (uint8_t)CFQL_ACTION_RIGHT) ? speed : 0u);
     }
-    {
-        cfql_cell_t c;
-        uint16_t v[4];
-        cfql_cell(&c, pos0, pos1);
-        return cfql_commit(s, &c, cfql_choose(s, &c, explore, v), v);
+    packed = cfql_choose(s, &c, (uint8_t)((choice == NULL) && (s->epsilon != 0u)), choice, v);
+    /* has_last numbers slots from the far/medium cell: the rules below the
+     * cell's first rule do not fire and get the code of k = 0. */
+    slots = packed;
+    for (sh = c.sh; sh != 0u; --sh) {
+        slots = (uint8_t)((uint8_t)(slots << 2) | 1u);
     }
+    s->has_last = slots;
+    /* Q(x, A) = sum_i phi_i q[i][k_i], kept for learn() as in FQL. */
+    s->last_q = cfql_bilinear(v, &c);
+    return cfql_wheels(s, &c, packed);
 }
 
 cfql_wheels_t cfql_cfql_act(cfql_cfql_t *s, uint16_t ir0, uint16_t ir1)
 {
-    return cfql_act_at(s, cfql_cfql_position(ir0), cfql_cfql_position(ir1));
+    return cfql_act_at(s, cfql_cfql_position(ir0), cfql_cfql_position(ir1), NULL);
 }
 
 cfql_wheels_t cfql_cfql_act_choice(cfql_cfql_t *s, uint16_t ir0, uint16_t ir1,
                                    const uint8_t choice[CFQL_RULES])
 {
-    cfql_cell_t c;
-    uint16_t v[4];
-    uint8_t packed = 0u;
-    uint8_t fire;
-    uint8_t off;
-    uint8_t rule;
-    uint8_t j;
-    s->last_pos[0] = cfql_cfql_position(ir0);
-    s->last_pos[1] = cfql_cfql_position(ir1);
-    cfql_cell(&c, s->last_pos[0], s->last_pos[1]);
-    fire = cfql_firing(&c);
-    off = c.off;
-    /* Rule index (Table 1, 3 seg0 + seg1) of the cell's first rule, by
-     * additions: off / 3 would be a division. */
-    rule = (s->last_pos[0] >= CFQL_ONE) ? 3u : 0u;
-    if (s->last_pos[0] >= (uint8_t)(CFQL_ONE + CFQL_ONE)) {
-        rule = 6u;
-    }
-    if (s->last_pos[1] >= CFQL_ONE) {
-        rule = (uint8_t)(rule + ((s->last_pos[1] >= (uint8_t)(CFQL_ONE + CFQL_ONE)) ? 2u : 1u));
-    }
-    for (j = 0; j < 4u; ++j) {
-        uint8_t k = 0u;
-        if ((fire & 1u) != 0u) {
-            k = (choice[rule] < 3u) ? choice[rule] : 0u;
-            v[j] = (&s->q[0][0])[off + k];
-        }
-        packed = (uint8_t)((packed >> 2) | (uint8_t)((uint8_t)(k + 1u) << 6));
-        fire = (uint8_t)(fire >> 1);
-        off = (uint8_t)(off + cfql_next_rule(j));
-        rule = (uint8_t)(rule + (((j & 1u) != 0u) ? 2u : 1u));
-    }
-    return cfql_commit(s, &c, cfql_to_slots(packed, c.sh), v);
+    return cfql_act_at(s, cfql_cfql_position(ir0), cfql_cfql_position(ir1), choice);
 }
 
 cfql_wheels_t cfql_cfql_greedy(const cfql_cfql_t *s, uint16_t ir0, uint16_t ir1)
@@ -519,7 +481,7 @@ cfql_wheels_t cfql_cfql_greedy(const cfql_cfql_t *s, uint16_t ir0, uint16_t ir1)
     cfql_cell(&c, cfql_cfql_position(ir0), cfql_cfql_position(ir1));
     /* Without exploration the choice never touches the PRNG (ties go to
      * the lowest index), so the cast is safe. */
-    return cfql_wheels(s, &c, cfql_choose((cfql_cfql_t *)s, &c, 0u, v));
+    return cfql_wheels(s, &c, cfql_choose((cfql_cfql_t *)s, &c, 0u, NULL, v));
 }
 
 /* V(x) = sum_i phi_i max_k q[i][k] at the positions of x. */
@@ -532,14 +494,14 @@ static uint16_t cfql_value_at(const cfql_cfql_t *s, uint8_t pos0, uint8_t pos1)
     uint8_t fire;
     uint8_t off;
     uint8_t j;
-    if (cfql_one_rule(pos0, pos1)) {
-        /* One rule with phi = 1: its row maximum. */
-        q += cfql_row_offset(pos0, pos1);
+    cfql_cell(&c, pos0, pos1);
+    off = c.off;
+    if ((uint8_t)(c.t0 | c.t1) == 0u) {
+        /* One rule with phi = 1: its row maximum, no lerp. */
+        q += off;
         return q[cfql_best(q, &ties)];
     }
-    cfql_cell(&c, pos0, pos1);
     fire = cfql_firing(&c);
-    off = c.off;
     for (j = 0; j < 4u; ++j) {
         if ((fire & 1u) != 0u) {
             v[j] = q[off + cfql_best(q + off, &ties)];
@@ -580,39 +542,18 @@ static uint16_t cfql_shr(uint16_t x, uint8_t n)
     return x;
 }
 
-/* q[i][k_i] += beta e phi_i(x) over the cell of the remembered x: the 4
- * shares of beta |e| (they sum to it exactly), of which only the firing
- * rules' can be non-zero. */
-static void cfql_update_cell(cfql_cfql_t *s, uint8_t packed, uint16_t magnitude,
-                             uint8_t increase)
+/* learn() at the positions of x'. */
+static void cfql_learn_at(cfql_cfql_t *s, uint8_t reward, uint8_t pos0, uint8_t pos1)
 {
     uint16_t *q = &s->q[0][0];
     cfql_cell_t c;
     uint16_t part[4];
-    uint8_t off;
-    uint8_t n;
-    cfql_cell(&c, s->last_pos[0], s->last_pos[1]);
-    cfql_split4(magnitude, &c, part);
-    packed = cfql_from_slots(packed, c.sh);
-    off = c.off;
-    for (n = 0; n < 4u; ++n) {
-        if (part[n] != 0u) {
-            cfql_saturate(q + (uint8_t)(off + (uint8_t)((packed & 3u) - 1u)), part[n], increase);
-        }
-        packed = (uint8_t)(packed >> 2);
-        off = (uint8_t)(off + cfql_next_rule(n));
-    }
-}
-
-/* learn() at the positions of x'. */
-static void cfql_learn_at(cfql_cfql_t *s, uint8_t reward, uint8_t pos0, uint8_t pos1)
-{
     uint16_t target;
     uint16_t magnitude;
     uint8_t increase;
     uint8_t packed = s->has_last;
-    uint8_t last0 = s->last_pos[0];
-    uint8_t last1 = s->last_pos[1];
+    uint8_t off;
+    uint8_t n;
     s->has_last = 0u;
     /* Every 2-bit slot of a remembered act() is 1..3; anything else (e.g. a
      * caller wrote has_last = 1) is treated as nothing remembered. */
@@ -637,18 +578,28 @@ static void cfql_learn_at(cfql_cfql_t *s, uint8_t reward, uint8_t pos0, uint8_t 
     increase = (uint8_t)(target >= s->last_q);
     magnitude = increase ? (uint16_t)(target - s->last_q) : (uint16_t)(s->last_q - target);
     magnitude = cfql_shr(magnitude, (uint8_t)(s->shifts & 15u));
-    if (cfql_one_rule(last0, last1)) {
+    /* q[i][k_i] += beta e phi_i(x) over the cell of the remembered x: the 4
+     * shares of beta |e| (they sum to it exactly), of which only the firing
+     * rules' can be non-zero. */
+    cfql_cell(&c, s->last_pos[0], s->last_pos[1]);
+    /* has_last slots -> codes from the cell's rule j = 0. */
+    for (n = c.sh; n != 0u; --n) {
+        packed = (uint8_t)(packed >> 2);
+    }
+    off = c.off;
+    if ((uint8_t)(c.t0 | c.t1) == 0u) {
         /* One rule fired in x (phi = 1): it takes all of beta |e|. */
-        uint8_t slot = cfql_one_slot(last0, last1);
-        for (; slot != 0u; --slot) {
-            packed = (uint8_t)(packed >> 2);
-        }
-        cfql_saturate(&s->q[0][0] + (uint8_t)(cfql_row_offset(last0, last1) +
-                                              (uint8_t)((packed & 3u) - 1u)),
-                      magnitude, increase);
+        cfql_saturate(q + (uint8_t)(off + (uint8_t)((packed & 3u) - 1u)), magnitude, increase);
         return;
     }
-    cfql_update_cell(s, packed, magnitude, increase);
+    cfql_split4(magnitude, &c, part);
+    for (n = 0; n < 4u; ++n) {
+        if (part[n] != 0u) {
+            cfql_saturate(q + (uint8_t)(off + (uint8_t)((packed & 3u) - 1u)), part[n], increase);
+        }
+        packed = (uint8_t)(packed >> 2);
+        off = (uint8_t)(off + cfql_next_rule(n));
+    }
 }
 
 void cfql_cfql_learn(cfql_cfql_t *s, uint8_t reward, uint16_t ir0, uint16_t ir1)
@@ -662,5 +613,5 @@ cfql_wheels_t cfql_cfql_step(cfql_cfql_t *s, uint8_t reward, uint16_t ir0, uint1
     uint8_t pos1 = cfql_cfql_position(ir1);
     /* x' of the update is x of the next action: one fuzzification. */
     cfql_learn_at(s, reward, pos0, pos1);
-    return cfql_act_at(s, pos0, pos1);
+    return cfql_act_at(s, pos0, pos1, NULL);
 }
