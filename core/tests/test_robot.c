@@ -489,6 +489,62 @@ BATCH_TEST(test_batch_cfql, cfql_robot_cfql_t, cfql_robot_cfql_params_t,
            cfql_robot_cfql_default_params,
            cfql_robot_cfql_init, cfql_robot_cfql_step, cfql_robot_cfql_step_batch)
 
+/* Stuck watch above the arbiter: in navigation a robot whose light readings
+ * do not change while it drives gets a 48-step wander pivot that suppresses
+ * avoid and seek (never stop); the learning modes never get one. The
+ * pinned-robot case of the escape reflex: both IR > 200 for 4 steps pivots
+ * the CFQL robot away with non-negative wheels, and its learner makes no
+ * update across the escape. */
+static void test_unstick_and_escape(void)
+{
+    cfql_robot_cfql_params_t pc = cfql_robot_cfql_default_params();
+    cfql_robot_cfql_t rc;
+    cfql_sensors_t seen = sensors(150, 0, 120, 118);  /* Avoid active, one IR. */
+    cfql_sensors_t stop = sensors(0, 0, 400, 400);
+    cfql_sensors_t pinned = sensors(210, 900, 0, 0);
+    cfql_wheels_t w;
+    unsigned t, pivots = 0;
+    uint8_t b;
+    CHECK(cfql_robot_cfql_init(&rc, &pc) == CFQL_OK);
+    for (t = 0; t < 3u * 64u + 47u; t++) {
+        b = cfql_robot_cfql_step(&rc, &seen, &w);
+        if (t >= 3u * 64u - 1u) {
+            CHECK(b == CFQL_BEHAVIOUR_WANDER);
+            CHECK((w.left == 0 && w.right == 80) || (w.left == 80 && w.right == 0));
+            pivots++;
+        } else {
+            CHECK(b == CFQL_BEHAVIOUR_AVOID);
+        }
+    }
+    CHECK(pivots == 48u);
+    /* Stop is never overridden, and it resets the watch. */
+    CHECK(cfql_robot_cfql_init(&rc, &pc) == CFQL_OK);
+    for (t = 0; t < 1000u; t++) {
+        CHECK(cfql_robot_cfql_step(&rc, &stop, &w) == CFQL_BEHAVIOUR_STOP);
+    }
+    /* Avoid mode: the OA layer drives at every step. */
+    pc.mode = CFQL_MODE_AVOID;
+    CHECK(cfql_robot_cfql_init(&rc, &pc) == CFQL_OK);
+    for (t = 0; t < 1000u; t++) {
+        CHECK(cfql_robot_cfql_step(&rc, &seen, &w) == CFQL_BEHAVIOUR_AVOID);
+    }
+    /* Escape reflex: the 4th pinned step starts a left pivot (right IR
+     * higher) of 64 steps; the learner remembers nothing meanwhile. */
+    CHECK(cfql_robot_cfql_init(&rc, &pc) == CFQL_OK);
+    for (t = 0; t < 3u; t++) {
+        CHECK(cfql_robot_cfql_step(&rc, &pinned, &w) == CFQL_BEHAVIOUR_AVOID);
+        CHECK(rc.avoid.has_last != 0u);
+    }
+    for (t = 0; t < 64u; t++) {
+        CHECK(cfql_robot_cfql_step(&rc, &pinned, &w) == CFQL_BEHAVIOUR_AVOID);
+        CHECK(w.left == 0 && w.right == 80);
+        CHECK(rc.avoid.has_last == 0u);
+        CHECK(t == 0u ? 1 : (rc.last_learned & CFQL_LEARNED_AVOID) == 0u);
+    }
+    CHECK(cfql_robot_cfql_step(&rc, &pinned, &w) == CFQL_BEHAVIOUR_AVOID);
+    CHECK(rc.avoid.has_last != 0u);
+}
+
 int main(void)
 {
     test_params();
@@ -503,6 +559,7 @@ int main(void)
     test_batch_ql();
     test_batch_fql();
     test_batch_cfql();
+    test_unstick_and_escape();
     if (failures) {
         fprintf(stderr, "test_robot: %d failure(s)\n", failures);
         return EXIT_FAILURE;
