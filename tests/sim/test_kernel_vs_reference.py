@@ -88,3 +88,34 @@ def test_normals_are_standard_normal() -> None:
         exact = nd.inv_cdf((float(w) + 0.5) / 2**32)
         assert abs(z - exact) <= 1.2e-9 * max(1.0, abs(exact))
         assert z == normal(int(w))
+
+
+@pytest.mark.parametrize("noisy", [False, True])
+def test_fast_turns_match_reference(reference_arena, noisy: bool) -> None:
+    # A short axle makes half-turns of up to 0.26 rad per step, beyond the kernel's Taylor
+    # series (|h| < 0.1), so its sin/cos path is checked too.
+    from dataclasses import replace
+
+    base = SimParams() if noisy else SimParams.noiseless()
+    params = replace(base, axle_length_m=0.01)
+    rng = np.random.default_rng(4)
+    n = 400
+    poses = free_poses(reference_arena, n, rng, near=0.02)
+    world = World(reference_arena, n, params, rng=np.random.default_rng(6))
+    world.reset(poses)
+    ref = Reference(reference_arena, params)
+    ref_poses = [tuple(p) for p in world.poses]
+    big = 0
+    for _ in range(15):
+        wheels = rng.integers(-100, 101, size=(n, 2)).astype(np.int16)
+        collided = world.step(wheels)
+        words = world._slip.buf[world._slip.pos - 1] if noisy else [None] * n
+        out = [ref.step(p, tuple(w), None if wd is None else tuple(int(x) for x in wd))
+               for p, w, wd in zip(ref_poses, wheels, words, strict=True)]
+        ref_poses = [o[0] for o in out]
+        np.testing.assert_array_equal(collided, [o[1] for o in out])
+        # Same operations in the same order: the poses are equal, not just close.
+        np.testing.assert_array_equal(world.poses, np.array(ref_poses))
+        omega = params.wheel_radius_m * (wheels[:, 1] - wheels[:, 0]) * params.speed_unit_rad_s
+        big += int((np.abs(omega / params.axle_length_m * params.dt_s / 2) >= 0.1).sum())
+    assert big > 100  # Many steps took the large-turn path.

@@ -65,6 +65,20 @@ static inline void share(int32_t n, int t, int nt, int32_t *lo, int32_t *hi)
 #define CFQL_SIM_CLONES
 #endif
 
+/* a where mask is all ones, b where it is zero: a select done with bit
+ * operations, which the compiler keeps free of branches and vectorises. */
+static inline double select_bits(uint64_t mask, double a, double b)
+{
+    union {
+        double d;
+        uint64_t u;
+    } ua, ub, r;
+    ua.d = a;
+    ub.d = b;
+    r.u = (ua.u & mask) | (ub.u & ~mask);
+    return r.d;
+}
+
 /* The grid cell of a robot centre; centres outside the arena use the
  * nearest border cell, whose lists reach outwards far enough. Clamping
  * before the conversion gives the cell that clamping the index would. */
@@ -424,20 +438,6 @@ CFQL_SIM_CLONES static void light_geometry(const cfql_sim_scene_t *s, int32_t m,
     }
 }
 
-/* a where mask is all ones, b where it is zero: a select done with bit
- * operations, which the compiler keeps free of branches and vectorises. */
-static inline double select_bits(uint64_t mask, double a, double b)
-{
-    union {
-        double d;
-        uint64_t u;
-    } ua, ub, r;
-    ua.d = a;
-    ub.d = b;
-    r.u = (ua.u & mask) | (ub.u & ~mask);
-    return r.d;
-}
-
 CFQL_SIM_CLONES static void light_irradiance(const cfql_sim_scene_t *s, int32_t n,
                                              const light_block_t *restrict lb,
                                              double *restrict e)
@@ -647,6 +647,66 @@ static inline void kinematics_one(const cfql_sim_scene_t *s, const double *p, co
 /* Steps robots [lo, hi) block by block: the unobstructed moves of the whole
  * block first (independent arithmetic the processor overlaps), then the
  * collision tests and heading updates. */
+/* The unobstructed moves of m robots (as kinematics_one) in one loop that
+ * the compiler vectorises: integer clamps, the slip factors (1 without
+ * slip, which leaves a wheel speed unchanged), the Taylor half-turn and the
+ * heading wrap done with selects. Robots whose half-turn is 0.1 rad or more
+ * (never with the default speed limit) are redone by kinematics_one. */
+CFQL_SIM_CLONES static void kinematics_block(const cfql_sim_scene_t *s, int32_t m,
+                                             const double *restrict pose,
+                                             const double *restrict cs,
+                                             const int16_t *restrict w,
+                                             const uint32_t *restrict slip,
+                                             double *restrict q, double *restrict dth)
+{
+    const int32_t lim = s->speed_limit;
+    const double unit = s->speed_unit, sn = s->slip_noise, rw = s->wheel_radius;
+    const double axle = s->axle, dt = s->dt, two_pi = 2.0 * M_PI;
+    double fl[CFQL_SIM_BLOCK], fr[CFQL_SIM_BLOCK];
+    if (slip != NULL) {
+        for (int32_t i = 0; i < m; i++) {
+            /* unit_from_bits, with (double)b through a signed conversion. */
+            double bl = (double)(int32_t)(slip[2 * i] ^ 0x80000000u) + 2147483648.0;
+            double br = (double)(int32_t)(slip[2 * i + 1] ^ 0x80000000u) + 2147483648.0;
+            fl[i] = 1.0 + sn * (2.0 * ((bl + 0.5) * (1.0 / 4294967296.0)) - 1.0);
+            fr[i] = 1.0 + sn * (2.0 * ((br + 0.5) * (1.0 / 4294967296.0)) - 1.0);
+        }
+    } else {
+        for (int32_t i = 0; i < m; i++) fl[i] = fr[i] = 1.0;
+    }
+    for (int32_t i = 0; i < m; i++) {
+        int32_t cl = w[2 * i], cr = w[2 * i + 1];
+        cl = cl > lim ? lim : cl;
+        cl = cl < -lim ? -lim : cl;
+        cr = cr > lim ? lim : cr;
+        cr = cr < -lim ? -lim : cr;
+        double wl = (double)cl * unit * fl[i];
+        double wr = (double)cr * unit * fr[i];
+        double v = rw * (wl + wr) * 0.5;
+        double om = rw * (wr - wl) / axle;
+        double dt_th = om * dt;
+        double h = 0.5 * dt_th;
+        double h2 = h * h;
+        double sinc = 1.0 - h2 * (1.0 / 6.0) * (1.0 - h2 * (1.0 / 20.0) * (1.0 - h2 * (1.0 / 42.0)
+                      * (1.0 - h2 * (1.0 / 72.0))));
+        double ch = 1.0 - h2 * 0.5 * (1.0 - h2 * (1.0 / 12.0) * (1.0 - h2 * (1.0 / 30.0)
+                    * (1.0 - h2 * (1.0 / 56.0))));
+        double shh = h * sinc;
+        double c = cs[2 * i], snt = cs[2 * i + 1];
+        double cm = c * ch - snt * shh;
+        double sm = snt * ch + c * shh;
+        double chord = v * dt * sinc;
+        q[3 * i] = pose[3 * i] + chord * cm;
+        q[3 * i + 1] = pose[3 * i + 1] + chord * sm;
+        double nth = pose[3 * i + 2] + dt_th;
+        double up = nth + two_pi, down = nth - two_pi;
+        uint64_t over = (uint64_t)0 - (uint64_t)(nth > M_PI);
+        uint64_t under = (uint64_t)0 - (uint64_t)(nth <= -M_PI);
+        q[3 * i + 2] = select_bits(over, down, select_bits(under, up, nth));
+        dth[i] = dt_th;
+    }
+}
+
 static void step_range(const cfql_sim_scene_t *s, int32_t lo, int32_t hi, double *pose,
                        double *cs, const int16_t *wheels, const uint32_t *slip,
                        uint8_t *collided, int64_t *collisions)
@@ -654,10 +714,14 @@ static void step_range(const cfql_sim_scene_t *s, int32_t lo, int32_t hi, double
     double q[3 * CFQL_SIM_BLOCK], dth[CFQL_SIM_BLOCK];
     for (int32_t b = lo; b < hi; b += CFQL_SIM_BLOCK) {
         int32_t m = hi - b < CFQL_SIM_BLOCK ? hi - b : CFQL_SIM_BLOCK;
+        kinematics_block(s, m, pose + 3 * b, cs + 2 * b, wheels + 2 * b,
+                         slip != NULL ? slip + 2 * b : NULL, q, dth);
         for (int32_t i = 0; i < m; i++) {
-            int32_t r = b + i;
-            kinematics_one(s, pose + 3 * r, cs + 2 * r, wheels + 2 * r,
-                           slip != NULL ? slip + 2 * r : NULL, q + 3 * i, dth + i);
+            if (fabs(0.5 * dth[i]) >= 0.1) {
+                int32_t r = b + i;
+                kinematics_one(s, pose + 3 * r, cs + 2 * r, wheels + 2 * r,
+                               slip != NULL ? slip + 2 * r : NULL, q + 3 * i, dth + i);
+            }
         }
         for (int32_t i = 0; i < m; i++) {
             int32_t r = b + i;
