@@ -42,7 +42,10 @@ MATRIX: list[list[dict[str, int]]] = [
     ],
     # Random tie-breaking rides with the fixed point (both only change CFQL's arithmetic
     # paths), so the matrix stays at 48 builds.
-    [{"CFQL_Q_SHIFT": 10, "CFQL_CFQL_RANDOM_TIES": 0}, {"CFQL_Q_SHIFT": 6, "CFQL_CFQL_RANDOM_TIES": 1}],
+    [
+        {"CFQL_Q_SHIFT": 10, "CFQL_CFQL_RANDOM_TIES": 0},
+        {"CFQL_Q_SHIFT": 6, "CFQL_CFQL_RANDOM_TIES": 1},
+    ],
     [{"CFQL_CFQL_SPIN": v} for v in (1, 0)],
     [
         {"CFQL_IR_FAR_THRESHOLD": 100, "CFQL_LIGHT_NEAR_THRESHOLD": 300},

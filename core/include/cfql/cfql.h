@@ -19,7 +19,8 @@
  * - Only the (at most) 4 firing rules of the active cell are evaluated.
  *   Q(x, A) and V(x) are bilinear interpolations (a lerp of two lerps) of
  *   the 4 rules' q-values, which equals sum_i phi_i q_i of FQL; each lerp
- *   multiplies by a degree with a shift-add loop over its bits.
+ *   multiplies by a degree with a shift-add over its CFQL_CFQL_DEGREE_BITS
+ *   bits, unrolled at compile time.
  * - The TD error is kept as (magnitude, sign); the update splits
  *   |e| >> alpha_shift into the 4 products |e| phi_i with the same
  *   shift-add, and every q-value saturates at 0 and UINT16_MAX.
