@@ -498,6 +498,41 @@ static inline int32_t measure_ir(const cfql_sim_scene_t *s, const double *p, con
     return k;
 }
 
+/* The IR distances of m robots with one ray per sensor: the ray of every
+ * sensor is set up first and the rays whose list is not empty are listed
+ * (without branches), then only those are cast; the others see nothing. */
+static void ir_single_rays(const cfql_sim_scene_t *s, int32_t m, const double *pose,
+                           const double *cs, double range, int32_t *cell, double *dist)
+{
+    double ox[2 * CFQL_SIM_BLOCK], oy[2 * CFQL_SIM_BLOCK];
+    double ux[2 * CFQL_SIM_BLOCK], uy[2 * CFQL_SIM_BLOCK];
+    int32_t list[2 * CFQL_SIM_BLOCK], todo[2 * CFQL_SIM_BLOCK], nt = 0;
+    for (int32_t i = 0; i < m; i++) {
+        double x = pose[3 * i], y = pose[3 * i + 1], c = cs[2 * i], sn = cs[2 * i + 1];
+        int32_t k = cell_of(s, x, y);
+        cell[i] = k;
+        for (int32_t side = 0; side < 2; side++) {
+            const double *dir = s->ir_dir + 2 * side;
+            int32_t j = 2 * i + side;
+            double u = c * dir[0] - sn * dir[1];
+            double v = sn * dir[0] + c * dir[1];
+            int32_t l = 8 * k + octant(u, v);
+            ux[j] = u;
+            uy[j] = v;
+            ox[j] = x + s->radius * u;
+            oy[j] = y + s->radius * v;
+            list[j] = l;
+            dist[j] = range;
+            todo[nt] = j;
+            nt += s->ray_start[l] != s->ray_start[l + 1];
+        }
+    }
+    for (int32_t t = 0; t < nt; t++) {
+        int32_t j = todo[t];
+        dist[j] = ray_cast(s, list[j], ox[j], oy[j], ux[j], uy[j], range);
+    }
+}
+
 /* Senses robots [lo, hi) block by block, in passes over the block: the
  * geometry of every robot first, then the deviates of the light words, then
  * the lookups and ADC conversions. The robots of a pass are independent, so
@@ -513,12 +548,28 @@ static void sense_range(const cfql_sim_scene_t *s, int32_t lo, int32_t hi, const
     int noisy = noise != NULL;
     for (int32_t b = lo; b < hi; b += CFQL_SIM_BLOCK) {
         int32_t m = hi - b < CFQL_SIM_BLOCK ? hi - b : CFQL_SIM_BLOCK;
-        for (int32_t i = 0; i < m; i++)
-            cell[i] = measure_ir(s, pose + 3 * (b + i), cs + 2 * (b + i), range, dist + 2 * i);
+        if (s->ir_rays == 1) {
+            ir_single_rays(s, m, pose + 3 * b, cs + 2 * b, range, cell, dist);
+        } else {
+            for (int32_t i = 0; i < m; i++)
+                cell[i] = measure_ir(s, pose + 3 * (b + i), cs + 2 * (b + i), range, dist + 2 * i);
+        }
         light_geometry(s, m, pose + 3 * b, cs + 2 * b, &lb);
-        for (int32_t j = 0; j < 2 * m; j++)
-            lb.lit[j] = lb.ndotl[j] > 0.0
-                        && !occluded(s, cell[j >> 1], lb.px[j], lb.py[j], lb.d2[j]);
+        /* A sensor facing the light is lit unless an obstacle of its cell's
+         * shadow list occludes it: the sensors that need the test are listed
+         * first (without branches), then tested. */
+        int32_t todo[2 * CFQL_SIM_BLOCK], nt = 0;
+        for (int32_t j = 0; j < 2 * m; j++) {
+            int32_t k = cell[j >> 1];
+            int64_t facing = lb.ndotl[j] > 0.0;
+            lb.lit[j] = facing;
+            todo[nt] = j;
+            nt += (int32_t)(facing & (s->occ_start[k] != s->occ_start[k + 1]));
+        }
+        for (int32_t t = 0; t < nt; t++) {
+            int32_t j = todo[t];
+            lb.lit[j] = !occluded(s, cell[j >> 1], lb.px[j], lb.py[j], lb.d2[j]);
+        }
         light_irradiance(s, 2 * m, &lb, irr);
         if (noisy) light_normals(m, noise + 4 * b, zl);
         for (int32_t j = 0; j < 2 * m; j++) {
@@ -723,19 +774,32 @@ static void step_range(const cfql_sim_scene_t *s, int32_t lo, int32_t hi, double
                                slip != NULL ? slip + 2 * r : NULL, q + 3 * i, dth + i);
             }
         }
+        /* Kinematic mode: a move into a wall or obstacle is not applied as it
+         * is (the robot slides along the wall, as a Webots robot pushed against
+         * it does), and it is a collision event either way. Only moves ending
+         * in a cell with a non-empty collision list can overlap anything: those
+         * are listed first (without branches), then tested. */
+        uint8_t hit[CFQL_SIM_BLOCK];
+        int32_t todo[CFQL_SIM_BLOCK], nt = 0;
+        for (int32_t i = 0; i < m; i++) {
+            int32_t k = cell_of(s, q[3 * i], q[3 * i + 1]);
+            hit[i] = 0;
+            todo[nt] = i;
+            nt += s->col_start[k] != s->col_start[k + 1];
+        }
+        for (int32_t t = 0; t < nt; t++) {
+            int32_t i = todo[t];
+            hit[i] = (uint8_t)body_overlaps(s, q[3 * i], q[3 * i + 1]);
+        }
         for (int32_t i = 0; i < m; i++) {
             int32_t r = b + i;
             double *p = pose + 3 * r;
             double nx = q[3 * i], ny = q[3 * i + 1];
-            /* Kinematic mode: a move into a wall or obstacle is not applied as it
-             * is (the robot slides along the wall, as a Webots robot pushed
-             * against it does), and it is a collision event either way. */
-            if (body_overlaps(s, nx, ny)) {
-                collided[r] = 1;
+            collided[r] = hit[i];
+            if (hit[i]) {
                 collisions[r] += 1;
                 slide(s, p, nx, ny);
             } else {
-                collided[r] = 0;
                 p[0] = nx;
                 p[1] = ny;
             }
