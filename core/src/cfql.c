@@ -254,7 +254,7 @@ static void cfql_split4(uint16_t x, const cfql_cell_t *c, uint16_t part[4])
 
 /* One pass over a row: its first maximal action, and in *ties the set of
  * actions (bit k for action k) that reach the maximum. */
-static uint8_t cfql_best(const uint16_t *row, uint8_t *ties)
+CFQL_INLINE uint8_t cfql_best(const uint16_t *row, uint8_t *ties)
 {
     uint8_t k = 0u;
     uint8_t set = 1u;
@@ -388,12 +388,14 @@ static cfql_wheels_t cfql_spin(const cfql_cfql_t *s, uint8_t left, uint8_t right
 static cfql_wheels_t cfql_wheels(const cfql_cfql_t *s, const cfql_cell_t *c, uint8_t packed)
 {
     uint16_t part[4];
+    uint8_t speed = (uint8_t)(s->speed & 0x7Fu);
     uint8_t left = 0u;
     uint8_t right = 0u;
+    uint8_t code;
     uint8_t j;
-    cfql_split4((uint8_t)(s->speed & 0x7Fu), c, part);
+    cfql_split4(speed, c, part);
     for (j = 0; j < 4u; ++j) {
-        uint8_t code = (uint8_t)(packed & 3u);
+        code = (uint8_t)(packed & 3u);
         /* The parts are at most v <= 127 and 0 for rules that do not fire,
          * so the sums stay 8-bit. */
         if (code != (uint8_t)(CFQL_ACTION_LEFT + 1)) {
