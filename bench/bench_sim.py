@@ -2,7 +2,9 @@
 
 One "step" is what a control cycle costs the simulator: ``World.sense()`` (2 IR ray casts,
 2 light sensors with occlusion) plus ``World.step()`` (kinematics + collision test), the
-controller excluded. Figures are medians of several repeats on the reference arena.
+controller excluded. Figures are medians of several repeats on the reference arena. The
+batch is also timed with the fused ``World.step_sense`` call and with several rays per IR
+sensor (``--rays``, Webots ``numberOfRays``).
 
 When the optional ``ir-sim`` package is installed (``pip install ir-sim``, extra
 ``bench``), the same run also times IR-SIM on the equivalent scene: the same walls and
@@ -11,7 +13,8 @@ obstacles, one differential-drive robot of the same radius, a 2-beam 2D lidar
 
 Usage::
 
-    python bench/bench_sim.py [--arena arenas/reference.toml] [--repeats 7] [--json OUT]
+    python bench/bench_sim.py [--arena arenas/reference.toml] [--repeats 7] [--rays 1 3 5]
+                              [--json OUT]
 """
 
 from __future__ import annotations
@@ -24,6 +27,7 @@ import statistics
 import sys
 import tempfile
 import time
+from dataclasses import replace
 from typing import Any
 
 # NumPy's OpenBLAS threads spin on a core after any BLAS call; keep them off the
@@ -64,8 +68,9 @@ def bench_single(arena: Any, params: SimParams, steps: int, repeats: int) -> flo
 
 
 def bench_batch(arena: Any, params: SimParams, n: int, steps: int, repeats: int,
-                threads: int = 1) -> float:
-    """Median robot-steps/s of a batch of n robots (one sense + one step call per cycle)."""
+                threads: int = 1, fused: bool = False) -> float:
+    """Median robot-steps/s of a batch of n robots (one sense + one step call per cycle, or
+    one ``step_sense`` call with ``fused``)."""
     rng = np.random.default_rng(0)
     world = World(arena, n, params, rng=np.random.default_rng(1), threads=threads)
     world.reset_to_start(rng.integers(len(arena.starts), size=n))
@@ -76,9 +81,13 @@ def bench_batch(arena: Any, params: SimParams, n: int, steps: int, repeats: int,
     rates, cpu_rates = [], []
     for _ in range(repeats):
         t0, c0 = time.perf_counter(), time.process_time()
-        for i in range(steps):
-            world.sense()
-            world.step(cmds[i % 16])
+        if fused:
+            for i in range(steps):
+                world.step_sense(cmds[i % 16])
+        else:
+            for i in range(steps):
+                world.sense()
+                world.step(cmds[i % 16])
         rates.append(n * steps / (time.perf_counter() - t0))
         cpu_rates.append(n * steps / (time.process_time() - c0))
     if threads == 1:
@@ -160,6 +169,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--batch", type=int, default=1024)
     ap.add_argument("--batch-steps", type=int, default=200)
     ap.add_argument("--irsim-steps", type=int, default=400)
+    ap.add_argument("--rays", type=int, nargs="*", default=[1, 3, 5],
+                    help="IR rays per sensor to time the batch with (default 1 3 5)")
     ap.add_argument("--json", help="also write the figures to this JSON file")
     args = ap.parse_args(argv)
     arena = load_arena(args.arena)
@@ -173,6 +184,7 @@ def main(argv: list[str] | None = None) -> int:
     res["single_steps_per_s_noiseless"] = bench_single(arena, clean, args.single_steps,
                                                        args.repeats)
     res["batch_robots"] = args.batch
+    res["load_average_start"] = os.getloadavg()[0] if hasattr(os, "getloadavg") else None
     threads = [1, 2] if lib.cfql_sim_threads() > 1 else [1]
     for t in threads:
         res[f"batch_robot_steps_per_s_threads{t}"] = bench_batch(
@@ -183,12 +195,18 @@ def main(argv: list[str] | None = None) -> int:
             arena, clean, args.batch, args.batch_steps, args.repeats, t)
         if t == 1:
             res["batch_robot_steps_per_cpu_s_noiseless"] = bench_batch.last_cpu_rate  # type: ignore
+    res["batch_robot_steps_per_s_step_sense"] = bench_batch(
+        arena, noisy, args.batch, args.batch_steps, args.repeats, 1, fused=True)
+    # Several rays per IR sensor (Webots numberOfRays), default aperture, noise on, 1 thread.
+    for rays in args.rays:
+        res[f"batch_robot_steps_per_s_ir_rays{rays}"] = bench_batch(
+            arena, replace(noisy, ir_rays=rays), args.batch, args.batch_steps, args.repeats, 1)
     res["load_average"] = os.getloadavg()[0] if hasattr(os, "getloadavg") else None
     res["irsim_steps_per_s"] = bench_irsim(arena, noisy, args.irsim_steps, args.repeats)
 
     print(f"machine: {res['machine']}; Python {res['python']}; OpenMP threads available "
-          f"{res['kernel_threads']}; load average {res['load_average']}; "
-          f"median of {args.repeats} repeats")
+          f"{res['kernel_threads']}; load average {res['load_average_start']} at the start, "
+          f"{res['load_average']} at the end; median of {args.repeats} repeats")
     print(f"single robot (noise on):          {res['single_steps_per_s']:12,.0f} steps/s")
     print(f"single robot (noise off):         {res['single_steps_per_s_noiseless']:12,.0f} "
           "steps/s")
@@ -199,6 +217,12 @@ def main(argv: list[str] | None = None) -> int:
     for key, label in (("", "noise on"), ("_noiseless", "noise off")):
         v = res[f"batch_robot_steps_per_cpu_s{key}"]
         print(f"batch of {args.batch}, 1 thread, {label}: {v:12,.0f} robot-steps per CPU-second")
+    v = res["batch_robot_steps_per_s_step_sense"]
+    print(f"batch of {args.batch}, 1 thread, noise on, step_sense: {v:12,.0f} robot-steps/s")
+    for rays in args.rays:
+        v = res[f"batch_robot_steps_per_s_ir_rays{rays}"]
+        print(f"batch of {args.batch}, 1 thread, noise on, {rays} IR ray(s): "
+              f"{v:12,.0f} robot-steps/s ({1e9 / v:.1f} ns per robot-step)")
     if res["irsim_steps_per_s"] is None:
         print("IR-SIM: not installed (pip install ir-sim) - no side-by-side figure")
     else:

@@ -452,84 +452,58 @@ CFQL_SIM_CLONES static void light_irradiance(const cfql_sim_scene_t *s, int32_t 
     }
 }
 
-/* The distance IR sensor i measures: one ray along its axis, or with several
- * rays (Webots numberOfRays) the weighted average sum_j w_j d_j of the ray
- * distances, a ray that hits nothing counting as the range (Webots
- * DistanceSensor, "generic" and "infra-red" types, white surfaces). All rays
- * start at the sensor, on the rim where its axis leaves the body. */
-static inline double ir_distance(const cfql_sim_scene_t *s, int32_t k, int32_t i, double x,
-                                 double y, double c, double sn, double range)
-{
-    int32_t nr = s->ir_rays;
-    const double *dir = s->ir_dir + 2 * nr * i;
-    if (nr == 1) {
-        double ux = c * dir[0] - sn * dir[1];
-        double uy = sn * dir[0] + c * dir[1];
-        int32_t j = 8 * k + octant(ux, uy);
-        if (s->ray_start[j] == s->ray_start[j + 1]) return range;
-        return ray_cast(s, j, x + s->radius * ux, y + s->radius * uy, ux, uy, range);
-    }
-    const double *axis = s->ir_axis + 2 * i;
-    double ax = c * axis[0] - sn * axis[1];
-    double ay = sn * axis[0] + c * axis[1];
-    double ox = x + s->radius * ax, oy = y + s->radius * ay;
-    double dist = 0.0;
-    for (int32_t r = 0; r < nr; r++) {
-        double ux = c * dir[2 * r] - sn * dir[2 * r + 1];
-        double uy = sn * dir[2 * r] + c * dir[2 * r + 1];
-        int32_t j = 8 * k + octant(ux, uy);
-        double d = s->ray_start[j] == s->ray_start[j + 1]
-                       ? range
-                       : ray_cast(s, j, ox, oy, ux, uy, range);
-        dist += d * s->ir_weight[r];
-    }
-    return dist;
-}
-
-/* The distances of both IR sensors of one robot, and its grid cell. */
-static inline int32_t measure_ir(const cfql_sim_scene_t *s, const double *p, const double *cs,
-                                 double range, double *d)
-{
-    double x = p[0], y = p[1];
-    double c = cs[0], sn = cs[1];
-    int32_t k = cell_of(s, x, y);
-    d[0] = ir_distance(s, k, 0, x, y, c, sn, range);
-    d[1] = ir_distance(s, k, 1, x, y, c, sn, range);
-    return k;
-}
-
-/* The IR distances of m robots with one ray per sensor: the ray of every
- * sensor is set up first and the rays whose list is not empty are listed
- * (without branches), then only those are cast; the others see nothing. */
-static void ir_single_rays(const cfql_sim_scene_t *s, int32_t m, const double *pose,
-                           const double *cs, double range, int32_t *cell, double *dist)
+/* The IR distances of m robots, and their grid cells. Ray by ray (the r-th
+ * ray of both sensors of every robot), the rays are set up and those whose
+ * list is not empty are listed (without branches); only those are cast, the
+ * others see nothing. With several rays, each sensor's distance is then the
+ * weighted sum of its rays' distances, added up in ray order (Webots). */
+static void ir_block(const cfql_sim_scene_t *s, int32_t m, const double *pose, const double *cs,
+                     double range, int32_t *cell, double *dist)
 {
     double ox[2 * CFQL_SIM_BLOCK], oy[2 * CFQL_SIM_BLOCK];
-    double ux[2 * CFQL_SIM_BLOCK], uy[2 * CFQL_SIM_BLOCK];
-    int32_t list[2 * CFQL_SIM_BLOCK], todo[2 * CFQL_SIM_BLOCK], nt = 0;
+    double ux[2 * CFQL_SIM_BLOCK], uy[2 * CFQL_SIM_BLOCK], d[2 * CFQL_SIM_BLOCK];
+    int32_t list[2 * CFQL_SIM_BLOCK], todo[2 * CFQL_SIM_BLOCK];
+    int32_t nr = s->ir_rays;
     for (int32_t i = 0; i < m; i++) {
         double x = pose[3 * i], y = pose[3 * i + 1], c = cs[2 * i], sn = cs[2 * i + 1];
-        int32_t k = cell_of(s, x, y);
-        cell[i] = k;
+        cell[i] = cell_of(s, x, y);
         for (int32_t side = 0; side < 2; side++) {
-            const double *dir = s->ir_dir + 2 * side;
-            int32_t j = 2 * i + side;
-            double u = c * dir[0] - sn * dir[1];
-            double v = sn * dir[0] + c * dir[1];
-            int32_t l = 8 * k + octant(u, v);
-            ux[j] = u;
-            uy[j] = v;
-            ox[j] = x + s->radius * u;
-            oy[j] = y + s->radius * v;
-            list[j] = l;
-            dist[j] = range;
-            todo[nt] = j;
-            nt += s->ray_start[l] != s->ray_start[l + 1];
+            /* The sensor on the rim, where its axis leaves the body. */
+            const double *axis = s->ir_axis + 2 * side;
+            double ax = c * axis[0] - sn * axis[1];
+            double ay = sn * axis[0] + c * axis[1];
+            ox[2 * i + side] = x + s->radius * ax;
+            oy[2 * i + side] = y + s->radius * ay;
+            dist[2 * i + side] = 0.0;
         }
     }
-    for (int32_t t = 0; t < nt; t++) {
-        int32_t j = todo[t];
-        dist[j] = ray_cast(s, list[j], ox[j], oy[j], ux[j], uy[j], range);
+    for (int32_t r = 0; r < nr; r++) {
+        int32_t nt = 0;
+        for (int32_t i = 0; i < m; i++) {
+            double c = cs[2 * i], sn = cs[2 * i + 1];
+            for (int32_t side = 0; side < 2; side++) {
+                const double *dir = s->ir_dir + 2 * (nr * side + r);
+                int32_t j = 2 * i + side;
+                double u = c * dir[0] - sn * dir[1];
+                double v = sn * dir[0] + c * dir[1];
+                int32_t l = 8 * cell[i] + octant(u, v);
+                ux[j] = u;
+                uy[j] = v;
+                list[j] = l;
+                d[j] = range;
+                todo[nt] = j;
+                nt += s->ray_start[l] != s->ray_start[l + 1];
+            }
+        }
+        for (int32_t t = 0; t < nt; t++) {
+            int32_t j = todo[t];
+            d[j] = ray_cast(s, list[j], ox[j], oy[j], ux[j], uy[j], range);
+        }
+        if (nr == 1) {
+            for (int32_t j = 0; j < 2 * m; j++) dist[j] = d[j];
+        } else {
+            for (int32_t j = 0; j < 2 * m; j++) dist[j] += d[j] * s->ir_weight[r];
+        }
     }
 }
 
@@ -548,12 +522,7 @@ static void sense_range(const cfql_sim_scene_t *s, int32_t lo, int32_t hi, const
     int noisy = noise != NULL;
     for (int32_t b = lo; b < hi; b += CFQL_SIM_BLOCK) {
         int32_t m = hi - b < CFQL_SIM_BLOCK ? hi - b : CFQL_SIM_BLOCK;
-        if (s->ir_rays == 1) {
-            ir_single_rays(s, m, pose + 3 * b, cs + 2 * b, range, cell, dist);
-        } else {
-            for (int32_t i = 0; i < m; i++)
-                cell[i] = measure_ir(s, pose + 3 * (b + i), cs + 2 * (b + i), range, dist + 2 * i);
-        }
+        ir_block(s, m, pose + 3 * b, cs + 2 * b, range, cell, dist);
         light_geometry(s, m, pose + 3 * b, cs + 2 * b, &lb);
         /* A sensor facing the light is lit unless an obstacle of its cell's
          * shadow list occludes it: the sensors that need the test are listed

@@ -1,0 +1,28 @@
+"""The simulator benchmark script runs end to end and reports every figure (no timing asserted)."""
+
+from __future__ import annotations
+
+import importlib.util
+import json
+from pathlib import Path
+
+BENCH = Path(__file__).resolve().parents[2] / "bench" / "bench_sim.py"
+
+
+def test_bench_sim_reports_every_figure(tmp_path: Path, capsys) -> None:
+    spec = importlib.util.spec_from_file_location("bench_sim", BENCH)
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    out = tmp_path / "sim.json"
+    assert mod.main(["--repeats", "1", "--single-steps", "30", "--batch", "64",
+                     "--batch-steps", "3", "--irsim-steps", "3", "--rays", "1", "3",
+                     "--json", str(out)]) == 0
+    res = json.loads(out.read_text())
+    keys = ["single_steps_per_s", "single_steps_per_s_noiseless",
+            "batch_robot_steps_per_s_threads1", "batch_robot_steps_per_s_noiseless_threads1",
+            "batch_robot_steps_per_cpu_s", "batch_robot_steps_per_s_step_sense",
+            "batch_robot_steps_per_s_ir_rays1", "batch_robot_steps_per_s_ir_rays3"]
+    for k in keys:
+        assert res[k] > 0, k
+    text = capsys.readouterr().out
+    assert "3 IR ray(s)" in text and "step_sense" in text
