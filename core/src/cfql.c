@@ -154,25 +154,6 @@ CFQL_INLINE void cfql_cell(cfql_cell_t *c, uint8_t pos0, uint8_t pos1)
     c->sh = sh;
 }
 
-/* Which of the cell's rules fire: bit j for rule j. */
-CFQL_INLINE uint8_t cfql_firing(const cfql_cell_t *c)
-{
-    uint8_t fire = (c->t1 != 0u) ? 0x03u : 0x01u;
-    if (c->t0 != 0u) {
-        fire = (uint8_t)(fire | (uint8_t)(fire << 2));
-    }
-    return fire;
-}
-
-/* Step from rule j's flat offset to rule j + 1's: +3 (input 1's upper set)
- * after j = 0 and 2, +6 (back to input 1's lower set, one set of input 0
- * further) after j = 1: offsets off, off + 3, off + 9, off + 12. Offsets of
- * rules that do not fire may lie beyond the table; they are never used. */
-CFQL_INLINE uint8_t cfql_next_rule(uint8_t j)
-{
-    return ((j & 1u) != 0u) ? 6u : 3u;
-}
-
 /* One step of the shift-add below for a bit of t (bit != 0 when set):
  * floor((acc + bit d) / 2) = acc/2 + bit (d/2 + (acc and d both odd)). */
 CFQL_INLINE uint16_t cfql_scale_bit(uint16_t acc, uint16_t half, uint8_t odd, uint8_t bit)
@@ -226,30 +207,6 @@ static uint16_t cfql_lerp(uint16_t a, uint16_t b, uint8_t t)
     acc = cfql_scale_bit(acc, half, odd, (uint8_t)(t & 32u));
 #endif
     return up ? (uint16_t)(a + acc) : (uint16_t)(a - acc);
-}
-
-/* sum_j phi_j v_j for a cell: the bilinear interpolation equal to FQL's
- * weighted sum with product t-norm (lerp along input 1, then input 0).
- * Only the firing rules' v_j are read. */
-static uint16_t cfql_bilinear(const uint16_t v[4], const cfql_cell_t *c)
-{
-    uint16_t lower = cfql_lerp(v[0], v[1], c->t1);
-    if (c->t0 == 0u) {
-        return lower;
-    }
-    return cfql_lerp(lower, cfql_lerp(v[2], v[3], c->t1), c->t0);
-}
-
-/* Splits x into the 4 products x phi_j of a cell; the parts sum to x, and
- * the parts of rules that do not fire are 0. */
-static void cfql_split4(uint16_t x, const cfql_cell_t *c, uint16_t part[4])
-{
-    uint16_t upper = cfql_lerp(0u, x, c->t0);
-    uint16_t lower = (uint16_t)(x - upper);
-    part[1] = cfql_lerp(0u, lower, c->t1);
-    part[0] = (uint16_t)(lower - part[1]);
-    part[3] = cfql_lerp(0u, upper, c->t1);
-    part[2] = (uint16_t)(upper - part[3]);
 }
 
 /* One pass over a row: its first maximal action, and in *ties the set of
@@ -307,60 +264,6 @@ uint8_t cfql_cfql_rng_pick(uint16_t *state, uint8_t set)
     }
 }
 
-/* Chooses the firing rules' actions and writes each one's q-value to
- * v[j]; returns the choices as codes k + 1 of rule j in bits 2j..2j+1 (a
- * rule that does not fire gets k = 0). With choice, rule i takes choice[i]
- * (0..2, anything else 0) and nothing is drawn. Otherwise the greedy
- * choice is the first maximal action, or with explore (epsilon > 0) and
- * CFQL_CFQL_RANDOM_TIES one drawn uniformly among tied maxima; a rule
- * explores (uniform over all 3) when its exploration byte is below
- * epsilon, two bytes per xorshift16 draw in rule order. One loop serves
- * act(), act_choice() and greedy(), so the flash holds one copy. */
-static uint8_t cfql_choose(cfql_cfql_t *s, const cfql_cell_t *c, uint8_t explore,
-                           const uint8_t *choice, uint16_t v[4])
-{
-    const uint16_t *q = &s->q[0][0];
-    uint16_t r = 0u;
-    uint8_t fire = cfql_firing(c);
-    uint8_t off = c->off;
-    uint8_t rule = c->rule;
-    uint8_t spare = 0u;
-    uint8_t packed = 0u;
-    uint8_t j;
-    for (j = 0; j < 4u; ++j) {
-        uint8_t k = 0u;
-        if ((fire & 1u) != 0u) {
-            if (choice != NULL) {
-                k = (choice[rule] < 3u) ? choice[rule] : 0u;
-            } else {
-                uint8_t ties;
-                k = cfql_best(q + off, &ties);
-                if (explore) {
-                    r = (spare == 0u) ? cfql_cfql_rng_next(&s->rng) : (uint16_t)(r >> 8);
-                    spare = (uint8_t)(spare ^ 1u);
-#if !CFQL_CFQL_RANDOM_TIES
-                    ties = 1u;
-#endif
-                    if ((uint8_t)r < s->epsilon) {
-                        ties = 7u;
-                    }
-                    /* More than one candidate: draw among them. */
-                    if ((ties & (uint8_t)(ties - 1u)) != 0u) {
-                        k = cfql_cfql_rng_pick(&s->rng, ties);
-                    }
-                }
-            }
-            v[j] = q[off + k];
-        }
-        /* Rule j's code lands in bits 2j..2j+1 after the 4 shifts. */
-        packed = (uint8_t)((packed >> 2) | (uint8_t)((uint8_t)(k + 1u) << 6));
-        fire = (uint8_t)(fire >> 1);
-        off = (uint8_t)(off + cfql_next_rule(j));
-        rule = (uint8_t)(rule + (((j & 1u) != 0u) ? 2u : 1u));
-    }
-    return packed;
-}
-
 /* The wheel pair of the blended non-negative action (Fig. 9), or with spin
  * Fig. 8's: a wheel a rule stops gets -v phi_j instead of 0, so the blend
  * is sum(on) - sum(off) = 2 w - v per wheel, FQL's global action. */
@@ -381,137 +284,196 @@ static cfql_wheels_t cfql_spin(const cfql_cfql_t *s, uint8_t left, uint8_t right
     return w;
 }
 
-/* The global action of a cell for the codes of cfql_choose(): rule j
- * contributes v phi_j to the left wheel unless it turns left (0, v) and to
- * the right wheel unless it turns right (v, 0) (Fig. 9); with spin, Fig.
- * 8's actions through w' = 2 w - v. */
-static cfql_wheels_t cfql_wheels(const cfql_cfql_t *s, const cfql_cell_t *c, uint8_t packed)
+/* The choice of one firing rule (row: its q-values, rule: its Table 1
+ * index). With choice, choice[rule] (0..2, anything else 0) and no draw.
+ * Otherwise the greedy choice is the first maximal action, or with explore
+ * (epsilon > 0) and CFQL_CFQL_RANDOM_TIES one drawn uniformly among tied
+ * maxima; the rule explores (uniform over all 3) when its exploration byte
+ * is below epsilon. Bytes come two per xorshift16 draw, in rule order
+ * (*spare says whether *r holds an unused one). */
+CFQL_INLINE uint8_t cfql_choose(cfql_cfql_t *s, const uint16_t *row, uint8_t rule,
+                                const uint8_t *choice, uint8_t explore, uint16_t *r,
+                                uint8_t *spare)
 {
-    uint16_t part[4];
+    uint8_t ties;
+    uint8_t k;
+    if (choice != NULL) {
+        return (choice[rule] < 3u) ? choice[rule] : 0u;
+    }
+    k = cfql_best(row, &ties);
+    if (explore) {
+        *r = (*spare == 0u) ? cfql_cfql_rng_next(&s->rng) : (uint16_t)(*r >> 8);
+        *spare = (uint8_t)(*spare ^ 1u);
+#if !CFQL_CFQL_RANDOM_TIES
+        ties = 1u;
+#endif
+        if ((uint8_t)*r < s->epsilon) {
+            ties = 7u;
+        }
+        /* More than one candidate: draw among them. */
+        if ((ties & (uint8_t)(ties - 1u)) != 0u) {
+            k = cfql_cfql_rng_pick(&s->rng, ties);
+        }
+    }
+    return k;
+}
+
+/* act() (choice NULL), act_choice() (choice) or, with commit 0, greedy()
+ * at the positions of x, in one pass over the cell's firing rules: side a
+ * (input 0's lower, then upper set) and within it b (input 1's lower, then
+ * upper set), rule j = 2a + b. Along the way it forms
+ * - Q(x, A) = sum_j phi_j q_j[k_j] as the bilinear interpolation of the
+ *   chosen q-values (a lerp along input 1 per side, then one along input
+ *   0), which equals FQL's weighted sum with the product t-norm;
+ * - A(x): v is split into the shares v phi_j (v t0 to side 1, the rest to
+ *   side 0, each side's share split by t1 the same way; the shares sum to
+ *   v), and rule j's share goes to the left wheel unless it turns left
+ *   (0, v) and to the right wheel unless it turns right (v, 0) (Fig. 9).
+ * With commit, remembers x, the choices (has_last, cfql/cfql.h) and
+ * Q(x, A) for learn(). One function with the lerp as its only non-trivial
+ * callee: every call and register save costs cycles on the MCU. */
+static cfql_wheels_t cfql_act_at(cfql_cfql_t *s, uint8_t pos0, uint8_t pos1,
+                                 const uint8_t *choice, uint8_t commit)
+{
+    const uint16_t *row;
+    cfql_cell_t c;
+    uint16_t r = 0u;
+    uint16_t q_side0 = 0u;
+    uint16_t q_a;
+    uint8_t explore = (uint8_t)(commit && (choice == NULL) && (s->epsilon != 0u));
     uint8_t speed = (uint8_t)(s->speed & 0x7Fu);
+    uint8_t share_upper;
+    uint8_t share;
     uint8_t left = 0u;
     uint8_t right = 0u;
-    uint8_t code;
-    uint8_t j;
-    cfql_split4(speed, c, part);
-    for (j = 0; j < 4u; ++j) {
-        code = (uint8_t)(packed & 3u);
-        /* The parts are at most v <= 127 and 0 for rules that do not fire,
-         * so the sums stay 8-bit. */
-        if (code != (uint8_t)(CFQL_ACTION_LEFT + 1)) {
-            left = (uint8_t)(left + (uint8_t)part[j]);
+    uint8_t spare = 0u;
+    /* Code k + 1 of rule j in bits 2j..2j+1; rules that do not fire keep
+     * the code of k = 0. */
+    uint8_t packed = 0x55u;
+    uint8_t unit = 1u;
+    uint8_t rule;
+    uint8_t a = 0u;
+    cfql_cell(&c, pos0, pos1);
+    row = &s->q[0][0] + c.off;
+    rule = c.rule;
+    /* The parts are at most v <= 127, so the shares and sums stay 8-bit. */
+    share_upper = (uint8_t)cfql_lerp(0u, speed, c.t0);
+    share = (uint8_t)(speed - share_upper);
+    for (;;) {
+        uint8_t part1 = (uint8_t)cfql_lerp(0u, share, c.t1);
+        uint8_t part = (uint8_t)(share - part1);
+        uint16_t q_b0 = 0u;
+        uint8_t b = 0u;
+        for (;;) {
+            uint8_t k = cfql_choose(s, row, rule, choice, explore, &r, &spare);
+            /* k << 2j without a variable shift: add the slot's unit k times. */
+            if (k != 0u) {
+                packed = (uint8_t)(packed + unit);
+                if (k == 2u) {
+                    packed = (uint8_t)(packed + unit);
+                }
+            }
+            if (k != (uint8_t)CFQL_ACTION_LEFT) {
+                left = (uint8_t)(left + part);
+            }
+            if (k != (uint8_t)CFQL_ACTION_RIGHT) {
+                right = (uint8_t)(right + part);
+            }
+            q_a = row[k];
+            if (b != 0u) {
+                /* The side's Q: lerp along input 1. */
+                q_a = cfql_lerp(q_b0, q_a, c.t1);
+                row -= 3;
+                rule = (uint8_t)(rule - 1u);
+                unit = (uint8_t)(unit >> 2);
+                break;
+            }
+            if (c.t1 == 0u) {
+                break;
+            }
+            q_b0 = q_a;
+            part = part1;
+            row += 3;
+            rule = (uint8_t)(rule + 1u);
+            unit = (uint8_t)(unit << 2);
+            b = 1u;
         }
-        if (code != (uint8_t)(CFQL_ACTION_RIGHT + 1)) {
-            right = (uint8_t)(right + (uint8_t)part[j]);
+        if (a != 0u) {
+            /* Both sides: lerp along input 0. */
+            q_a = cfql_lerp(q_side0, q_a, c.t0);
+            break;
         }
-        packed = (uint8_t)(packed >> 2);
+        if (c.t0 == 0u) {
+            break;
+        }
+        q_side0 = q_a;
+        share = share_upper;
+        row += 9;
+        rule = (uint8_t)(rule + 3u);
+        unit = (uint8_t)(unit << 4);
+        a = 1u;
+    }
+    if (commit) {
+        uint8_t sh;
+        s->last_pos[0] = pos0;
+        s->last_pos[1] = pos1;
+        /* has_last numbers slots from the far/medium cell: the rules below
+         * the cell's first rule do not fire and get the code of k = 0. */
+        for (sh = c.sh; sh != 0u; --sh) {
+            packed = (uint8_t)((uint8_t)(packed << 2) | 1u);
+        }
+        s->has_last = packed;
+        s->last_q = q_a;
     }
     return cfql_spin(s, left, right);
 }
 
-/* act() (choice NULL, explore = epsilon > 0) or act_choice() (choice, no
- * draw) at the positions of x: remembers x, the choices and Q(x, A) for
- * learn(), returns A(x). */
-static cfql_wheels_t cfql_act_at(cfql_cfql_t *s, uint8_t pos0, uint8_t pos1,
-                                 const uint8_t *choice)
-{
-    cfql_cell_t c;
-    uint16_t v[4];
-    uint8_t packed;
-    uint8_t slots;
-    uint8_t sh;
-    s->last_pos[0] = pos0;
-    s->last_pos[1] = pos1;
-    cfql_cell(&c, pos0, pos1);
-    if ((choice == NULL) && ((uint8_t)(c.t0 | c.t1) == 0u)) {
-        /* One rule fires with phi = 1 (an input on a flat part of its sets,
-         * most steps): its action is A, its q-value Q(x, A); no lerp. The
-         * same draws and choice as cfql_choose() for one firing rule. */
-        const uint16_t *row = &s->q[0][0] + c.off;
-        uint8_t ties;
-        uint8_t k = cfql_best(row, &ties);
-        uint8_t speed = (uint8_t)(s->speed & 0x7Fu);
-        if (s->epsilon != 0u) {
-#if !CFQL_CFQL_RANDOM_TIES
-            ties = 1u;
-#endif
-            if ((uint8_t)cfql_cfql_rng_next(&s->rng) < s->epsilon) {
-                ties = 7u;
-            }
-            if ((ties & (uint8_t)(ties - 1u)) != 0u) {
-                k = cfql_cfql_rng_pick(&s->rng, ties);
-            }
-        }
-        s->last_q = row[k];
-        /* Every slot holds k + 1 = 1 (k = 0) but the rule's, k + 1. */
-        packed = k;
-        for (sh = c.sh; sh != 0u; --sh) {
-            packed = (uint8_t)(packed << 2);
-        }
-        s->has_last = (uint8_t)(0x55u + packed);
-        return cfql_spin(s, (k != (uint8_t)CFQL_ACTION_LEFT) ? speed : 0u,
-                         (k != (uint8_t)CFQL_ACTION_RIGHT) ? speed : 0u);
-    }
-    packed = cfql_choose(s, &c, (uint8_t)((choice == NULL) && (s->epsilon != 0u)), choice, v);
-    /* has_last numbers slots from the far/medium cell: the rules below the
-     * cell's first rule do not fire and get the code of k = 0. */
-    slots = packed;
-    for (sh = c.sh; sh != 0u; --sh) {
-        slots = (uint8_t)((uint8_t)(slots << 2) | 1u);
-    }
-    s->has_last = slots;
-    /* Q(x, A) = sum_i phi_i q[i][k_i], kept for learn() as in FQL. */
-    s->last_q = cfql_bilinear(v, &c);
-    return cfql_wheels(s, &c, packed);
-}
-
 cfql_wheels_t cfql_cfql_act(cfql_cfql_t *s, uint16_t ir0, uint16_t ir1)
 {
-    return cfql_act_at(s, cfql_cfql_position(ir0), cfql_cfql_position(ir1), NULL);
+    return cfql_act_at(s, cfql_cfql_position(ir0), cfql_cfql_position(ir1), NULL, 1u);
 }
 
 cfql_wheels_t cfql_cfql_act_choice(cfql_cfql_t *s, uint16_t ir0, uint16_t ir1,
                                    const uint8_t choice[CFQL_RULES])
 {
-    return cfql_act_at(s, cfql_cfql_position(ir0), cfql_cfql_position(ir1), choice);
+    return cfql_act_at(s, cfql_cfql_position(ir0), cfql_cfql_position(ir1), choice, 1u);
 }
 
 cfql_wheels_t cfql_cfql_greedy(const cfql_cfql_t *s, uint16_t ir0, uint16_t ir1)
 {
-    cfql_cell_t c;
-    uint16_t v[4];
-    cfql_cell(&c, cfql_cfql_position(ir0), cfql_cfql_position(ir1));
-    /* Without exploration the choice never touches the PRNG (ties go to
+    /* Without commit nothing is written and nothing is drawn (ties go to
      * the lowest index), so the cast is safe. */
-    return cfql_wheels(s, &c, cfql_choose((cfql_cfql_t *)s, &c, 0u, NULL, v));
+    return cfql_act_at((cfql_cfql_t *)s, cfql_cfql_position(ir0), cfql_cfql_position(ir1),
+                       NULL, 0u);
 }
 
-/* V(x) = sum_i phi_i max_k q[i][k] at the positions of x. */
+/* V(x) = sum_i phi_i max_k q[i][k] at the positions of x: the bilinear
+ * interpolation of the firing rules' row maxima, side by side as in
+ * cfql_act_at(). */
 static uint16_t cfql_value_at(const cfql_cfql_t *s, uint8_t pos0, uint8_t pos1)
 {
-    const uint16_t *q = &s->q[0][0];
+    const uint16_t *row;
     cfql_cell_t c;
-    uint16_t v[4];
+    uint16_t side0 = 0u;
     uint8_t ties;
-    uint8_t fire;
-    uint8_t off;
-    uint8_t j;
+    uint8_t a = 0u;
     cfql_cell(&c, pos0, pos1);
-    off = c.off;
-    if ((uint8_t)(c.t0 | c.t1) == 0u) {
-        /* One rule with phi = 1: its row maximum, no lerp. */
-        q += off;
-        return q[cfql_best(q, &ties)];
-    }
-    fire = cfql_firing(&c);
-    for (j = 0; j < 4u; ++j) {
-        if ((fire & 1u) != 0u) {
-            v[j] = q[off + cfql_best(q + off, &ties)];
+    row = &s->q[0][0] + c.off;
+    for (;;) {
+        uint16_t v = row[cfql_best(row, &ties)];
+        if (c.t1 != 0u) {
+            v = cfql_lerp(v, row[3u + cfql_best(row + 3, &ties)], c.t1);
         }
-        fire = (uint8_t)(fire >> 1);
-        off = (uint8_t)(off + cfql_next_rule(j));
+        if (a != 0u) {
+            return cfql_lerp(side0, v, c.t0);
+        }
+        if (c.t0 == 0u) {
+            return v;
+        }
+        side0 = v;
+        row += 9;
+        a = 1u;
     }
-    return cfql_bilinear(v, &c);
 }
 
 uint16_t cfql_cfql_value(const cfql_cfql_t *s, uint16_t ir0, uint16_t ir1)
@@ -547,15 +509,15 @@ static uint16_t cfql_shr(uint16_t x, uint8_t n)
 /* learn() at the positions of x'. */
 static void cfql_learn_at(cfql_cfql_t *s, uint8_t reward, uint8_t pos0, uint8_t pos1)
 {
-    uint16_t *q = &s->q[0][0];
+    uint16_t *row;
     cfql_cell_t c;
-    uint16_t part[4];
     uint16_t target;
     uint16_t magnitude;
+    uint16_t upper;
+    uint16_t share;
     uint8_t increase;
     uint8_t packed = s->has_last;
-    uint8_t off;
-    uint8_t n;
+    uint8_t a;
     s->has_last = 0u;
     /* Every 2-bit slot of a remembered act() is 1..3; anything else (e.g. a
      * caller wrote has_last = 1) is treated as nothing remembered. */
@@ -580,27 +542,35 @@ static void cfql_learn_at(cfql_cfql_t *s, uint8_t reward, uint8_t pos0, uint8_t 
     increase = (uint8_t)(target >= s->last_q);
     magnitude = increase ? (uint16_t)(target - s->last_q) : (uint16_t)(s->last_q - target);
     magnitude = cfql_shr(magnitude, (uint8_t)(s->shifts & 15u));
-    /* q[i][k_i] += beta e phi_i(x) over the cell of the remembered x: the 4
-     * shares of beta |e| (they sum to it exactly), of which only the firing
-     * rules' can be non-zero. */
+    /* q[i][k_i] += beta e phi_i(x) over the cell of the remembered x: beta
+     * |e| split into the shares beta |e| phi_i side by side as in
+     * cfql_act_at() (they sum to beta |e| exactly). A share of 0 changes
+     * nothing and is skipped. */
     cfql_cell(&c, s->last_pos[0], s->last_pos[1]);
     /* has_last slots -> codes from the cell's rule j = 0. */
-    for (n = c.sh; n != 0u; --n) {
+    for (a = c.sh; a != 0u; --a) {
         packed = (uint8_t)(packed >> 2);
     }
-    off = c.off;
-    if ((uint8_t)(c.t0 | c.t1) == 0u) {
-        /* One rule fired in x (phi = 1): it takes all of beta |e|. */
-        cfql_saturate(q + (uint8_t)(off + (uint8_t)((packed & 3u) - 1u)), magnitude, increase);
-        return;
-    }
-    cfql_split4(magnitude, &c, part);
-    for (n = 0; n < 4u; ++n) {
-        if (part[n] != 0u) {
-            cfql_saturate(q + (uint8_t)(off + (uint8_t)((packed & 3u) - 1u)), part[n], increase);
+    row = &s->q[0][0] + c.off;
+    upper = cfql_lerp(0u, magnitude, c.t0);
+    share = (uint16_t)(magnitude - upper);
+    for (a = 0u;;) {
+        uint16_t part1 = cfql_lerp(0u, share, c.t1);
+        uint16_t part = (uint16_t)(share - part1);
+        if (part != 0u) {
+            cfql_saturate(row + (uint8_t)((packed & 3u) - 1u), part, increase);
         }
-        packed = (uint8_t)(packed >> 2);
-        off = (uint8_t)(off + cfql_next_rule(n));
+        if (part1 != 0u) {
+            cfql_saturate(row + (uint8_t)(3u + (uint8_t)(((packed >> 2) & 3u) - 1u)), part1,
+                          increase);
+        }
+        if ((a != 0u) || (c.t0 == 0u)) {
+            return;
+        }
+        share = upper;
+        packed = (uint8_t)(packed >> 4);
+        row += 9;
+        a = 1u;
     }
 }
 
@@ -615,5 +585,5 @@ cfql_wheels_t cfql_cfql_step(cfql_cfql_t *s, uint8_t reward, uint16_t ir0, uint1
     uint8_t pos1 = cfql_cfql_position(ir1);
     /* x' of the update is x of the next action: one fuzzification. */
     cfql_learn_at(s, reward, pos0, pos1);
-    return cfql_act_at(s, pos0, pos1, NULL);
+    return cfql_act_at(s, pos0, pos1, NULL, 1u);
 }
