@@ -4,7 +4,9 @@ One "step" is what a control cycle costs the simulator: ``World.sense()`` (2 IR 
 2 light sensors with occlusion) plus ``World.step()`` (kinematics + collision test), the
 controller excluded. Figures are medians of several repeats on the reference arena. The
 batch is also timed with the fused ``World.step_sense`` call and with several rays per IR
-sensor (``--rays``, Webots ``numberOfRays``).
+sensor (``--rays``, Webots ``numberOfRays``), and for each ray count it reports how many
+collisions happen with both IR readings 0 (or "far", <= 100) just before: contacts the
+sensors did not see coming.
 
 When the optional ``ir-sim`` package is installed (``pip install ir-sim``, extra
 ``bench``), the same run also times IR-SIM on the equivalent scene: the same walls and
@@ -97,6 +99,39 @@ def bench_batch(arena: Any, params: SimParams, n: int, steps: int, repeats: int,
     return statistics.median(rates)
 
 
+def blind_contacts(arena: Any, params: SimParams, n: int = 1024, steps: int = 400
+                   ) -> tuple[float, float, int]:
+    """How often the IR sensors miss what the robot then bumps into.
+
+    n robots drive forward-biased random commands (wheels 60 +- 45 units, a fresh draw each
+    step) from random free poses, noise on. For every new contact (a collision event after a
+    step without one), the readings sensed just before that step are looked at. Returns
+    (share of contacts with both IR readings 0, share with both <= 100, i.e. "far" for the
+    paper's controller, number of contacts).
+    """
+    rng = np.random.default_rng(3)
+    world = World(arena, n, params, rng=np.random.default_rng(4))
+    poses = []
+    while len(poses) < n:
+        x, y = rng.uniform(0.03, arena.width_m - 0.03), rng.uniform(0.03, arena.height_m - 0.03)
+        if arena.clearance(x, y) > params.robot_radius_m + 0.005:
+            poses.append((x, y, rng.uniform(-np.pi, np.pi)))
+    world.reset(np.array(poses))
+    zero = far = total = 0
+    readings = world.sense()
+    before = np.zeros(n, dtype=bool)
+    for _ in range(steps):
+        wheels = (60 + rng.integers(-45, 46, size=(n, 2))).astype(np.int16)
+        hit, after = world.step_sense(wheels)
+        onset = hit & ~before  # A new contact, not a robot still pressed against a wall.
+        ir = readings[onset, :2]
+        zero += int((ir.max(axis=1) == 0).sum())
+        far += int((ir.max(axis=1) <= 100).sum())
+        total += int(onset.sum())
+        readings, before = after, hit
+    return zero / max(total, 1), far / max(total, 1), total
+
+
 def irsim_world_yaml(arena: Any, params: SimParams) -> str:
     """An IR-SIM world file equivalent to the arena (walls as line strings)."""
     w, h = arena.width_m, arena.height_m
@@ -171,6 +206,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--irsim-steps", type=int, default=400)
     ap.add_argument("--rays", type=int, nargs="*", default=[1, 3, 5],
                     help="IR rays per sensor to time the batch with (default 1 3 5)")
+    ap.add_argument("--blind-steps", type=int, default=400,
+                    help="steps of the blind-contact count (default 400)")
     ap.add_argument("--json", help="also write the figures to this JSON file")
     args = ap.parse_args(argv)
     arena = load_arena(args.arena)
@@ -201,6 +238,9 @@ def main(argv: list[str] | None = None) -> int:
     for rays in args.rays:
         res[f"batch_robot_steps_per_s_ir_rays{rays}"] = bench_batch(
             arena, replace(noisy, ir_rays=rays), args.batch, args.batch_steps, args.repeats, 1)
+    for rays in args.rays:
+        res[f"blind_contacts_ir_rays{rays}"] = blind_contacts(
+            arena, replace(noisy, ir_rays=rays), args.batch, args.blind_steps)
     res["load_average"] = os.getloadavg()[0] if hasattr(os, "getloadavg") else None
     res["irsim_steps_per_s"] = bench_irsim(arena, noisy, args.irsim_steps, args.repeats)
 
@@ -223,6 +263,10 @@ def main(argv: list[str] | None = None) -> int:
         v = res[f"batch_robot_steps_per_s_ir_rays{rays}"]
         print(f"batch of {args.batch}, 1 thread, noise on, {rays} IR ray(s): "
               f"{v:12,.0f} robot-steps/s ({1e9 / v:.1f} ns per robot-step)")
+    for rays in args.rays:
+        zero, far, total = res[f"blind_contacts_ir_rays{rays}"]
+        print(f"{rays} IR ray(s): of {total} new contacts, {100 * zero:.1f} % with both IR "
+              f"readings 0 and {100 * far:.1f} % with both <= 100 just before")
     if res["irsim_steps_per_s"] is None:
         print("IR-SIM: not installed (pip install ir-sim) - no side-by-side figure")
     else:

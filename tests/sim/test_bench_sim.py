@@ -16,7 +16,7 @@ def test_bench_sim_reports_every_figure(tmp_path: Path, capsys) -> None:
     out = tmp_path / "sim.json"
     assert mod.main(["--repeats", "1", "--single-steps", "30", "--batch", "64",
                      "--batch-steps", "3", "--irsim-steps", "3", "--rays", "1", "3",
-                     "--json", str(out)]) == 0
+                     "--blind-steps", "60", "--json", str(out)]) == 0
     res = json.loads(out.read_text())
     keys = ["single_steps_per_s", "single_steps_per_s_noiseless",
             "batch_robot_steps_per_s_threads1", "batch_robot_steps_per_s_noiseless_threads1",
@@ -26,3 +26,5 @@ def test_bench_sim_reports_every_figure(tmp_path: Path, capsys) -> None:
         assert res[k] > 0, k
     text = capsys.readouterr().out
     assert "3 IR ray(s)" in text and "step_sense" in text
+    zero, far, total = res["blind_contacts_ir_rays3"]
+    assert 0 <= zero <= far <= 1 and total > 0
