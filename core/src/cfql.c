@@ -284,21 +284,21 @@ static cfql_wheels_t cfql_spin(const cfql_cfql_t *s, uint8_t left, uint8_t right
     return w;
 }
 
-/* The choice of one firing rule (row: its q-values, rule: its Table 1
- * index). With choice, choice[rule] (0..2, anything else 0) and no draw.
+/* The choice of one firing rule (row: its q-values). With choice (the
+ * rule's entry of act_choice()'s array), *choice (0..2, anything else 0)
+ * and no draw.
  * Otherwise the greedy choice is the first maximal action, or with explore
  * (epsilon > 0) and CFQL_CFQL_RANDOM_TIES one drawn uniformly among tied
  * maxima; the rule explores (uniform over all 3) when its exploration byte
  * is below epsilon. Bytes come two per xorshift16 draw, in rule order
  * (*spare says whether *r holds an unused one). */
-CFQL_INLINE uint8_t cfql_choose(cfql_cfql_t *s, const uint16_t *row, uint8_t rule,
-                                const uint8_t *choice, uint8_t explore, uint16_t *r,
-                                uint8_t *spare)
+CFQL_INLINE uint8_t cfql_choose(cfql_cfql_t *s, const uint16_t *row, const uint8_t *choice,
+                                uint8_t explore, uint16_t *r, uint8_t *spare)
 {
     uint8_t ties;
     uint8_t k;
     if (choice != NULL) {
-        return (choice[rule] < 3u) ? choice[rule] : 0u;
+        return (*choice < 3u) ? *choice : 0u;
     }
     k = cfql_best(row, &ties);
     if (explore) {
@@ -351,11 +351,17 @@ static cfql_wheels_t cfql_act_at(cfql_cfql_t *s, uint8_t pos0, uint8_t pos1,
      * the code of k = 0. */
     uint8_t packed = 0x55u;
     uint8_t unit = 1u;
-    uint8_t rule;
     uint8_t a = 0u;
+    if (commit) {
+        s->last_pos[0] = pos0;
+        s->last_pos[1] = pos1;
+    }
     cfql_cell(&c, pos0, pos1);
     row = &s->q[0][0] + c.off;
-    rule = c.rule;
+    /* choice walks the cell's rules in step with row. */
+    if (choice != NULL) {
+        choice += c.rule;
+    }
     /* The parts are at most v <= 127, so the shares and sums stay 8-bit. */
     share_upper = (uint8_t)cfql_lerp(0u, speed, c.t0);
     share = (uint8_t)(speed - share_upper);
@@ -365,7 +371,7 @@ static cfql_wheels_t cfql_act_at(cfql_cfql_t *s, uint8_t pos0, uint8_t pos1,
         uint16_t q_b0 = 0u;
         uint8_t b = 0u;
         for (;;) {
-            uint8_t k = cfql_choose(s, row, rule, choice, explore, &r, &spare);
+            uint8_t k = cfql_choose(s, row, choice, explore, &r, &spare);
             /* k << 2j without a variable shift: add the slot's unit k times. */
             if (k != 0u) {
                 packed = (uint8_t)(packed + unit);
@@ -384,7 +390,9 @@ static cfql_wheels_t cfql_act_at(cfql_cfql_t *s, uint8_t pos0, uint8_t pos1,
                 /* The side's Q: lerp along input 1. */
                 q_a = cfql_lerp(q_b0, q_a, c.t1);
                 row -= 3;
-                rule = (uint8_t)(rule - 1u);
+                if (choice != NULL) {
+                    choice -= 1;
+                }
                 unit = (uint8_t)(unit >> 2);
                 break;
             }
@@ -394,7 +402,9 @@ static cfql_wheels_t cfql_act_at(cfql_cfql_t *s, uint8_t pos0, uint8_t pos1,
             q_b0 = q_a;
             part = part1;
             row += 3;
-            rule = (uint8_t)(rule + 1u);
+            if (choice != NULL) {
+                choice += 1;
+            }
             unit = (uint8_t)(unit << 2);
             b = 1u;
         }
@@ -409,14 +419,14 @@ static cfql_wheels_t cfql_act_at(cfql_cfql_t *s, uint8_t pos0, uint8_t pos1,
         q_side0 = q_a;
         share = share_upper;
         row += 9;
-        rule = (uint8_t)(rule + 3u);
+        if (choice != NULL) {
+            choice += 3;
+        }
         unit = (uint8_t)(unit << 4);
         a = 1u;
     }
     if (commit) {
         uint8_t sh;
-        s->last_pos[0] = pos0;
-        s->last_pos[1] = pos1;
         /* has_last numbers slots from the far/medium cell: the rules below
          * the cell's first rule do not fire and get the code of k = 0. */
         for (sh = c.sh; sh != 0u; --sh) {
@@ -428,9 +438,49 @@ static cfql_wheels_t cfql_act_at(cfql_cfql_t *s, uint8_t pos0, uint8_t pos1,
     return cfql_spin(s, left, right);
 }
 
+/* act() when one rule fires with phi = 1 (both inputs on flat parts of
+ * their sets, most steps): that rule's action is A and its q-value Q(x, A),
+ * with no lerp. The same draws and result as cfql_act_at() (test_cfql.c
+ * checks it), in a small function: the general one's register saves cost
+ * more than this whole path on the MCU. */
+static cfql_wheels_t cfql_act_one(cfql_cfql_t *s, uint8_t pos0, uint8_t pos1)
+{
+    const uint16_t *row;
+    cfql_cell_t c;
+    uint16_t r = 0u;
+    uint8_t spare = 0u;
+    uint8_t speed = (uint8_t)(s->speed & 0x7Fu);
+    uint8_t k;
+    uint8_t sh;
+    uint8_t packed;
+    s->last_pos[0] = pos0;
+    s->last_pos[1] = pos1;
+    cfql_cell(&c, pos0, pos1);
+    row = &s->q[0][0] + c.off;
+    k = cfql_choose(s, row, NULL, (uint8_t)(s->epsilon != 0u), &r, &spare);
+    s->last_q = row[k];
+    /* Every slot holds k + 1 = 1 (k = 0) but the rule's, k + 1. */
+    packed = k;
+    for (sh = c.sh; sh != 0u; --sh) {
+        packed = (uint8_t)(packed << 2);
+    }
+    s->has_last = (uint8_t)(0x55u + packed);
+    return cfql_spin(s, (k != (uint8_t)CFQL_ACTION_LEFT) ? speed : 0u,
+                     (k != (uint8_t)CFQL_ACTION_RIGHT) ? speed : 0u);
+}
+
+/* act() at the positions of x. */
+CFQL_INLINE cfql_wheels_t cfql_act_pos(cfql_cfql_t *s, uint8_t pos0, uint8_t pos1)
+{
+    if ((uint8_t)((pos0 | pos1) & (CFQL_ONE - 1u)) == 0u) {
+        return cfql_act_one(s, pos0, pos1);
+    }
+    return cfql_act_at(s, pos0, pos1, NULL, 1u);
+}
+
 cfql_wheels_t cfql_cfql_act(cfql_cfql_t *s, uint16_t ir0, uint16_t ir1)
 {
-    return cfql_act_at(s, cfql_cfql_position(ir0), cfql_cfql_position(ir1), NULL, 1u);
+    return cfql_act_pos(s, cfql_cfql_position(ir0), cfql_cfql_position(ir1));
 }
 
 cfql_wheels_t cfql_cfql_act_choice(cfql_cfql_t *s, uint16_t ir0, uint16_t ir1,
@@ -585,5 +635,5 @@ cfql_wheels_t cfql_cfql_step(cfql_cfql_t *s, uint8_t reward, uint16_t ir0, uint1
     uint8_t pos1 = cfql_cfql_position(ir1);
     /* x' of the update is x of the next action: one fuzzification. */
     cfql_learn_at(s, reward, pos0, pos1);
-    return cfql_act_at(s, pos0, pos1, NULL, 1u);
+    return cfql_act_pos(s, pos0, pos1);
 }
