@@ -48,32 +48,32 @@ int cfql_escape_init(cfql_escape_t *e, const cfql_escape_params_t *p)
     if (e == NULL || p == NULL) {
         return CFQL_ERR_NULL;
     }
-    if (p->steps == 0u || p->speed < 1 || p->speed > CFQL_SPEED_LIMIT) {
+    if (p->steps == 0u || p->speed < 1u || p->speed > CFQL_SPEED_LIMIT) {
         return CFQL_ERR_PARAM;
     }
-    e->p = *p;
     cfql_escape_reset(e);
     return CFQL_OK;
 }
 
-uint8_t cfql_escape_step(cfql_escape_t *e, const cfql_sensors_t *s, cfql_wheels_t *out)
+uint8_t cfql_escape_step(cfql_escape_t *e, const cfql_escape_params_t *p,
+                         const cfql_sensors_t *s, cfql_wheels_t *out)
 {
     if (e->left == 0u) {
-        if (e->p.patience == 0u || s->ir[0] <= e->p.level || s->ir[1] <= e->p.level) {
+        if (p->patience == 0u || s->ir[0] <= p->level || s->ir[1] <= p->level) {
             e->blocked = 0u;
             return 0u;
         }
         e->blocked++;
-        if (e->blocked < e->p.patience) {
+        if (e->blocked < p->patience) {
             return 0u;
         }
         /* Pinned: turn away from the nearer side (right IR higher -> left). */
         e->blocked = 0u;
-        e->left = e->p.steps;
+        e->left = p->steps;
         e->to_left = (uint8_t)(s->ir[1] > s->ir[0]);
     }
     e->left--;
-    out->left = e->to_left ? 0 : e->p.speed;
-    out->right = e->to_left ? e->p.speed : 0;
+    out->left = e->to_left ? 0 : (int16_t)p->speed;
+    out->right = e->to_left ? (int16_t)p->speed : 0;
     return 1u;
 }

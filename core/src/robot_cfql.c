@@ -34,6 +34,63 @@ void cfql_seek_prior_cql(cfql_cql_t *q, uint16_t bonus)
     }
 }
 
+/* A uniform action 0..2 from the 16-bit generator: two bits, 3 rejected. */
+static uint8_t seek_random_action(uint16_t *rng)
+{
+    for (;;) {
+        uint8_t v = (uint8_t)(cfql_cfql_rng_next(rng) >> 14);
+        if (v < 3u) {
+            return v;
+        }
+    }
+}
+
+uint8_t cfql_seek_choose_cql(cfql_cql_t *q, uint16_t *rng, uint8_t epsilon,
+                             uint8_t learning, const uint16_t in[2], uint16_t bias)
+{
+    uint8_t state = cfql_cql_state(q, in[0], in[1]);
+    const uint16_t *row = &q->q[0][0];
+    uint8_t fav = (uint8_t)((in[1] <= 2u) ? (2u - in[1]) : 1u);
+    uint8_t a = 0u;
+    /* The state's row by conditional additions of 3, 6, 12 and 24
+     * elements for the bits of state: a variable row index, or a loop of
+     * constant strides, is turned into a multiplication by gcc. */
+    if ((state & 1u) != 0u) {
+        row += 3;
+    }
+    if ((state & 2u) != 0u) {
+        row += 6;
+    }
+    if ((state & 4u) != 0u) {
+        row += 12;
+    }
+    if ((state & 8u) != 0u) {
+        row += 24;
+    }
+    if (learning && (uint8_t)cfql_cfql_rng_next(rng) < epsilon) {
+        a = seek_random_action(rng);
+    } else {
+        /* q + bias in 32 bits: no saturation needed, additions only. */
+        uint32_t v0 = (uint32_t)row[0] + ((fav == 0u) ? bias : 0u);
+        uint32_t v1 = (uint32_t)row[1] + ((fav == 1u) ? bias : 0u);
+        uint32_t v2 = (uint32_t)row[2] + ((fav == 2u) ? bias : 0u);
+        uint32_t best = v0;
+        if (v1 > best) {
+            best = v1;
+            a = 1u;
+        }
+        if (v2 > best) {
+            a = 2u;
+        }
+    }
+    if (learning) {
+        q->last_state = state;
+        q->last_action = a;
+        q->has_last = 1u;
+    }
+    return a;
+}
+
 cfql_robot_cfql_params_t cfql_robot_cfql_default_params(void)
 {
     cfql_robot_cfql_params_t p;
@@ -78,7 +135,10 @@ int cfql_robot_cfql_init(cfql_robot_cfql_t *r, const cfql_robot_cfql_params_t *p
         (rc = cfql_cql_init(&r->seek, &r->p.seek)) != CFQL_OK) {
         return rc;
     }
-    cfql_seek_prior_cql(&r->seek, r->p.seek_prior);
+    /* A flat table (0, the image of never reaching the light); the prior
+     * acts in the choice (cfql_seek_choose_cql()). */
+    cfql_seek_prior_cql(&r->seek, 0u);
+    r->seek_rng = cfql_cfql_rng_seed(r->p.seek.seed ^ 0x5EEDu);
     r->steps = 0u;
     r->last_behaviour = (uint8_t)CFQL_BEHAVIOUR_WANDER;
     r->last_learned = 0u;
@@ -141,16 +201,15 @@ uint8_t cfql_robot_cfql_step(cfql_robot_cfql_t *r, const cfql_sensors_t *s,
     switch (b) {
     case CFQL_BEHAVIOUR_AVOID:
         /* A pinned robot pivots out first; the learner acts otherwise. */
-        if (cfql_escape_step(&r->escape, s, out)) {
+        if (cfql_escape_step(&r->escape, &r->p.escape, s, out)) {
             break;
         }
         *out = r->p.learning ? cfql_cfql_act(&r->avoid, s->ir[0], s->ir[1])
                              : cfql_cfql_greedy(&r->avoid, s->ir[0], s->ir[1]);
         break;
     case CFQL_BEHAVIOUR_SEEK:
-        a = r->p.learning ? cfql_cql_act(&r->seek, seek_in[0], seek_in[1])
-                          : cfql_cql_greedy(&r->seek, cfql_cql_state(&r->seek, seek_in[0],
-                                                                      seek_in[1]));
+        a = cfql_seek_choose_cql(&r->seek, &r->seek_rng, r->p.seek.epsilon, r->p.learning,
+                                 seek_in, r->p.seek_prior);
         *out = seek_wheels(r->p.seek_actions, a);
         break;
     case CFQL_BEHAVIOUR_STOP:

@@ -54,7 +54,11 @@ int cfql_robot_fql_init(cfql_robot_fql_t *r, const cfql_robot_fql_params_t *p)
         return rc;
     }
     /* Same prior as the QL robot: base = -2 / (1 - gamma). */
-    cfql_seek_prior_ql(&r->seek, -2.0f / (1.0f - r->p.seek.gamma), r->p.seek_prior);
+    /* Same seek policy as the QL robot: a flat table at -2 / (1 - gamma),
+     * the prior in the choice (cfql_seek_choose_ql()). */
+    cfql_seek_prior_ql(&r->seek, -2.0f / (1.0f - r->p.seek.gamma), 0.0f);
+    cfql_rng_seed(&r->seek_rng, r->p.seek.seed ^ 0x5EEDu);
+    r->seek_epsilon_u32 = r->seek.epsilon_u32;
     r->steps = 0u;
     r->last_behaviour = (uint8_t)CFQL_BEHAVIOUR_WANDER;
     r->last_learned = 0u;
@@ -99,16 +103,15 @@ uint8_t cfql_robot_fql_step(cfql_robot_fql_t *r, const cfql_sensors_t *s,
     switch (b) {
     case CFQL_BEHAVIOUR_AVOID:
         /* A pinned robot pivots out first; the learner acts otherwise. */
-        if (cfql_escape_step(&r->escape, s, out)) {
+        if (cfql_escape_step(&r->escape, &r->p.escape, s, out)) {
             break;
         }
         *out = r->p.learning ? cfql_fql_act(&r->avoid, s->ir[0], s->ir[1])
                              : cfql_fql_greedy(&r->avoid, s->ir[0], s->ir[1]);
         break;
     case CFQL_BEHAVIOUR_SEEK:
-        a = r->p.learning ? cfql_ql_act(&r->seek, seek_in[0], seek_in[1])
-                          : cfql_ql_greedy(&r->seek, cfql_ql_state(&r->seek, seek_in[0],
-                                                                    seek_in[1]));
+        a = cfql_seek_choose_ql(&r->seek, &r->seek_rng, r->seek_epsilon_u32, r->p.learning,
+                                seek_in, r->p.seek_prior);
         out->left = r->p.seek_actions[a][0];
         out->right = r->p.seek_actions[a][1];
         break;

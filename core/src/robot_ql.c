@@ -35,6 +35,34 @@ void cfql_robot_avoid_actions_fig9(int16_t actions[CFQL_ACTIONS][2], int16_t v)
     actions[CFQL_ACTION_RIGHT][1] = 0;
 }
 
+uint8_t cfql_seek_choose_ql(cfql_ql_t *q, cfql_rng_t *rng, uint32_t epsilon_u32,
+                            uint8_t learning, const uint16_t in[2], float bias)
+{
+    uint8_t state = cfql_ql_state(q, in[0], in[1]);
+    const float *row = q->q[state];
+    uint8_t fav = (uint8_t)((in[1] <= 2u) ? (2u - in[1]) : 1u);
+    uint8_t a = 0u;
+    uint8_t k;
+    if (learning && cfql_rng_next(rng) < epsilon_u32) {
+        a = cfql_rng_action(rng);
+    } else {
+        float best = row[0] + ((fav == 0u) ? bias : 0.0f);
+        for (k = 1u; k < CFQL_ACTIONS; k++) {
+            float v = row[k] + ((fav == k) ? bias : 0.0f);
+            if (v > best) {
+                best = v;
+                a = k;
+            }
+        }
+    }
+    if (learning) {
+        q->last_state = state;
+        q->last_action = a;
+        q->has_last = 1u;
+    }
+    return a;
+}
+
 /* Seek learner defaults shared by the QL and FQL robots. */
 cfql_ql_params_t cfql_robot_seek_ql_default_params(void)
 {
@@ -102,7 +130,11 @@ int cfql_robot_ql_init(cfql_robot_ql_t *r, const cfql_robot_ql_params_t *p)
         (rc = cfql_ql_init(&r->seek, &r->p.seek)) != CFQL_OK) {
         return rc;
     }
-    cfql_seek_prior_ql(&r->seek, seek_base(&r->p.seek), r->p.seek_prior);
+    /* Every seek action starts at the value of never reaching the light;
+     * the prior acts in the choice (cfql_seek_choose_ql()). */
+    cfql_seek_prior_ql(&r->seek, seek_base(&r->p.seek), 0.0f);
+    cfql_rng_seed(&r->seek_rng, r->p.seek.seed ^ 0x5EEDu);
+    r->seek_epsilon_u32 = r->seek.epsilon_u32;
     r->steps = 0u;
     r->last_behaviour = (uint8_t)CFQL_BEHAVIOUR_WANDER;
     r->last_learned = 0u;
@@ -156,7 +188,7 @@ uint8_t cfql_robot_ql_step(cfql_robot_ql_t *r, const cfql_sensors_t *s,
     switch (b) {
     case CFQL_BEHAVIOUR_AVOID:
         /* A pinned robot pivots out first; the learner acts otherwise. */
-        if (cfql_escape_step(&r->escape, s, out)) {
+        if (cfql_escape_step(&r->escape, &r->p.escape, s, out)) {
             break;
         }
         a = ql_choose(&r->avoid, r->p.learning, s->ir[0], s->ir[1]);
@@ -164,7 +196,8 @@ uint8_t cfql_robot_ql_step(cfql_robot_ql_t *r, const cfql_sensors_t *s,
         out->right = r->p.avoid_actions[a][1];
         break;
     case CFQL_BEHAVIOUR_SEEK:
-        a = ql_choose(&r->seek, r->p.learning, seek_in[0], seek_in[1]);
+        a = cfql_seek_choose_ql(&r->seek, &r->seek_rng, r->seek_epsilon_u32, r->p.learning,
+                                seek_in, r->p.seek_prior);
         out->left = r->p.seek_actions[a][0];
         out->right = r->p.seek_actions[a][1];
         break;

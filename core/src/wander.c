@@ -28,7 +28,7 @@ cfql_wander_params_t cfql_wander_default_params(void)
     /* One turn every 32 steps on average (about 1 s at 32 ms per step). */
     p.turn_shift = 5;
     p.stuck_steps = 64u;
-    p.stuck_band = 12u;
+    p.stuck_band = 16u;
     p.unstick_steps = 48u;
     /* Turns of 1..16 steps, i.e. up to about half a second. */
     p.turn_bits = 4;
@@ -57,8 +57,7 @@ int cfql_wander_init(cfql_wander_t *w, const cfql_wander_params_t *p)
     w->length_mask = (uint8_t)((1u << p->turn_bits) - 1u);
     w->turn_left = 0u;
     w->turn_to_left = 0u;
-    w->ref[0] = 0u;
-    w->ref[1] = 0u;
+    w->ref = 0u;
     w->still = 0u;
     w->windows = 0u;
     w->unstick = 0u;
@@ -73,12 +72,12 @@ static uint8_t cfql_wander_close(uint16_t a, uint16_t b, uint8_t band)
 
 void cfql_wander_watch(cfql_wander_t *w, const cfql_sensors_t *s, uint8_t drives)
 {
+    uint16_t sum;
     if (!drives || w->p.stuck_steps == 0u) {
         w->still = 0u;
         w->windows = 0u;
         w->unstick = drives ? w->unstick : 0u;
-        w->ref[0] = s->light[0];
-        w->ref[1] = s->light[1];
+        w->ref = (uint16_t)(s->light[0] + s->light[1]);
         return;
     }
     if (w->unstick != 0u) {
@@ -95,14 +94,13 @@ void cfql_wander_watch(cfql_wander_t *w, const cfql_sensors_t *s, uint8_t drives
         return;
     }
     w->still = 0u;
-    if (cfql_wander_close(s->light[0], w->ref[0], w->p.stuck_band) &&
-        cfql_wander_close(s->light[1], w->ref[1], w->p.stuck_band)) {
+    sum = (uint16_t)(s->light[0] + s->light[1]);
+    if (cfql_wander_close(sum, w->ref, w->p.stuck_band)) {
         w->windows++;
     } else {
         w->windows = 0u;
     }
-    w->ref[0] = s->light[0];
-    w->ref[1] = s->light[1];
+    w->ref = sum;
     if (w->windows >= 2u) {
         /* Stuck: pivot, in a random direction (bit 31 of a fresh draw). */
         w->windows = 0u;

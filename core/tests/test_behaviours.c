@@ -220,39 +220,39 @@ static void test_escape(void)
     cfql_sensors_t at_level = sensors(200, 900, 0, 0);
     cfql_wheels_t w = {7, 7};
     uint8_t i;
-    CHECK(p.level == 200u && p.patience == 4u && p.steps == 64u && p.speed == 80);
+    CHECK(p.level == 200u && p.patience == 4u && p.steps == 64u && p.speed == 80u);
     CHECK(cfql_escape_init(NULL, &p) == CFQL_ERR_NULL);
     CHECK(cfql_escape_init(&e, NULL) == CFQL_ERR_NULL);
     p.steps = 0u;
     CHECK(cfql_escape_init(&e, &p) == CFQL_ERR_PARAM);
     p.steps = 64u;
-    p.speed = CFQL_SPEED_LIMIT + 1;
+    p.speed = CFQL_SPEED_LIMIT + 1u;
     CHECK(cfql_escape_init(&e, &p) == CFQL_ERR_PARAM);
-    p.speed = 0;
+    p.speed = 0u;
     CHECK(cfql_escape_init(&e, &p) == CFQL_ERR_PARAM);
     p = cfql_escape_default_params();
     CHECK(cfql_escape_init(&e, &p) == CFQL_OK);
     /* Three blocked steps leave the learner in charge and write nothing. */
     for (i = 0u; i < 3u; i++) {
-        CHECK(cfql_escape_step(&e, &pinned_right, &w) == 0u);
+        CHECK(cfql_escape_step(&e, &p, &pinned_right, &w) == 0u);
     }
     CHECK(w.left == 7 && w.right == 7);
     /* A step exactly at the level is clear: the count starts again. */
-    CHECK(cfql_escape_step(&e, &at_level, &w) == 0u);
+    CHECK(cfql_escape_step(&e, &p, &at_level, &w) == 0u);
     for (i = 0u; i < 3u; i++) {
-        CHECK(cfql_escape_step(&e, &pinned_right, &w) == 0u);
+        CHECK(cfql_escape_step(&e, &p, &pinned_right, &w) == 0u);
     }
     /* The 4th blocked step in a row starts a left pivot (right IR higher),
      * which lasts 64 steps whatever the sensors say. */
     for (i = 0u; i < 64u; i++) {
         cfql_sensors_t any = (i & 1u) ? pinned_left : sensors(0, 0, 0, 0);
-        CHECK(cfql_escape_step(&e, i == 0u ? &pinned_right : &any, &w) == 1u);
+        CHECK(cfql_escape_step(&e, &p, i == 0u ? &pinned_right : &any, &w) == 1u);
         CHECK(w.left == 0 && w.right == 80);
     }
-    CHECK(cfql_escape_step(&e, &at_level, &w) == 0u);
+    CHECK(cfql_escape_step(&e, &p, &at_level, &w) == 0u);
     /* Left IR higher: a right pivot. */
     for (i = 0u; i < 4u; i++) {
-        CHECK(cfql_escape_step(&e, &pinned_left, &w) == (i == 3u ? 1u : 0u));
+        CHECK(cfql_escape_step(&e, &p, &pinned_left, &w) == (i == 3u ? 1u : 0u));
     }
     CHECK(w.left == 80 && w.right == 0);
     cfql_escape_reset(&e);
@@ -260,7 +260,7 @@ static void test_escape(void)
     p.patience = 0u;
     CHECK(cfql_escape_init(&e, &p) == CFQL_OK);
     for (i = 0u; i < 200u; i++) {
-        CHECK(cfql_escape_step(&e, &pinned_left, &w) == 0u);
+        CHECK(cfql_escape_step(&e, &p, &pinned_left, &w) == 0u);
     }
 }
 
@@ -275,7 +275,7 @@ static void test_wander_stuck_watch(void)
     cfql_sensors_t still = sensors(0, 0, 120, 118);
     cfql_wheels_t out;
     unsigned t;
-    CHECK(p.stuck_steps == 64u && p.stuck_band == 12u && p.unstick_steps == 48u);
+    CHECK(p.stuck_steps == 64u && p.stuck_band == 16u && p.unstick_steps == 48u);
     p.unstick_steps = 0u;
     CHECK(cfql_wander_init(&w, &p) == CFQL_ERR_PARAM);
     p = cfql_wander_default_params();
@@ -299,10 +299,10 @@ static void test_wander_stuck_watch(void)
         cfql_wander_watch(&w, &still, (uint8_t)((t & 127u) != 127u));
         CHECK(w.unstick == 0u);
     }
-    /* Drift of 13 units per window never trips it. */
+    /* A drift of the sum by 18 units per window never trips it. */
     CHECK(cfql_wander_init(&w, &p) == CFQL_OK);
     for (t = 0u; t < 1000u; t++) {
-        uint16_t l = (uint16_t)(100u + (13u * (t >> 6)));
+        uint16_t l = (uint16_t)(100u + (9u * (t >> 6)));
         cfql_sensors_t s = sensors(0, 0, l, l);
         cfql_wander_watch(&w, &s, 1u);
         CHECK(w.unstick == 0u);

@@ -293,8 +293,11 @@ static void test_no_gap(void)
     }
 }
 
-/* Phototactic prior layout and frozen greedy seek: turn towards the
- * brighter side. */
+/* Phototactic prior: the seek tables start flat (at -2 / (1 - gamma) for
+ * the float robots, 0 for the compact one) and the prior acts in the
+ * choice, so the frozen greedy seek turns towards the brighter side; the
+ * prior survives flat-table learning (cfql_seek_choose_*()), and learned
+ * differences larger than it win. */
 static void test_seek_prior_and_frozen(void)
 {
     static const struct {
@@ -308,23 +311,56 @@ static void test_seek_prior_and_frozen(void)
     cfql_robot_ql_t rq;
     cfql_robot_fql_t rf;
     cfql_robot_cfql_t rc;
+    cfql_rng_t rng;
+    uint16_t rng16 = 1u;
     size_t i;
     uint8_t st, a;
+    uint16_t in[2];
     float base;
     CHECK(cfql_robot_ql_init(&rq, &pq) == CFQL_OK);
     base = -2.0f / (1.0f - pq.seek.gamma);
     for (st = 0; st < CFQL_STATES; st++) {
-        uint8_t fav = (uint8_t)(2u - (st % 3u));
         for (a = 0; a < CFQL_ACTIONS; a++) {
-            CHECK(rq.seek.q[st][a] == (a == fav ? base + pq.seek_prior : base));
+            CHECK(rq.seek.q[st][a] == base);
         }
     }
     CHECK(cfql_robot_cfql_init(&rc, &pc) == CFQL_OK);
     for (st = 0; st < CFQL_STATES; st++) {
-        uint8_t fav = (uint8_t)(2u - (st % 3u));
         for (a = 0; a < CFQL_ACTIONS; a++) {
-            CHECK(rc.seek.q[st][a] == (a == fav ? pc.seek_prior : 0u));
+            CHECK(rc.seek.q[st][a] == 0u);
         }
+    }
+    /* The biased greedy choice: direction level d -> action 2 - d, in every
+     * brightness level, remembered for the update when learning. */
+    cfql_rng_seed(&rng, 1u);
+    for (in[0] = 0; in[0] < 3u; in[0]++) {
+        for (in[1] = 0; in[1] < 3u; in[1]++) {
+            CHECK(cfql_seek_choose_ql(&rq.seek, &rng, 0u, 1u, in, 1.0f) == 2u - in[1]);
+            CHECK(rq.seek.has_last == 1u && rq.seek.last_action == 2u - in[1]);
+            CHECK(rq.seek.last_state == 3u * in[0] + in[1]);
+            CHECK(cfql_seek_choose_cql(&rc.seek, &rng16, 0u, 1u, in, 1024u) == 2u - in[1]);
+            CHECK(rc.seek.has_last == 1u && rc.seek.last_state == 3u * in[0] + in[1]);
+        }
+    }
+    /* A learned difference larger than the bias wins; a smaller one not. */
+    in[0] = 1u;
+    in[1] = 0u; /* Right brighter: the prior says turn right (2). */
+    rq.seek.q[3][0] = base + 1.5f;
+    CHECK(cfql_seek_choose_ql(&rq.seek, &rng, 0u, 0u, in, 1.0f) == 0u);
+    rq.seek.q[3][0] = base + 0.5f;
+    CHECK(cfql_seek_choose_ql(&rq.seek, &rng, 0u, 0u, in, 1.0f) == 2u);
+    rc.seek.q[3][0] = 1500u;
+    CHECK(cfql_seek_choose_cql(&rc.seek, &rng16, 0u, 0u, in, 1024u) == 0u);
+    rc.seek.q[3][0] = 1000u;
+    CHECK(cfql_seek_choose_cql(&rc.seek, &rng16, 0u, 0u, in, 1024u) == 2u);
+    /* Exploration: epsilon = 1 (all ones) draws uniform actions. */
+    {
+        unsigned count[3] = {0, 0, 0};
+        unsigned k;
+        for (k = 0; k < 3000u; k++) {
+            count[cfql_seek_choose_ql(&rq.seek, &rng, UINT32_MAX, 1u, in, 1.0f)]++;
+        }
+        CHECK(count[0] > 900u && count[1] > 900u && count[2] > 900u);
     }
     pq.learning = 0;
     pf.learning = 0;

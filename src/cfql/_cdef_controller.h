@@ -25,7 +25,7 @@ typedef struct {
     uint16_t level;
     uint8_t patience;
     uint8_t steps;
-    int16_t speed;
+    uint8_t speed;
 } cfql_escape_params_t;
 
 typedef struct {

@@ -320,11 +320,11 @@ def test_loaded_table_drives_the_frozen_robot(agent: str) -> None:
     """A q table set from Python is the one the C learner acts on."""
     robot = Robot(agent, mode="seek", seed=1, learning=False)
     table = np.zeros((9, 3))
-    table[:, 1] = 5  # Forward everywhere.
+    table[:, 1] = 5000  # Forward everywhere, by more than the phototactic bias.
     robot.set_q("seek", table)
     assert robot.step([0, 0, 200, 100]).wheels == (80, 80)
     table = np.zeros((9, 3))
-    table[:, 2] = 5  # Turn right everywhere.
+    table[:, 2] = 5000  # Turn right everywhere.
     robot.set_q("seek", table)
     assert robot.step([0, 0, 200, 100]).wheels == (80, 32)
 

@@ -36,13 +36,12 @@ typedef struct {
     uint32_t seed;      /* PRNG seed of the turn decisions. */
     uint8_t stuck_steps;   /* Watch window, driving steps: the robot is
                               stuck after two windows in a row at whose ends
-                              both light values are within stuck_band of
-                              the previous end's (0 = never; default 64,
-                              2 s). */
-    uint8_t stuck_band;    /* Light change below which the robot has not
-                              moved, ADC units (default 12: a pinned robot's
-                              readings jitter by +-5 with sensor noise and
-                              heading slip). */
+                              light_l + light_r is within stuck_band of the
+                              previous end's (0 = never; default 64, 2 s). */
+    uint8_t stuck_band;    /* Change of light_l + light_r below which the
+                              robot has not moved, ADC units (default 16: a
+                              pinned robot's readings jitter by +-5 each with
+                              sensor noise and heading slip). */
     uint8_t unstick_steps; /* Length of the pivot that frees a stuck robot,
                               steps, >= 1 (default 48, about 1.9 rad). */
 } cfql_wander_params_t;
@@ -54,7 +53,7 @@ typedef struct {
     uint8_t length_mask;  /* 2^turn_bits - 1. */
     uint8_t turn_left;    /* Steps left in the current turn, 0 = going straight. */
     uint8_t turn_to_left; /* 1 while turning left, 0 while turning right. */
-    uint16_t ref[2];      /* Light values when the robot last moved. */
+    uint16_t ref;         /* light_l + light_r at the last window end. */
     uint8_t still;        /* Driving steps in the current watch window. */
     uint8_t windows;      /* Still windows in a row. */
     uint8_t unstick;      /* Steps left in the current unstick pivot. */
@@ -70,9 +69,10 @@ cfql_wheels_t cfql_wander_step(cfql_wander_t *w);
  * mode: wander, search target or obstacle avoidance, see
  * cfql_robot_unstick()). The robot's two IR rays miss obstacles touched at
  * 60-90 degrees (wall ends, posts), so the layers can push into one for
- * thousands of steps. A robot whose light readings, sampled at the ends of
- * windows of stuck_steps driving steps, stayed within stuck_band for two
- * windows in a row has not moved; its next unstick_steps steps are a wander
+ * thousands of steps. A robot whose summed light readings, sampled at the
+ * ends of windows of stuck_steps driving steps, stayed within stuck_band
+ * for two windows in a row has not moved (one sum, not two values, to keep
+ * the robot within the ATtiny85's RAM); its next unstick_steps steps are a wander
  * pivot, (0, speed) or (speed, 0) in a random direction (non-negative, so
  * legal in the CFQL robot). A step that does not drive resets the watch. */
 void cfql_wander_watch(cfql_wander_t *w, const cfql_sensors_t *s, uint8_t drives);
@@ -107,11 +107,13 @@ typedef struct {
     uint16_t level;   /* Both IR > level counts as a blocked step. */
     uint8_t patience; /* Blocked steps in a row that start an escape; 0 = never. */
     uint8_t steps;    /* Length of an escape turn, control steps, >= 1. */
-    int16_t speed;    /* Outer wheel of the pivot, 1..CFQL_SPEED_LIMIT. */
+    uint8_t speed;    /* Outer wheel of the pivot, 1..CFQL_SPEED_LIMIT. */
 } cfql_escape_params_t;
 
+/* The reflex's state; its parameters stay with the owner (the robot's
+ * params), so a robot holds them once (RAM: two robots must fit the
+ * ATtiny85's 512 bytes in core/scripts/avr_check.py). */
 typedef struct {
-    cfql_escape_params_t p;
     uint8_t blocked;  /* Blocked steps in a row so far. */
     uint8_t left;     /* Steps left in the current escape, 0 = none. */
     uint8_t to_left;  /* 1 while the escape turns left. */
@@ -125,15 +127,17 @@ typedef struct {
 #define CFQL_ESCAPE_LEVEL_DEFAULT 200u
 #define CFQL_ESCAPE_PATIENCE_DEFAULT 4u
 #define CFQL_ESCAPE_STEPS_DEFAULT 64u
-#define CFQL_ESCAPE_SPEED_DEFAULT 80
+#define CFQL_ESCAPE_SPEED_DEFAULT 80u
 #endif
 
 cfql_escape_params_t cfql_escape_default_params(void);
 /* CFQL_ERR_NULL / CFQL_ERR_PARAM on bad arguments; clears the counters. */
 int cfql_escape_init(cfql_escape_t *e, const cfql_escape_params_t *p);
-/* One step of the avoid layer: 1 and the escape wheels in *out when the
- * reflex drives this step, 0 when the learner should act. */
-uint8_t cfql_escape_step(cfql_escape_t *e, const cfql_sensors_t *s, cfql_wheels_t *out);
+/* One step of the avoid layer with the parameters given to init: 1 and the
+ * escape wheels in *out when the reflex drives this step, 0 when the
+ * learner should act. */
+uint8_t cfql_escape_step(cfql_escape_t *e, const cfql_escape_params_t *p,
+                         const cfql_sensors_t *s, cfql_wheels_t *out);
 /* Forgets the counters (the avoid layer lost arbitration). */
 void cfql_escape_reset(cfql_escape_t *e);
 

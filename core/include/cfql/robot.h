@@ -71,6 +71,24 @@ void cfql_robot_avoid_actions_fig9(int16_t actions[CFQL_ACTIONS][2], int16_t v);
 #define CFQL_ROBOT_AVOID_SPEED_DEFAULT 80
 #endif
 
+/* The search target's policy (docs/controller.md, "Prior knowledge in the
+ * search target"): with probability epsilon (the seek learner's epsilon
+ * parameter) a uniform action from the robot's own seek_rng, otherwise the
+ * greedy action of q[s] + bias, where bias = the prior on the phototactic
+ * action 2 - direction (in[1]: 0 -> turn right, 1 -> forward, 2 -> turn
+ * left) and 0 on the others; ties go to the lowest index. With learning,
+ * the learner remembers (s, a) for its eq. (1) update, which is unchanged:
+ * the prior shapes the choice, never the learned values. Why not an
+ * initial q bonus: under the sparse seek reward (-2 everywhere but near the
+ * light) eq. (1) drives every q-value of a state to the same fixed point,
+ * so an initial bonus erodes within about a thousand seek steps per state
+ * and the phototaxis is lost in long runs; a bias in the choice persists
+ * until learned differences exceed it. */
+uint8_t cfql_seek_choose_ql(cfql_ql_t *q, cfql_rng_t *rng, uint32_t epsilon_u32,
+                            uint8_t learning, const uint16_t in[2], float bias);
+uint8_t cfql_seek_choose_cql(cfql_cql_t *q, uint16_t *rng, uint8_t epsilon,
+                             uint8_t learning, const uint16_t in[2], uint16_t bias);
+
 /* Search-target QL defaults of the QL and FQL robots (thresholds 0/1 for
  * the encoded levels, small exploration). */
 cfql_ql_params_t cfql_robot_seek_ql_default_params(void);
@@ -87,7 +105,8 @@ typedef struct {
     cfql_seek_params_t seek_enc;
     cfql_ql_params_t seek;             /* low/high are forced to 0/1. */
     int16_t seek_actions[CFQL_ACTIONS][2];
-    float seek_prior;      /* Initial q-value bonus of the phototactic action. */
+    float seek_prior;      /* Bias of the phototactic action in the search
+                              target's choice (cfql_seek_choose_ql()). */
     cfql_escape_params_t escape; /* Escape reflex of the avoid layer. */
 } cfql_robot_ql_params_t;
 
@@ -97,6 +116,8 @@ typedef struct {
     cfql_ql_t avoid;
     cfql_ql_t seek;
     cfql_escape_t escape;
+    cfql_rng_t seek_rng;       /* Exploration of the search target's policy. */
+    uint32_t seek_epsilon_u32; /* p.seek.epsilon scaled to the PRNG range. */
     uint32_t steps;
     uint8_t last_behaviour;
     uint8_t last_learned;          /* CFQL_LEARNED_* bits. */
@@ -136,6 +157,8 @@ typedef struct {
     cfql_fql_t avoid;
     cfql_ql_t seek;
     cfql_escape_t escape;
+    cfql_rng_t seek_rng;       /* Exploration of the search target's policy. */
+    uint32_t seek_epsilon_u32; /* p.seek.epsilon scaled to the PRNG range. */
     uint32_t steps;
     uint8_t last_behaviour;
     uint8_t last_learned;
@@ -154,10 +177,9 @@ void cfql_robot_fql_step_batch(cfql_robot_fql_t *robots, size_t n,
                                uint8_t *behaviours, int8_t *rewards_paper);
 
 #ifndef CFQL_SEEK_PRIOR_CQL_DEFAULT
-/* Default initial q-value of the phototactic seek action in the CFQL
- * robot, in the compact QL's fixed-point q units: one reward unit, the
- * integer image of the float robots' bonus 1.0 (the other actions start at
- * 0, the image of the float base -2 / (1 - gamma); docs/controller.md). */
+/* Default bias of the phototactic seek action in the CFQL robot's choice,
+ * in the compact QL's fixed-point q units: one reward unit, the integer
+ * image of the float robots' bias 1.0 (docs/controller.md). */
 #define CFQL_SEEK_PRIOR_CQL_DEFAULT (1u << CFQL_Q_SHIFT)
 #endif
 
@@ -174,8 +196,9 @@ typedef struct {
     cfql_cql_params_t seek;            /* low/high are forced to 0/1. */
     int16_t seek_actions[CFQL_ACTIONS][2]; /* Wheel pair of each seek action
                                               (default Fig. 9 set, v = 50). */
-    uint16_t seek_prior;   /* Initial q-value of the phototactic action,
-                              fixed point (the other actions start at 0). */
+    uint16_t seek_prior;   /* Bias of the phototactic action in the search
+                              target's choice, fixed point
+                              (cfql_seek_choose_cql()). */
     cfql_escape_params_t escape;
 } cfql_robot_cfql_params_t;
 
@@ -185,6 +208,8 @@ typedef struct {
     cfql_cfql_t avoid;
     cfql_cql_t seek;
     cfql_escape_t escape;
+    uint16_t seek_rng;         /* Exploration of the search target's policy
+                                  (xorshift16, cfql_cfql_rng_next()). */
     uint32_t steps;
     uint8_t last_behaviour;
     uint8_t last_learned;

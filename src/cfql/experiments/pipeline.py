@@ -33,13 +33,13 @@ DEFAULT_SEEDS = 20
 QUICK_SEEDS = 3
 #: Learning iterations of the avoid and seek experiments (paper: 500 / 1000).
 LEARN_STEPS = 1000
-#: Navigation step budget (control steps of 32 ms, so 640 s) of a full run and of ``--quick``.
-#: Measured (docs/controller.md, 100 seeds per start): FQL reached from all 3 starts in 83 % of
-#: seeds within 6000 steps, 92 % within 12000 and 99 % within 20000; CFQL 74 / 92 / 96 %. Most
-#: runs that reach do so within 2000 steps; the budget is for the few that explore a shadowed
-#: pocket of the arena for long.
-NAV_MAX_STEPS = 20000
-QUICK_NAV_MAX_STEPS = 20000
+#: Navigation step budget (control steps of 32 ms, so 320 s) of a full run and of ``--quick``.
+#: Measured (docs/controller.md, 100 seeds per start, ``bench``-style batch): FQL reached from all
+#: 3 starts in 93 % of seeds within 6000 steps, 99 % within 10000 and 100 % within 20000; CFQL
+#: 93 / 99 / 100 %. Most runs that reach do so within 2000 steps; the budget is for the few that
+#: explore a shadowed pocket of the arena for long.
+NAV_MAX_STEPS = 10000
+QUICK_NAV_MAX_STEPS = 10000
 #: Start used for the GIF replays (0-based).
 REPLAY_START = 0
 
