@@ -34,13 +34,21 @@ void cfql_seek_prior_cql(cfql_cql_t *q, uint16_t bonus)
     }
 }
 
-/* A uniform action 0..2 from the 16-bit generator: two bits, 3 rejected. */
+/* A uniform action 0..2 from the 16-bit generator: its top two bits, the
+ * value 3 rejected. Masks, not a shift by 14: avr-gcc implements that
+ * shift with a mul instruction on the ATmega328P. */
 static uint8_t seek_random_action(uint16_t *rng)
 {
     for (;;) {
-        uint8_t v = (uint8_t)(cfql_cfql_rng_next(rng) >> 14);
-        if (v < 3u) {
-            return v;
+        uint16_t v = (uint16_t)(cfql_cfql_rng_next(rng) & 0xC000u);
+        if (v == 0x0000u) {
+            return 0u;
+        }
+        if (v == 0x4000u) {
+            return 1u;
+        }
+        if (v == 0x8000u) {
+            return 2u;
         }
     }
 }
@@ -52,21 +60,24 @@ uint8_t cfql_seek_choose_cql(cfql_cql_t *q, uint16_t *rng, uint8_t epsilon,
     const uint16_t *row = &q->q[0][0];
     uint8_t fav = (uint8_t)((in[1] <= 2u) ? (2u - in[1]) : 1u);
     uint8_t a = 0u;
-    /* The state's row by conditional additions of 3, 6, 12 and 24
-     * elements for the bits of state: a variable row index, or a loop of
-     * constant strides, is turned into a multiplication by gcc. */
+    /* The state's row by conditional additions of 6, 12, 24 and 48 bytes
+     * for the bits of state, in a byte offset as cql.c does: a variable row
+     * index, or element offsets the compiler scales, becomes a
+     * multiplication in gcc's output. */
+    uint8_t off = 0u;
     if ((state & 1u) != 0u) {
-        row += 3;
+        off = (uint8_t)(off + 6u);
     }
     if ((state & 2u) != 0u) {
-        row += 6;
+        off = (uint8_t)(off + 12u);
     }
     if ((state & 4u) != 0u) {
-        row += 12;
+        off = (uint8_t)(off + 24u);
     }
     if ((state & 8u) != 0u) {
-        row += 24;
+        off = (uint8_t)(off + 48u);
     }
+    row = (const uint16_t *)(const void *)((const uint8_t *)row + off);
     if (learning && (uint8_t)cfql_cfql_rng_next(rng) < epsilon) {
         a = seek_random_action(rng);
     } else {
