@@ -238,6 +238,7 @@ def main(argv: list[str] | None = None) -> int:
     for rays in args.rays:
         res[f"batch_robot_steps_per_s_ir_rays{rays}"] = bench_batch(
             arena, replace(noisy, ir_rays=rays), args.batch, args.batch_steps, args.repeats, 1)
+        res[f"batch_robot_steps_per_cpu_s_ir_rays{rays}"] = bench_batch.last_cpu_rate  # type: ignore
     for rays in args.rays:
         res[f"blind_contacts_ir_rays{rays}"] = blind_contacts(
             arena, replace(noisy, ir_rays=rays), args.batch, args.blind_steps)
@@ -261,8 +262,10 @@ def main(argv: list[str] | None = None) -> int:
     print(f"batch of {args.batch}, 1 thread, noise on, step_sense: {v:12,.0f} robot-steps/s")
     for rays in args.rays:
         v = res[f"batch_robot_steps_per_s_ir_rays{rays}"]
+        c = res[f"batch_robot_steps_per_cpu_s_ir_rays{rays}"]
         print(f"batch of {args.batch}, 1 thread, noise on, {rays} IR ray(s): "
-              f"{v:12,.0f} robot-steps/s ({1e9 / v:.1f} ns per robot-step)")
+              f"{v:12,.0f} robot-steps/s, {c:12,.0f} per CPU-second ({1e9 / c:.1f} CPU-ns "
+              "per robot-step)")
     for rays in args.rays:
         zero, far, total = res[f"blind_contacts_ir_rays{rays}"]
         print(f"{rays} IR ray(s): of {total} new contacts, {100 * zero:.1f} % with both IR "
