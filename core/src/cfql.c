@@ -209,6 +209,35 @@ static uint16_t cfql_lerp(uint16_t a, uint16_t b, uint8_t t)
     return up ? (uint16_t)(a + acc) : (uint16_t)(a - acc);
 }
 
+/* floor(x t / ONE) for an 8-bit x <= 127 and t in 0..ONE - 1: the
+ * wheels' shares of v. Here acc + x never exceeds 8 bits, so each step of
+ * the shift-add is simply acc = (acc + bit x) / 2, half the work of
+ * cfql_lerp()'s 16-bit step, with the same (exact floor) result. */
+static uint8_t cfql_scale8(uint8_t x, uint8_t t)
+{
+    uint8_t acc = 0u;
+    if (t == 0u) {
+        return 0u;
+    }
+    acc = (uint8_t)(((t & 1u) != 0u) ? x : 0u) >> 1;
+#if CFQL_D > 1
+    acc = (uint8_t)((uint8_t)(acc + (((t & 2u) != 0u) ? x : 0u)) >> 1);
+#endif
+#if CFQL_D > 2
+    acc = (uint8_t)((uint8_t)(acc + (((t & 4u) != 0u) ? x : 0u)) >> 1);
+#endif
+#if CFQL_D > 3
+    acc = (uint8_t)((uint8_t)(acc + (((t & 8u) != 0u) ? x : 0u)) >> 1);
+#endif
+#if CFQL_D > 4
+    acc = (uint8_t)((uint8_t)(acc + (((t & 16u) != 0u) ? x : 0u)) >> 1);
+#endif
+#if CFQL_D > 5
+    acc = (uint8_t)((uint8_t)(acc + (((t & 32u) != 0u) ? x : 0u)) >> 1);
+#endif
+    return acc;
+}
+
 /* One pass over a row: its first maximal action, and in *ties the set of
  * actions (bit k for action k) that reach the maximum. */
 CFQL_INLINE uint8_t cfql_best(const uint16_t *row, uint8_t *ties)
@@ -363,10 +392,10 @@ static cfql_wheels_t cfql_act_at(cfql_cfql_t *s, uint8_t pos0, uint8_t pos1,
         choice += c.rule;
     }
     /* The parts are at most v <= 127, so the shares and sums stay 8-bit. */
-    share_upper = (uint8_t)cfql_lerp(0u, speed, c.t0);
+    share_upper = cfql_scale8(speed, c.t0);
     share = (uint8_t)(speed - share_upper);
     for (;;) {
-        uint8_t part1 = (uint8_t)cfql_lerp(0u, share, c.t1);
+        uint8_t part1 = cfql_scale8(share, c.t1);
         uint8_t part = (uint8_t)(share - part1);
         uint16_t q_b0 = 0u;
         uint8_t b = 0u;
