@@ -219,7 +219,7 @@ static uint8_t cfql_scale8(uint8_t x, uint8_t t)
     if (t == 0u) {
         return 0u;
     }
-    acc = (uint8_t)(((t & 1u) != 0u) ? x : 0u) >> 1;
+    acc = (uint8_t)((uint8_t)(((t & 1u) != 0u) ? x : 0u) >> 1);
 #if CFQL_D > 1
     acc = (uint8_t)((uint8_t)(acc + (((t & 2u) != 0u) ? x : 0u)) >> 1);
 #endif
