@@ -35,7 +35,7 @@ def paper_seek(l_l: int, l_r: int) -> int:
 
 
 def expected_behaviour(s: tuple[int, int, int, int], avoid_level: int = 50,
-                       seek_level: int = 160) -> str:
+                       seek_level: int = 130) -> str:
     """Priority order: obstacle sensed -> avoid; light very near -> stop; sensed -> seek."""
     if s[0] > avoid_level or s[1] > avoid_level:
         return "avoid"

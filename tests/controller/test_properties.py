@@ -11,7 +11,7 @@ from cfql.controller import BEHAVIOURS, Robot, RobotBatch
 from .test_controller import expected_behaviour, paper_avoid, paper_seek
 
 # Values clustered around the levels and thresholds, plus the whole uint16 range.
-_EDGES = [0, 1, 49, 50, 51, 99, 100, 101, 159, 160, 161, 299, 300, 301, 1023, 65535]
+_EDGES = [0, 1, 49, 50, 51, 99, 100, 101, 129, 130, 131, 299, 300, 301, 1023, 65535]
 sensor = st.one_of(st.sampled_from(_EDGES), st.integers(0, 65535))
 reading = st.tuples(sensor, sensor, sensor, sensor)
 

@@ -157,7 +157,7 @@ cfql_wheels_t cfql_stop_output(void);
  * simulator's reference light table: within about 0.45 m of the light and
  * facing it; shadowed readings stay below it), so that wander explores
  * elsewhere (measured in docs/controller.md). */
-#define CFQL_SEEK_LEVEL_DEFAULT 160u
+#define CFQL_SEEK_LEVEL_DEFAULT 130u
 #endif
 
 typedef struct {
