@@ -463,7 +463,7 @@ static void ir_block(const cfql_sim_scene_t *s, int32_t m, const double *pose, c
     double ox[2 * CFQL_SIM_BLOCK], oy[2 * CFQL_SIM_BLOCK];
     double ux[2 * CFQL_SIM_BLOCK], uy[2 * CFQL_SIM_BLOCK], d[2 * CFQL_SIM_BLOCK];
     int32_t list[2 * CFQL_SIM_BLOCK], todo[2 * CFQL_SIM_BLOCK];
-    int32_t nr = s->ir_rays;
+    int32_t nr = s->ir_rays, ncell = s->grid_nx * s->grid_ny;
     for (int32_t i = 0; i < m; i++) {
         double x = pose[3 * i], y = pose[3 * i + 1], c = cs[2 * i], sn = cs[2 * i + 1];
         cell[i] = cell_of(s, x, y);
@@ -486,7 +486,7 @@ static void ir_block(const cfql_sim_scene_t *s, int32_t m, const double *pose, c
                 int32_t j = 2 * i + side;
                 double u = c * dir[0] - sn * dir[1];
                 double v = sn * dir[0] + c * dir[1];
-                int32_t l = 8 * cell[i] + octant(u, v);
+                int32_t l = 8 * (r * ncell + cell[i]) + octant(u, v);
                 ux[j] = u;
                 uy[j] = v;
                 list[j] = l;

@@ -33,9 +33,10 @@ typedef struct {
      * the reference's order (segments by index, then circles). */
     const int32_t *col_start;
     const int32_t *col_items;
-    /* Ray lists, one per cell and direction octant (list 8 k + octant): every
-     * primitive that a ray from the rim of a robot centred in cell k, pointing
-     * into that octant, can reach within the IR range. */
+    /* Ray lists, one per IR ray r (of ir_rays), cell k and direction octant
+     * (list 8 (r grid_nx grid_ny + k) + octant): every primitive that ray r of
+     * a sensor of a robot centred in cell k, pointing into that octant, can
+     * reach within the IR range. */
     const int32_t *ray_start;
     const int32_t *ray_items;
     /* Shadow lists, one per cell: every obstacle primitive (walls excluded)

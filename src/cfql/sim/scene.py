@@ -7,8 +7,8 @@ find for a robot centred in the cell, so the kernel tests fewer primitives
 and gets the reference's answers:
 
 * collision lists: the primitives within the body radius;
-* ray lists, one per cell and direction octant: the primitives a ray from
-  the rim, pointing into that octant, can reach within the IR range;
+* ray lists, one per IR ray, cell and direction octant: the primitives the
+  ray, pointing into that octant, can reach within the IR range;
 * shadow lists: the obstacle primitives that can cut a line from a light
   sensor to the light (empty: the cell is always lit), usual occluders first.
 """
@@ -195,31 +195,35 @@ OCTANT_RANGES = {
 
 
 def _octant_box(o: int, radius_m: float, range_m: float,
-                spread_rad: float) -> tuple[float, float, float, float]:
+                offset_rad: float) -> tuple[float, float, float, float]:
     """Bounding box, relative to the robot centre, of the points of a ray pointing into octant
-    o: it starts on the rim on its sensor's axis, at most ``spread_rad`` from the ray, and
-    runs ``range_m``. With no spread (one ray per sensor) the points form an annular sector."""
+    o: it starts on the rim on its sensor's axis, which lies ``offset_rad`` clockwise of the
+    ray (the ray's angle from the axis), and runs ``range_m``. With no offset (the sensor's
+    axis ray) the points form an annular sector."""
     a0, a1 = (f * math.pi for f in OCTANT_RANGES[o])
-    if spread_rad == 0:
+    if offset_rad == 0:
         return _arc_box(a0, a1, radius_m, radius_m + range_m)
-    start = _arc_box(a0 - spread_rad, a1 + spread_rad, radius_m, radius_m)
+    start = _arc_box(a0 - offset_rad, a1 - offset_rad, radius_m, radius_m)
     run = _arc_box(a0, a1, 0.0, range_m)
     return (start[0] + run[0], start[1] + run[1], start[2] + run[2], start[3] + run[3])
 
 
 def build_ray_lists(prim: Primitives, radius_m: float, range_m: float, nx: int, ny: int,
-                    cell_m: float, spread_rad: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
-    """Per cell k and octant o (list 8 k + o), every primitive that a ray from a robot centred
-    in the cell, pointing into the octant, can reach within ``range_m`` (rays start on the rim
-    on their sensor's axis, at most ``spread_rad`` from the ray's direction)."""
+                    cell_m: float, offsets_rad: tuple[float, ...] = (0.0,)
+                    ) -> tuple[np.ndarray, np.ndarray]:
+    """Per ray r, cell k and octant o (list 8 (r nx ny + k) + o), every primitive that ray r of
+    a sensor of a robot centred in the cell, pointing into the octant, can reach within
+    ``range_m``. Rays start on the rim on their sensor's axis; ray r is ``offsets_rad[r]``
+    from that axis."""
     cells = _cell_boxes(nx, ny, cell_m)
-    box = np.empty((nx * ny, 8, 4))
-    for o in range(8):
-        box[:, o] = cells + np.array(_octant_box(o, radius_m, range_m, spread_rad))
+    box = np.empty((len(offsets_rad), nx * ny, 8, 4))
+    for r, off in enumerate(offsets_rad):
+        for o in range(8):
+            box[r, :, o] = cells + np.array(_octant_box(o, radius_m, range_m, off))
     box = box.reshape(-1, 4)
     grow = (radius_m + range_m) * 1e-6 + 1e-9
     masks = [(it, _meets(g, box, grow)) for it, g in _items(prim)]
-    return _csr(masks, nx * ny * 8)
+    return _csr(masks, len(box))
 
 
 def _occluder_masks(prim: Primitives, light: tuple[float, float], cells: np.ndarray,
@@ -328,8 +332,8 @@ def inverse_widths(table: np.ndarray) -> np.ndarray:
 
 @functools.lru_cache(maxsize=32)
 def _cell_lists(seg: bytes, circ: bytes, light: tuple[float, float], radius_m: float,
-                range_m: float, spread_rad: float, nx: int, ny: int, cell_m: float
-                ) -> tuple[tuple[np.ndarray, np.ndarray], ...]:
+                range_m: float, offsets_rad: tuple[float, ...], nx: int, ny: int,
+                cell_m: float) -> tuple[tuple[np.ndarray, np.ndarray], ...]:
     """The collision, ray and shadow lists of a scene, memoised: building them takes tens of
     milliseconds, and experiments make many Worlds of the same arena. The arrays are
     read-only, since Worlds share them."""
@@ -338,7 +342,7 @@ def _cell_lists(seg: bytes, circ: bytes, light: tuple[float, float], radius_m: f
                       obs_bound=np.zeros((0, 3)), obs_prims=np.zeros((0, 3), dtype=np.int32))
     light_arena = _LightOnly(light)
     out = (build_collision_lists(prim, radius_m, nx, ny, cell_m),
-           build_ray_lists(prim, radius_m, range_m, nx, ny, cell_m, spread_rad),
+           build_ray_lists(prim, radius_m, range_m, nx, ny, cell_m, offsets_rad),
            build_shadow_lists(light_arena, prim, radius_m, nx, ny, cell_m))
     for pair in out:
         for arr in pair:
@@ -363,10 +367,9 @@ class Scene:
         p = params
         self.prim = primitives(arena)
         nx, ny, cell = grid_shape(arena)
-        spread = max(abs(t) for t in p.ir_ray_angles_rad)
         lists = _cell_lists(self.prim.seg.tobytes(), self.prim.circ.tobytes(),
                             tuple(arena.light_position_m), p.robot_radius_m, p.ir_range_m,
-                            spread, nx, ny, cell)
+                            tuple(p.ir_ray_angles_rad), nx, ny, cell)
         (col_start, col_items), (ray_start, ray_items), (occ_start, occ_items) = lists
         self.ir_table = np.ascontiguousarray(p.ir_table, dtype=np.float64)
         self.light_table = np.ascontiguousarray(p.light_table, dtype=np.float64)
