@@ -58,7 +58,9 @@ cfql_behaviour_t cfql_robot_select(uint8_t mode, const cfql_sensors_t *s,
 cfql_behaviour_t cfql_robot_unstick(cfql_wander_t *w, uint8_t mode, const cfql_sensors_t *s,
                                     cfql_behaviour_t b)
 {
-    uint8_t drives = (uint8_t)((mode == (uint8_t)CFQL_MODE_NAVIGATE) &&
+    /* Not in avoid mode: there the OA layer drives at every step and its
+     * escape reflex handles a pinned robot. */
+    uint8_t drives = (uint8_t)((mode != (uint8_t)CFQL_MODE_AVOID) &&
                                (b != CFQL_BEHAVIOUR_STOP));
     cfql_wander_watch(w, s, drives);
     if (drives && w->unstick != 0u) {

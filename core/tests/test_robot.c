@@ -527,7 +527,8 @@ BATCH_TEST(test_batch_cfql, cfql_robot_cfql_t, cfql_robot_cfql_params_t,
 
 /* Stuck watch above the arbiter: in navigation a robot whose light readings
  * do not change while it drives gets a 48-step wander pivot that suppresses
- * avoid and seek (never stop); the learning modes never get one. The
+ * avoid and seek (never stop), in navigation and seek modes (seek mode has
+ * no obstacle avoidance); avoid mode never gets one. The
  * pinned-robot case of the escape reflex: both IR > 200 for 4 steps pivots
  * the CFQL robot away with non-negative wheels, and its learner makes no
  * update across the escape. */
@@ -558,6 +559,16 @@ static void test_unstick_and_escape(void)
     for (t = 0; t < 1000u; t++) {
         CHECK(cfql_robot_cfql_step(&rc, &stop, &w) == CFQL_BEHAVIOUR_STOP);
     }
+    /* Seek mode: the same pivot after the same three window ends. */
+    pc.mode = CFQL_MODE_SEEK;
+    CHECK(cfql_robot_cfql_init(&rc, &pc) == CFQL_OK);
+    pivots = 0u;
+    for (t = 0; t < 3u * 64u + 47u; t++) {
+        b = cfql_robot_cfql_step(&rc, &seen, &w);
+        pivots += (b == CFQL_BEHAVIOUR_WANDER);
+        CHECK(b == ((t >= 3u * 64u - 1u) ? CFQL_BEHAVIOUR_WANDER : CFQL_BEHAVIOUR_SEEK));
+    }
+    CHECK(pivots == 48u);
     /* Avoid mode: the OA layer drives at every step. */
     pc.mode = CFQL_MODE_AVOID;
     CHECK(cfql_robot_cfql_init(&rc, &pc) == CFQL_OK);

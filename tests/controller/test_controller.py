@@ -209,9 +209,9 @@ def test_seek_actions_are_overridable() -> None:
 
 @pytest.mark.parametrize("agent", AGENTS)
 def test_stuck_watch_pivots_a_robot_that_does_not_move(agent: str) -> None:
-    """Light readings unchanged (within 12) at the ends of two 64-step windows of driving in a
-    row: the next 48 steps are a non-negative wander pivot, which also suppresses the search
-    target; readings that drift, or the learning modes, never trigger it."""
+    """The sum of the light readings unchanged (within 16) at the ends of two 64-step windows
+    of driving in a row: the next 48 steps are a non-negative wander pivot, which also
+    suppresses the search target; readings that drift, or avoid mode, never trigger it."""
     # The first window end only records the reference; the ends of windows 2 and 3 find the
     # light unchanged, so the pivot starts at the last step of window 3.
     start = 3 * 64 - 1
@@ -232,11 +232,15 @@ def test_stuck_watch_pivots_a_robot_that_does_not_move(agent: str) -> None:
     r = Robot(agent, seed=3)
     outs = [r.step([0, 0, 40 + t // 4, 40 + t // 4]) for t in range(400)]
     assert not any(o.wheels in ((0, 80), (80, 0)) for o in outs)
-    # Learning modes are driven by their behaviour alone.
-    for mode in ("avoid", "seek"):
-        r = Robot(agent, mode=mode, seed=3)
-        outs = [r.step([0, 0, 120, 118]) for _ in range(300)]
-        assert all(o.behaviour_name == mode for o in outs)
+    # Avoid mode is driven by the OA layer alone; seek mode (no obstacle avoidance) gets the
+    # same pivot as navigation.
+    r = Robot(agent, mode="avoid", seed=3)
+    outs = [r.step([0, 0, 120, 118]) for _ in range(300)]
+    assert all(o.behaviour_name == "avoid" for o in outs)
+    r = Robot(agent, mode="seek", seed=3)
+    outs = [r.step([0, 0, 120, 118]) for _ in range(start + 48 + 1)]
+    assert all(o.behaviour_name == "seek" for o in outs[:start] + outs[start + 48:])
+    assert all(o.behaviour_name == "wander" for o in outs[start:start + 48])
     # stuck_steps = 0 disables it.
     r = Robot(agent, seed=3, wander_stuck_steps=0)
     outs = [r.step([0, 0, 120, 118]) for _ in range(400)]

@@ -45,12 +45,14 @@ cfql_behaviour_t cfql_robot_select(uint8_t mode, const cfql_sensors_t *s,
                                    uint16_t avoid_level,
                                    const cfql_seek_params_t *seek);
 
-/* The stuck watch of navigation (cfql_wander_watch()): in
- * CFQL_MODE_NAVIGATE, every driving step (wander, search target, obstacle
+/* The stuck watch (cfql_wander_watch()): in CFQL_MODE_NAVIGATE and
+ * CFQL_MODE_SEEK every driving step (wander, search target, obstacle
  * avoidance) feeds the watch, and while wander's unstick pivot runs it
- * suppresses all three (the winner becomes wander); stop is never
- * overridden. The other modes return b unchanged and keep the watch idle,
- * so the learning experiments are driven by their behaviour alone. */
+ * suppresses them (the winner becomes wander); stop is never overridden.
+ * Seek mode has no obstacle avoidance, so without the watch its robot
+ * presses into the first obstacle on the light's bearing for the whole
+ * run. CFQL_MODE_AVOID returns b unchanged and keeps the watch idle: there
+ * the escape reflex frees a pinned robot and the OA layer drives always. */
 cfql_behaviour_t cfql_robot_unstick(cfql_wander_t *w, uint8_t mode, const cfql_sensors_t *s,
                                     cfql_behaviour_t b);
 
