@@ -56,10 +56,12 @@ static inline void share(int32_t n, int t, int nt, int32_t *lo, int32_t *hi)
 }
 #endif
 
-/* Machines with AVX2 get a second build of the bulk deviate loop, picked at
- * load time; it makes the same IEEE operations in the same order, four at a
- * time, so the values are the same. */
-#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && defined(__linux__)
+/* Machines with AVX2 get a second build of the vectorised loops, picked at
+ * load time (glibc's ifunc); it makes the same IEEE operations in the same
+ * order, four at a time, so the values are the same. Define
+ * CFQL_SIM_NO_CLONES to build the portable version only. */
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && defined(__GLIBC__) \
+    && !defined(CFQL_SIM_NO_CLONES)
 #define CFQL_SIM_CLONES __attribute__((target_clones("avx2", "default")))
 #else
 #define CFQL_SIM_CLONES
