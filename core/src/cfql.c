@@ -19,7 +19,9 @@
  * the time) removes two of the four rules and one lerp, so one rule costs
  * one row maximum and no shift-add at all. Each q row is scanned once per
  * use, giving its maximum, the first maximal action and the set of tied
- * actions together.
+ * actions together. On the AVR a call with its register saves costs about
+ * as much as a lerp, so each operation is one pass over the firing rules
+ * with the lerp (a leaf function) as its only non-trivial callee.
  */
 #include "cfql/cfql.h"
 
@@ -469,9 +471,10 @@ static cfql_wheels_t cfql_act_at(cfql_cfql_t *s, uint8_t pos0, uint8_t pos1,
 
 /* act() when one rule fires with phi = 1 (both inputs on flat parts of
  * their sets, most steps): that rule's action is A and its q-value Q(x, A),
- * with no lerp. The same draws and result as cfql_act_at() (test_cfql.c
- * checks it), in a small function: the general one's register saves cost
- * more than this whole path on the MCU. */
+ * with no lerp. The same draws (cfql_choose()) and result as
+ * cfql_act_at() for one firing rule (test_cfql.c's act_choice test
+ * compares the two paths), in a small function: the general one's
+ * register saves cost more than this whole path on the MCU. */
 static cfql_wheels_t cfql_act_one(cfql_cfql_t *s, uint8_t pos0, uint8_t pos1)
 {
     const uint16_t *row;
