@@ -149,7 +149,10 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
             CFQL_FZ_CHECK(s.has_last && s.last_state == state && s.last_action == a,
                           "act did not remember (s, a)");
             if (p.epsilon == 0.0f) {
-                CFQL_FZ_CHECK(a == cfql_ql_greedy(&s, state), "epsilon 0 but act not greedy");
+                /* Ties among maximal q-values are broken at random, so a greedy act must
+                 * pick an action of maximal q-value, not necessarily greedy()'s index. */
+                uint8_t g = cfql_ql_greedy(&s, state);
+                CFQL_FZ_CHECK(s.q[state][a] == s.q[state][g], "epsilon 0 but act not greedy");
             }
             CFQL_FZ_CHECK(memcmp(before.q, s.q, sizeof s.q) == 0, "act changed the table");
         } else {
