@@ -15,6 +15,8 @@ B         := $(ROOT)/bench
 BUILD     ?= $(B)/build
 CORE_INC  := $(ROOT)/core/include
 CORE_SRC  := $(sort $(wildcard $(ROOT)/core/src/*.c))
+# Every object depends on every core header: a header change rebuilds the core.
+CORE_HDR  := $(sort $(wildcard $(CORE_INC)/cfql/*.h))
 PYTHON    ?= python3
 
 NAMES     := ql_float ql_int fql cfql controller_ql controller_fql controller_cfql
@@ -43,7 +45,7 @@ $(BUILD)/harness: $(B)/mcu/harness.c $(B)/mcu/trace.c $(B)/mcu/trace.h $(B)/mcu/
 
 # One rule set per MCU: the core as an archive, then one image per step file.
 define mcu_rules
-$(BUILD)/avr/$(1)/core/%.o: $(ROOT)/core/src/%.c
+$(BUILD)/avr/$(1)/core/%.o: $(ROOT)/core/src/%.c $(CORE_HDR)
 	@mkdir -p $$(@D)
 	$(AVR_CC) $(call AVR_CFLAGS,$(1)) -c $$< -o $$@
 
@@ -75,12 +77,12 @@ $(foreach m,$(MCUS),$(eval $(call mcu_rules,$(m))))
 
 firmware: $(foreach m,$(MCUS),$(foreach n,empty $(NAMES),$(BUILD)/avr/$(m)/fw_$(n).elf))
 
-$(BUILD)/host/replay_%: $(B)/host/replay.c $(B)/mcu/fw_%.c $(B)/mcu/trace.c $(CORE_SRC)
+$(BUILD)/host/replay_%: $(B)/host/replay.c $(B)/mcu/fw_%.c $(B)/mcu/trace.c $(CORE_SRC) $(CORE_HDR)
 	@mkdir -p $(@D)
 	$(HOST_CC) $(HOST_CFLAGS) $(B)/host/replay.c $(B)/mcu/fw_$*.c $(B)/mcu/trace.c $(CORE_SRC) \
 	    -o $@ -lm
 
-$(BUILD)/host/speed_%: $(B)/host/speed.c $(B)/mcu/fw_%.c $(B)/mcu/trace.c $(CORE_SRC)
+$(BUILD)/host/speed_%: $(B)/host/speed.c $(B)/mcu/fw_%.c $(B)/mcu/trace.c $(CORE_SRC) $(CORE_HDR)
 	@mkdir -p $(@D)
 	$(HOST_CC) $(HOST_CFLAGS) $(B)/host/speed.c $(B)/mcu/fw_$*.c $(B)/mcu/trace.c $(CORE_SRC) \
 	    -o $@ -lm
