@@ -62,3 +62,11 @@ def input_file(path: str, option: str) -> Path:
     if not os.access(p, os.R_OK):
         raise InputError(f"{option} {path}: file is not readable")
     return p
+
+
+def arena_file(name_or_path: str) -> Path:
+    """An ``--arena`` value: a TOML file, or the name of a shipped arena (``reference``)."""
+    from cfql.sim import resolve_arena
+
+    path = Path(resolve_arena(name_or_path))
+    return input_file(str(path), "--arena")

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import argparse
 
-from cfql.commands._common import AGENTS, input_file, output_dir, positive_int, seed_int
+from cfql.commands._common import AGENTS, arena_file, output_dir, positive_int, seed_int
 from cfql.fileio import atomic_write_json, staged_dir
 from cfql.policy import save_policy
 
@@ -20,7 +20,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     )
     p.add_argument("--behaviour", required=True, choices=("avoid", "seek"))
     p.add_argument("--agent", required=True, choices=AGENTS)
-    p.add_argument("--arena", required=True, help="arena TOML file")
+    p.add_argument(
+        "--arena", required=True, help="arena TOML file or shipped arena name (reference)"
+    )
     p.add_argument("--steps", required=True, type=positive_int, help="iterations (control steps)")
     p.add_argument("--seed", required=True, type=seed_int)
     p.add_argument("--out", required=True, help="output folder")
@@ -31,7 +33,7 @@ def run(args: argparse.Namespace) -> int:
     from cfql.experiments.runs import learn_run
     from cfql.sim import load_arena
 
-    arena_path = input_file(args.arena, "--arena")
+    arena_path = arena_file(args.arena)
     load_arena(arena_path)  # Validate before any work.
     out = output_dir(args.out)
     result = learn_run(str(arena_path), args.agent, args.behaviour, args.steps, args.seed)

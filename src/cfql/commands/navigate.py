@@ -11,6 +11,7 @@ import argparse
 
 from cfql.commands._common import (
     AGENTS,
+    arena_file,
     input_file,
     non_negative_int,
     output_dir,
@@ -24,7 +25,9 @@ from cfql.fileio import atomic_write_json, staged_dir
 def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("navigate", help="navigate to the light from one start", description=__doc__)
     p.add_argument("--agent", required=True, choices=AGENTS)
-    p.add_argument("--arena", required=True, help="arena TOML file")
+    p.add_argument(
+        "--arena", required=True, help="arena TOML file or shipped arena name (reference)"
+    )
     p.add_argument("--start", required=True, type=non_negative_int, help="start index in the arena")
     p.add_argument("--seed", required=True, type=seed_int)
     p.add_argument("--max-steps", required=True, type=positive_int)
@@ -38,7 +41,7 @@ def run(args: argparse.Namespace) -> int:
     from cfql.policy import load_policy
     from cfql.sim import load_arena, render_arena
 
-    arena_path = input_file(args.arena, "--arena")
+    arena_path = arena_file(args.arena)
     arena = load_arena(arena_path)
     if args.start >= len(arena.starts):
         raise InputError(
