@@ -363,8 +363,8 @@ CFQL_INLINE uint8_t cfql_choose(cfql_cfql_t *s, const uint16_t *row, const uint8
  * With commit, remembers x, the choices (has_last, cfql/cfql.h) and
  * Q(x, A) for learn(). One function with the lerp as its only non-trivial
  * callee: every call and register save costs cycles on the MCU. */
-static cfql_wheels_t cfql_act_at(cfql_cfql_t *s, uint8_t pos0, uint8_t pos1,
-                                 const uint8_t *choice, uint8_t commit)
+CFQL_INLINE cfql_wheels_t cfql_act_body(cfql_cfql_t *s, uint8_t pos0, uint8_t pos1,
+                                        const uint8_t *choice, uint8_t commit)
 {
     const uint16_t *row;
     cfql_cell_t c;
@@ -469,6 +469,22 @@ static cfql_wheels_t cfql_act_at(cfql_cfql_t *s, uint8_t pos0, uint8_t pos1,
     return cfql_spin(s, left, right);
 }
 
+/* act() and greedy(): cfql_act_body() with no choice array, so the
+ * compiler drops the array's pointer walk from the controller's image
+ * (which never links act_choice()). The same source as act_choice()'s
+ * instance below, so both paths give the same result by construction. */
+static cfql_wheels_t cfql_act_at(cfql_cfql_t *s, uint8_t pos0, uint8_t pos1, uint8_t commit)
+{
+    return cfql_act_body(s, pos0, pos1, NULL, commit);
+}
+
+/* act_choice(): cfql_act_body() with the caller's choices, committed. */
+static cfql_wheels_t cfql_act_choice_at(cfql_cfql_t *s, uint8_t pos0, uint8_t pos1,
+                                        const uint8_t *choice)
+{
+    return cfql_act_body(s, pos0, pos1, choice, 1u);
+}
+
 /* act() when one rule fires with phi = 1 (both inputs on flat parts of
  * their sets, most steps): that rule's action is A and its q-value Q(x, A),
  * with no lerp. The same draws (cfql_choose()) and result as
@@ -507,7 +523,7 @@ CFQL_INLINE cfql_wheels_t cfql_act_pos(cfql_cfql_t *s, uint8_t pos0, uint8_t pos
     if ((uint8_t)((pos0 | pos1) & (CFQL_ONE - 1u)) == 0u) {
         return cfql_act_one(s, pos0, pos1);
     }
-    return cfql_act_at(s, pos0, pos1, NULL, 1u);
+    return cfql_act_at(s, pos0, pos1, 1u);
 }
 
 cfql_wheels_t cfql_cfql_act(cfql_cfql_t *s, uint16_t ir0, uint16_t ir1)
@@ -518,15 +534,14 @@ cfql_wheels_t cfql_cfql_act(cfql_cfql_t *s, uint16_t ir0, uint16_t ir1)
 cfql_wheels_t cfql_cfql_act_choice(cfql_cfql_t *s, uint16_t ir0, uint16_t ir1,
                                    const uint8_t choice[CFQL_RULES])
 {
-    return cfql_act_at(s, cfql_cfql_position(ir0), cfql_cfql_position(ir1), choice, 1u);
+    return cfql_act_choice_at(s, cfql_cfql_position(ir0), cfql_cfql_position(ir1), choice);
 }
 
 cfql_wheels_t cfql_cfql_greedy(const cfql_cfql_t *s, uint16_t ir0, uint16_t ir1)
 {
     /* Without commit nothing is written and nothing is drawn (ties go to
      * the lowest index), so the cast is safe. */
-    return cfql_act_at((cfql_cfql_t *)s, cfql_cfql_position(ir0), cfql_cfql_position(ir1),
-                       NULL, 0u);
+    return cfql_act_at((cfql_cfql_t *)s, cfql_cfql_position(ir0), cfql_cfql_position(ir1), 0u);
 }
 
 /* V(x) = sum_i phi_i max_k q[i][k] at the positions of x: the bilinear

@@ -38,6 +38,7 @@ cfql_wander_params_t cfql_wander_default_params(void)
 
 int cfql_wander_init(cfql_wander_t *w, const cfql_wander_params_t *p)
 {
+    uint8_t i;
     if (w == NULL || p == NULL) {
         return CFQL_ERR_NULL;
     }
@@ -53,8 +54,18 @@ int cfql_wander_init(cfql_wander_t *w, const cfql_wander_params_t *p)
     }
     w->p = *p;
     cfql_rng_seed(&w->rng, p->seed);
-    w->start_mask = (p->turn_shift == 0u) ? 0u : (0xFFFFFFFFu >> (32u - p->turn_shift));
-    w->length_mask = (uint8_t)((1u << p->turn_bits) - 1u);
+    /* 2^turn_shift - 1 and 2^turn_bits - 1 as loops of one-bit shifts:
+     * a run-time shift count is a loop on the 8-bit MCU either way, and
+     * one loop per mask is smaller than the 32-bit shift of the complement
+     * (turn_shift <= 16 and turn_bits <= 8, checked above). */
+    w->start_mask = 0u;
+    for (i = p->turn_shift; i != 0u; --i) {
+        w->start_mask = (w->start_mask << 1) | 1u;
+    }
+    w->length_mask = 0u;
+    for (i = p->turn_bits; i != 0u; --i) {
+        w->length_mask = (uint8_t)((uint8_t)(w->length_mask << 1) | 1u);
+    }
     w->turn_left = 0u;
     w->turn_to_left = 0u;
     w->ref = 0u;
