@@ -81,17 +81,36 @@ uint8_t cfql_seek_choose_cql(cfql_cql_t *q, uint16_t *rng, uint8_t epsilon,
     if (learning && (uint8_t)cfql_cfql_rng_next(rng) < epsilon) {
         a = seek_random_action(rng);
     } else {
-        /* q + bias in 32 bits: no saturation needed, additions only. */
-        uint32_t v0 = (uint32_t)row[0] + ((fav == 0u) ? bias : 0u);
-        uint32_t v1 = (uint32_t)row[1] + ((fav == 1u) ? bias : 0u);
-        uint32_t v2 = (uint32_t)row[2] + ((fav == 2u) ? bias : 0u);
-        uint32_t best = v0;
-        if (v1 > best) {
-            best = v1;
-            a = 1u;
+        /* The first maximum of q + bias (the bias on the favoured action
+         * only) in 16 bits: a favoured sum that carries out of 16 bits
+         * exceeds every other value, so it wins outright; otherwise the
+         * sums are exact. A 32-bit sum is four bytes wide on the MCU. */
+        uint16_t v0 = row[0];
+        uint16_t v1 = row[1];
+        uint16_t v2 = row[2];
+        uint16_t best;
+        uint8_t over;
+        if (fav == 0u) {
+            v0 = (uint16_t)(v0 + bias);
+            over = (uint8_t)(v0 < bias);
+        } else if (fav == 1u) {
+            v1 = (uint16_t)(v1 + bias);
+            over = (uint8_t)(v1 < bias);
+        } else {
+            v2 = (uint16_t)(v2 + bias);
+            over = (uint8_t)(v2 < bias);
         }
-        if (v2 > best) {
-            a = 2u;
+        if (over) {
+            a = fav;
+        } else {
+            best = v0;
+            if (v1 > best) {
+                best = v1;
+                a = 1u;
+            }
+            if (v2 > best) {
+                a = 2u;
+            }
         }
     }
     if (learning) {

@@ -38,6 +38,8 @@ cfql_wander_params_t cfql_wander_default_params(void)
 
 int cfql_wander_init(cfql_wander_t *w, const cfql_wander_params_t *p)
 {
+    uint32_t start_mask;
+    uint8_t length_mask;
     uint8_t i;
     if (w == NULL || p == NULL) {
         return CFQL_ERR_NULL;
@@ -58,14 +60,16 @@ int cfql_wander_init(cfql_wander_t *w, const cfql_wander_params_t *p)
      * a run-time shift count is a loop on the 8-bit MCU either way, and
      * one loop per mask is smaller than the 32-bit shift of the complement
      * (turn_shift <= 16 and turn_bits <= 8, checked above). */
-    w->start_mask = 0u;
+    start_mask = 0u;
     for (i = p->turn_shift; i != 0u; --i) {
-        w->start_mask = (w->start_mask << 1) | 1u;
+        start_mask = (start_mask << 1) | 1u;
     }
-    w->length_mask = 0u;
+    length_mask = 0u;
     for (i = p->turn_bits; i != 0u; --i) {
-        w->length_mask = (uint8_t)((uint8_t)(w->length_mask << 1) | 1u);
+        length_mask = (uint8_t)((uint8_t)(length_mask << 1) | 1u);
     }
+    w->start_mask = start_mask;
+    w->length_mask = length_mask;
     w->turn_left = 0u;
     w->turn_to_left = 0u;
     w->ref = 0u;
