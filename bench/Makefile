@@ -24,9 +24,13 @@ MCUS      := atmega328p attiny85
 F_CPU     := 16000000UL
 
 AVR_CC    ?= avr-gcc
-AVR_CFLAGS = -std=c99 -Os -mmcu=$(1) -DF_CPU=$(F_CPU) -Wall -Wextra -Werror \
+# AVR_LTO=1 adds -flto (as the Arduino IDE builds sketches). The committed figures are without it.
+AVR_LTO   ?=
+AVR_OPT   := -Os $(if $(AVR_LTO),-flto)
+AVR_AR    := $(if $(AVR_LTO),avr-gcc-ar,avr-ar)
+AVR_CFLAGS = -std=c99 $(AVR_OPT) -mmcu=$(1) -DF_CPU=$(F_CPU) -Wall -Wextra -Werror \
              -ffunction-sections -fdata-sections -I$(CORE_INC) -I$(B)/mcu
-AVR_LDFLAGS = -mmcu=$(1) -Wl,--gc-sections
+AVR_LDFLAGS = -mmcu=$(1) $(AVR_OPT) -Wl,--gc-sections
 
 HOST_CC   ?= gcc
 HOST_CFLAGS := -std=c99 -O2 -Wall -Wextra -Werror -I$(CORE_INC) -I$(B)/mcu
@@ -51,7 +55,7 @@ $(BUILD)/avr/$(1)/core/%.o: $(ROOT)/core/src/%.c $(CORE_HDR)
 
 $(BUILD)/avr/$(1)/libcfql.a: $(patsubst $(ROOT)/core/src/%.c,$(BUILD)/avr/$(1)/core/%.o,$(CORE_SRC))
 	@rm -f $$@
-	avr-ar rcs $$@ $$^
+	$(AVR_AR) rcs $$@ $$^
 
 # The empty step links no core code; it is the overhead baseline.
 $(BUILD)/avr/$(1)/fw_empty.elf: $(B)/mcu/fw_empty.c $(B)/mcu/fw_main.c $(B)/mcu/bench_proto.h
