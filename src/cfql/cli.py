@@ -49,6 +49,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     except InputError as exc:
         print(f"cfql: error: {exc}", file=sys.stderr)
         return 2
+    except OSError as exc:
+        # A file the user named could not be read or written (permissions, full disk, ...).
+        where = f"{exc.filename}: " if exc.filename else ""
+        print(f"cfql: error: {where}{exc.strerror or exc}", file=sys.stderr)
+        return 2
     except KeyboardInterrupt:
         print("cfql: interrupted", file=sys.stderr)
         return 130

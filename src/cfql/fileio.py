@@ -11,6 +11,8 @@ from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
+from cfql.errors import InputError
+
 
 def atomic_write_bytes(path: str | os.PathLike[str], data: bytes) -> None:
     """Write ``data`` to ``path`` via a temporary file in the same folder and a rename."""
@@ -50,8 +52,11 @@ def staged_dir(out: str | os.PathLike[str]) -> Iterator[Path]:
     replaces its old copy by a rename, so an interrupted run leaves every file whole.
     """
     out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
-    stage = Path(tempfile.mkdtemp(prefix=f".{out.name}.", dir=out.parent))
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+        stage = Path(tempfile.mkdtemp(prefix=f".{out.name}.", dir=out.parent))
+    except OSError as exc:
+        raise InputError(f"--out {out}: cannot create the output folder ({exc.strerror})") from None
     try:
         yield stage
         for src in sorted(stage.rglob("*")):
