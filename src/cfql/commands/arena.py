@@ -20,11 +20,11 @@ def register(sub: argparse._SubParsersAction) -> None:
     actions.required = True
     check = actions.add_parser("check", help="validate an arena file and summarise it",
                                description="Validate an arena TOML file (DESIGN.md §4).")
-    check.add_argument("file", help="arena TOML file")
+    check.add_argument("file", help="arena TOML file or shipped arena name")
     check.set_defaults(func=run_check)
     show = actions.add_parser("show", help="draw an arena to a PNG",
                               description="Draw an arena (obstacles, light, goal, starts).")
-    show.add_argument("file", help="arena TOML file")
+    show.add_argument("file", help="arena TOML file or shipped arena name")
     show.add_argument("--out", required=True, help="output PNG file")
     show.add_argument("--title", help="figure title (default: the arena name)")
     show.set_defaults(func=run_show)
@@ -32,9 +32,9 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 def run_check(args: argparse.Namespace) -> int:
     """Validate ``args.file`` and print its summary."""
-    from cfql.sim.arena import load_arena
+    from cfql.sim.arena import load_arena, resolve_arena
 
-    arena = load_arena(args.file)
+    arena = load_arena(resolve_arena(args.file))
     print(f"{args.file}: ok ({arena.summary()})")
     return 0
 
@@ -42,14 +42,14 @@ def run_check(args: argparse.Namespace) -> int:
 def run_show(args: argparse.Namespace) -> int:
     """Render ``args.file`` to ``args.out``."""
     from cfql.errors import InputError
-    from cfql.sim.arena import load_arena
+    from cfql.sim.arena import load_arena, resolve_arena
     from cfql.sim.render import render_arena
 
     if not str(args.out).lower().endswith(".png"):
         raise InputError(f"--out {args.out}: must be a .png file")
     if os.path.isdir(args.out):
         raise InputError(f"--out {args.out}: is a folder, not a file")
-    arena = load_arena(args.file)
+    arena = load_arena(resolve_arena(args.file))
     render_arena(arena, args.out, title=args.title)
     print(f"wrote {args.out}")
     return 0
