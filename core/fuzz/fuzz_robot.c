@@ -69,17 +69,16 @@ static uint8_t expected_behaviour(uint8_t mode, const cfql_sensors_t *s, uint16_
     return CFQL_BEHAVIOUR_WANDER;
 }
 
-/* The behaviour the wiring selects, with the stuck watch's unstick pivot
- * (robot.h, cfql_robot_unstick()): while it runs (pivoting = 1) it suppresses
- * every driving behaviour in navigation and seek modes, never stop. */
+/* The behaviour the wiring selects, composed with the stuck watch
+ * (robot.h, cfql_robot_unstick()), which is run on a copy of the robot's
+ * wander state from before the step: while its unstick pivot runs it
+ * suppresses every driving behaviour in navigation and seek modes, never stop.
+ * The watch's own rules are unit-tested in core/tests. */
 static uint8_t wired_behaviour(uint8_t mode, const cfql_sensors_t *s, uint16_t avoid_level,
-                               const cfql_seek_params_t *seek, int pivoting)
+                               const cfql_seek_params_t *seek, cfql_wander_t watch)
 {
-    uint8_t b = expected_behaviour(mode, s, avoid_level, seek);
-    if (pivoting && mode != (uint8_t)CFQL_MODE_AVOID && b != CFQL_BEHAVIOUR_STOP) {
-        return CFQL_BEHAVIOUR_WANDER;
-    }
-    return b;
+    cfql_behaviour_t b = (cfql_behaviour_t)expected_behaviour(mode, s, avoid_level, seek);
+    return (uint8_t)cfql_robot_unstick(&watch, mode, s, b);
 }
 
 static void check_common(uint8_t b, uint8_t want, cfql_wheels_t w, const cfql_sensors_t *s,
@@ -134,12 +133,12 @@ static void check_float_table(const float *q, size_t n)
             uint8_t bb;                                                                      \
             int8_t br;                                                                       \
             uint8_t b;                                                                       \
-            uint8_t unstick_before;                                                          \
+            cfql_wander_t watch_before;                                                      \
             read_sensors(f, &s, flat);                                                       \
-            unstick_before = r.wander.unstick;                                               \
+            watch_before = r.wander;                                                         \
             b = cfql_robot_##X##_step(&r, &s, &w);                                           \
             check_common(b, wired_behaviour(p.mode, &s, p.avoid_level, &p.seek_enc,          \
-                                            unstick_before || r.wander.unstick),             \
+                                            watch_before),                                   \
                          w, &s, r.last_reward_avoid_paper, r.last_reward_seek_paper);        \
             if ((NONNEG_AVOID) && b == CFQL_BEHAVIOUR_AVOID) {                               \
                 CFQL_FZ_CHECK(w.left >= 0 && w.right >= 0,                                   \
