@@ -26,6 +26,8 @@ from typing import Any
 
 import numpy as np
 
+from cfql.experiments.runs import run_world
+
 #: Normalisation range of the IR readings (Webots e-puck example: 1024 / 2).
 IR_RANGE = 512.0
 #: Weight of the opposite-side IR sensor on a wheel (e-puck ps0/ps7 weight).
@@ -88,17 +90,6 @@ def braitenberg_wheels(sensors: np.ndarray, phototaxis: bool = True) -> tuple[in
     )
 
 
-def _world(arena_path: str, seed: int) -> tuple[Any, Any, Any]:
-    from cfql.sim import SimParams, World, load_arena
-
-    arena = load_arena(arena_path)
-    params = SimParams()
-    # The same noise stream as ``cfql.experiments.runs`` gives the learners for this seed.
-    rng = np.random.default_rng(np.random.SeedSequence(seed, spawn_key=(1,)))
-    world = World(arena, n_robots=1, params=params, rng=rng)
-    return arena, params, world
-
-
 def path_metrics(trajectory: list[list[Any]]) -> tuple[float, float]:
     """Path length (m) and total absolute heading change (rad) of a trajectory.
 
@@ -125,7 +116,8 @@ def braitenberg_navigate_run(arena_path: str, start: int, seed: int, max_steps: 
     Returns:
         A dict shaped like ``run.json``.
     """
-    arena, params, world = _world(arena_path, seed)
+    arena, world = run_world(arena_path, seed)
+    params = world.params
     world.reset_to_start(start)
     dt = float(params.dt_s)
     lx, ly = arena.light_position_m
@@ -171,7 +163,7 @@ def braitenberg_avoid_run(arena_path: str, steps: int, seed: int) -> dict:
     Returns:
         A dict shaped like ``learn.json`` (see ``cfql.experiments.runs.learn_run``).
     """
-    arena, _, world = _world(arena_path, seed)
+    arena, world = run_world(arena_path, seed)
     k = seed % len(arena.starts)
     world.reset_to_start(k)
     rewards: list[int] = []

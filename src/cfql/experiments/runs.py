@@ -29,7 +29,9 @@ LEARN_AGENTS = ("ql", "fql", "cfql", "random")
 _SIM_SPAWN_KEY = (1,)
 
 
-def _world(arena_path: str, seed: int, params: SimParams | None) -> tuple[Any, World]:
+def run_world(arena_path: str, seed: int, params: SimParams | None = None) -> tuple[Any, World]:
+    """The arena and a one-robot World whose noise stream is this run seed's (every agent's
+    run with the same seed, baselines included, sees the same simulator noise)."""
     arena = load_arena(arena_path)
     rng = np.random.default_rng(np.random.SeedSequence(seed, spawn_key=_SIM_SPAWN_KEY))
     return arena, World(arena, n_robots=1, params=params or SimParams(), rng=rng)
@@ -72,7 +74,7 @@ def learn_run(
         raise ValueError(f"behaviour must be avoid or seek (got {behaviour!r})")
     if steps < 1:
         raise ValueError(f"steps must be >= 1 (got {steps})")
-    arena, world = _world(arena_path, seed, params)
+    arena, world = run_world(arena_path, seed, params)
     k = seed % len(arena.starts) if start is None else start
     world.reset_to_start(k)
     robot = _robot(agent, behaviour, seed)
@@ -142,7 +144,7 @@ def navigate_run(
         raise ValueError(f"agent must be ql, fql or cfql (got {agent!r})")
     if max_steps < 1:
         raise ValueError(f"max_steps must be >= 1 (got {max_steps})")
-    arena, world = _world(arena_path, seed, params)
+    arena, world = run_world(arena_path, seed, params)
     world.reset_to_start(start)
     robot = _robot(agent, "navigate", seed)
     if policy is not None:
