@@ -60,8 +60,7 @@ def unreachable_starts(arena, radius_m: float) -> list[int]:
     """Indices of the starts from which no body-centre path reaches the goal circle."""
     free, xs, ys = _free_grid(arena, radius_m, PITCH_M)
     lx, ly = arena.light_position_m
-    gx, gy = np.meshgrid(xs, ys, indexing="ij")
-    goal = (gx - lx) ** 2 + (gy - ly) ** 2 <= arena.goal_radius_m**2
+    goal = (xs[:, None] - lx) ** 2 + (ys[None, :] - ly) ** 2 <= arena.goal_radius_m**2
     reached_from: list[np.ndarray] = []
     bad = []
     for k, (x, y, _) in enumerate(arena.starts):
