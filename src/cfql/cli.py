@@ -17,7 +17,7 @@ from collections.abc import Sequence
 from cfql.errors import InputError
 
 # Sub-command modules, in the order ``cfql --help`` lists them.
-COMMANDS = ("arena", "learn", "navigate", "export", "reproduce", "faults")
+COMMANDS = ("arena", "learn", "evaluate", "navigate", "export", "reproduce", "faults")
 
 
 class _Parser(argparse.ArgumentParser):

@@ -4,12 +4,18 @@
 (exit 0), or prints one line naming the bad field (exit 2).
 ``cfql arena show FILE --out PNG`` draws walls, obstacles, the light, the goal
 circle and the start poses.
+``cfql arena generate --seed N [--density low|medium|high] [--size-m 1.0] --out FILE``
+writes a random obstacle field of all three shapes whose light is reachable from
+every start (the same arguments give the same file).
 """
 
 from __future__ import annotations
 
 import argparse
+import math
 import os
+
+from cfql.commands._common import seed_int
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -28,6 +34,16 @@ def register(sub: argparse._SubParsersAction) -> None:
     show.add_argument("--out", required=True, help="output PNG file")
     show.add_argument("--title", help="figure title (default: the arena name)")
     show.set_defaults(func=run_show)
+    gen = actions.add_parser("generate", help="write a random arena file",
+                             description="Write a generated arena: obstacles of all three "
+                             "shapes, three starts, the light reachable from every start.")
+    gen.add_argument("--seed", required=True, type=seed_int, help="generator seed")
+    gen.add_argument("--density", choices=("low", "medium", "high"), default="medium",
+                     help="obstacles per square metre: low 5, medium 10, high 16 (medium)")
+    gen.add_argument("--size-m", type=float, default=1.0, dest="size_m",
+                     help="side of the square arena in metres, 0.5..3 (1.0)")
+    gen.add_argument("--out", required=True, help="output .toml file")
+    gen.set_defaults(func=run_generate)
 
 
 def run_check(args: argparse.Namespace) -> int:
@@ -52,4 +68,30 @@ def run_show(args: argparse.Namespace) -> int:
     arena = load_arena(resolve_arena(args.file))
     render_arena(arena, args.out, title=args.title)
     print(f"wrote {args.out}")
+    return 0
+
+
+def run_generate(args: argparse.Namespace) -> int:
+    """Write a generated arena to ``args.out`` (atomically)."""
+    from cfql.benchmark.generate import SIZE_RANGE_M, generate_arena
+    from cfql.errors import InputError
+    from cfql.fileio import atomic_write_bytes
+
+    lo, hi = SIZE_RANGE_M
+    if not (math.isfinite(args.size_m) and lo <= args.size_m <= hi):
+        raise InputError(f"--size-m {args.size_m:g}: must be in {lo:g}..{hi:g}")
+    out = str(args.out)
+    if not out.lower().endswith(".toml"):
+        raise InputError(f"--out {out}: must be a .toml file")
+    if os.path.isdir(out):
+        raise InputError(f"--out {out}: is a folder, not a file")
+    parent = os.path.dirname(os.path.abspath(out))
+    if not os.path.isdir(parent) or not os.access(parent, os.W_OK | os.X_OK):
+        raise InputError(f"--out {out}: folder {parent} is not writable")
+    try:
+        text = generate_arena(args.seed, args.density, args.size_m)
+    except ValueError as exc:
+        raise InputError(str(exc)) from None
+    atomic_write_bytes(out, text.encode())
+    print(f"wrote {out} ({text.count('[[obstacles]]')} obstacles, {args.density} density)")
     return 0

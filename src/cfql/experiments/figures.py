@@ -30,6 +30,9 @@ AGENT_COLOURS = {
     "cfql": "#ff7f0e",
     "braitenberg": "#7f7f7f",
     "random": "#d62728",
+    "spin": "#9467bd",
+    "forward": "#8c564b",
+    "reactive": "#17becf",
 }
 AGENT_LABELS = {
     "ql": "QL",
@@ -37,6 +40,9 @@ AGENT_LABELS = {
     "cfql": "CFQL",
     "braitenberg": "Braitenberg",
     "random": "random",
+    "spin": "spin (constant pivot)",
+    "forward": "forward",
+    "reactive": "reactive table",
 }
 BEHAVIOUR_COLOURS = {"wander": "#1f77b4", "seek": "#2ca02c", "avoid": "#d62728", "stop": "#000000"}
 
@@ -176,12 +182,20 @@ def trajectory_figure(
 def band_figure(
     out_dir: Path, name: str, curves: dict[str, np.ndarray], title: str, ylabel: str
 ) -> dict[str, Any]:
-    """Accumulated reward of every agent over seeds: median line and 95 % band."""
+    """Accumulated reward of every agent over seeds: median line and a band.
+
+    With at least 40 seeds the band holds the central 95 % of seeds at each iteration; with
+    fewer, the 2.5 % and 97.5 % quantiles are not resolved, and the band is the full range
+    (min to max) and is labelled so.
+    """
     fig, ax = plt.subplots(figsize=(7.5, 4.2), layout="constrained")
     data = {}
+    n_seeds = min(np.asarray(c).shape[0] for c in curves.values())
+    level = 0.95 if n_seeds >= 40 else 1.0
     for agent, c in curves.items():
         acc = np.cumsum(c, axis=1)
-        med, lo, hi = median_band(acc)
+        med, lo, hi = median_band(acc, level) if level < 1 else (
+            np.median(acc, axis=0), acc.min(axis=0), acc.max(axis=0))
         it = np.arange(1, acc.shape[1] + 1)
         colour = AGENT_COLOURS[agent]
         ax.plot(it, med, color=colour, lw=1.8, label=f"{AGENT_LABELS[agent]} (median)")
@@ -190,9 +204,12 @@ def band_figure(
     ax.axhline(0, color="k", lw=0.6)
     ax.set_xlabel("iteration (control step of 32 ms)")
     ax.set_ylabel(ylabel)
-    ax.set_title(title)
-    ax.legend(loc="upper left", fontsize=8)
+    band = (f"band: central 95 % of {n_seeds} seeds" if level < 1
+            else f"band: range (min-max) of {n_seeds} seeds")
+    ax.set_title(f"{title}\n({band})", fontsize=9)
+    ax.legend(loc="upper left", fontsize=7)
     save(fig, out_dir, name)
+    data["band"] = band
     return data
 
 

@@ -21,7 +21,7 @@ from cfql.experiments.tasks import LEARNERS
 #: Navigation agents, in the order tables and figures list them.
 NAV_AGENTS = (*LEARNERS, "braitenberg")
 #: Avoid-task agents, in the order tables and figures list them.
-AVOID_AGENTS = (*LEARNERS, "braitenberg", "random")
+AVOID_AGENTS = (*LEARNERS, "braitenberg", "random", "spin", "forward", "reactive")
 
 
 def group(results: list[dict[str, Any]]) -> dict[tuple[str, str, str], list[dict[str, Any]]]:
@@ -38,7 +38,14 @@ def group(results: list[dict[str, Any]]) -> dict[tuple[str, str, str], list[dict
 def _learn_summary(runs: list[dict[str, Any]]) -> dict[str, Any]:
     acc = [float(r["result"]["accumulated_paper_scale"]) for r in runs]
     own = [float(sum(r["result"]["rewards"])) for r in runs]
+    steps = int(runs[0]["task"]["steps"])
+    ir = [r["result"].get("ir_max") for r in runs]
     return {
+        # Runs at the paper reward's ceiling (+1 at every iteration), and runs in which no
+        # obstacle ever came within the IR sensors' range (every reading 0).
+        "ceiling_runs": int(sum(a == steps for a in acc)),
+        "no_obstacle_runs": None if None in ir else int(sum(v == 0 for v in ir)),
+        "runs": len(runs),
         "accumulated_paper_scale": summarise(acc),
         "accumulated_own_scale": summarise(own),
         "collisions": summarise([float(r["result"]["collisions"]) for r in runs]),
@@ -120,10 +127,12 @@ def _target(name: str, value: float | None, op: str, threshold: float | None) ->
 
 
 def targets(agents: dict[str, Any]) -> list[dict[str, Any]]:
-    """Every issue-5 target: its measured value, threshold and whether it is met."""
+    """The navigation targets: measured value, threshold and whether each is met.
 
-    def avoid_med(a: str) -> float:
-        return float(agents[a]["avoid"]["accumulated_paper_scale"]["median"])
+    The paper's obstacle-avoidance numbers are no targets: a constant pivot reaches the ceiling
+    of the paper's reward, so any threshold on it is passed without learning. They stand in the
+    report's table of claims beside that baseline; learning is judged on the benchmark.
+    """
 
     def nav(a: str, key: str) -> float | None:
         v = agents[a]["navigation"].get(key)
@@ -131,21 +140,7 @@ def targets(agents: dict[str, Any]) -> list[dict[str, Any]]:
             return float(v["median"])
         return None if v is None else float(v)
 
-    fql = avoid_med("fql")
-    out = [
-        _target("FQL median accumulated OA reward (1000 it., paper scale)", fql, ">=", 600.0),
-        _target(
-            "CFQL median accumulated OA reward vs 0.95 x FQL", avoid_med("cfql"), ">=", 0.95 * fql
-        ),
-        _target("QL median accumulated OA reward below FQL", avoid_med("ql"), "<", fql),
-    ]
-    rnd = avoid_med("random")
-    for a in LEARNERS:
-        out.append(
-            _target(
-                f"{a.upper()} median accumulated OA reward above random", avoid_med(a), ">", rnd
-            )
-        )
+    out = []
     for a in ("fql", "cfql"):
         out.append(
             _target(

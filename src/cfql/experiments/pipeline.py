@@ -61,11 +61,31 @@ class ReproConfig:
     learn_steps: int = LEARN_STEPS
     nav_max_steps: int = NAV_MAX_STEPS
     quick: bool = False
+    benchmark: bool = True
+
+    def bench_config(self) -> Any:
+        """The benchmark study's configuration (:class:`cfql.benchmark.study.BenchConfig`)."""
+        from cfql.benchmark.study import BenchConfig
+
+        return BenchConfig.quick_config() if self.quick else BenchConfig(seeds=self.seeds)
+
+    def seek_config(self) -> Any:
+        """The learned-seek study's configuration (:class:`cfql.benchmark.seek.SeekConfig`)."""
+        from cfql.benchmark.seek import SeekConfig
+
+        return SeekConfig.quick_config() if self.quick else SeekConfig(seeds=self.seeds)
 
 
-def build_tasks(cfg: ReproConfig, n_starts: int) -> list[Task]:
+def build_tasks(cfg: ReproConfig, n_starts: int) -> list[Any]:
     """Every run of the reproduction, as independent tasks."""
-    tasks = [Task("plan", "planner", cfg.arena, start=s) for s in range(n_starts)]
+    tasks: list[Any] = [Task("plan", "planner", cfg.arena, start=s) for s in range(n_starts)]
+    if cfg.benchmark:
+        from cfql.benchmark.seek import SeekTask
+        from cfql.benchmark.study import build_tasks as bench_tasks
+
+        tasks += bench_tasks(cfg.bench_config())
+        seek = cfg.seek_config()
+        tasks += [SeekTask(i, seek) for i in range(seek.seeds)]
     for i in range(cfg.seeds):
         for a in AVOID_AGENTS:
             tasks.append(Task("learn", a, cfg.arena, "avoid", seed_index=i, steps=cfg.learn_steps))
@@ -156,27 +176,28 @@ def make_figures(
                 f"the active behaviour; dotted: shortest path."
             )
     run, idx = learn_run("ql", "seek")
-    data["fig13_ql_seek_rewards"] = F.rewards_figure(
+    data["seek_shipped_start_rewards"] = F.rewards_figure(
         fig_dir,
-        "fig13_ql_seek_rewards",
+        "seek_shipped_start_rewards",
         run["rewards_paper_scale"],
         f"QL search target: reward per iteration (seed index {idx}, median seed)",
         "reward (-2/-1/+2)",
         [-2, -1, 2],
     )
-    captions["fig13_ql_seek_rewards"] = (
-        f"Paper Fig. 13: QL search-target reward per iteration, "
-        f"1000 iterations, median-seed run (seed index {idx})."
+    captions["seek_shipped_start_rewards"] = (
+        f"QL search-target learning run from the arena's starts with the hand-written "
+        f"phototactic prior on (the paper's setting; Fig. 13 below uses a start with the light "
+        f"in view and the prior off), 1000 iterations, median-seed run (seed index {idx})."
     )
-    data["fig14_ql_seek_accumulated"] = F.accumulated_figure(
+    data["seek_shipped_start_accumulated"] = F.accumulated_figure(
         fig_dir,
-        "fig14_ql_seek_accumulated",
+        "seek_shipped_start_accumulated",
         {"seek reward": run["rewards_paper_scale"]},
         f"QL search target: accumulated reward (seed index {idx}, median seed)",
         "accumulated reward",
     )
-    captions["fig14_ql_seek_accumulated"] = (
-        f"Paper Fig. 14: QL accumulated search-target reward, median-seed run (seed index {idx})."
+    captions["seek_shipped_start_accumulated"] = (
+        f"Accumulated reward of the same run (seed index {idx}), prior on."
     )
 
     curves = {
@@ -187,13 +208,13 @@ def make_figures(
         fig_dir,
         "cmp_avoid_accumulated",
         curves,
-        f"Accumulated OA reward over {metrics['config']['seeds']} seeds (median, 95 % band)",
+        f"Accumulated OA reward (paper's reward) over {metrics['config']['seeds']} seeds",
         "accumulated reward (QL/FQL scale)",
     )
     captions["cmp_avoid_accumulated"] = (
-        "Accumulated obstacle-avoidance reward of every agent on "
-        "the QL/FQL scale: median over seeds and the band holding "
-        "the central 95 % of seeds at each iteration."
+        "Accumulated obstacle-avoidance reward (the paper's) of every agent and baseline on "
+        f"the QL/FQL scale: median over seeds and a band ({data['cmp_avoid_accumulated']['band']}"
+        "). The constant pivot reaches the ceiling: this reward does not show learning."
     )
     for s in range(len(starts)):
         runs = {}
@@ -224,6 +245,38 @@ def make_figures(
         "(bootstrap 95 % CI)."
     )
     return {"data": data, "captions": captions}
+
+
+def make_benchmark_figures(metrics: dict[str, Any], fig_dir: Path,
+                           captions: dict[str, str]) -> dict[str, Any]:
+    """The benchmark's and the learned search target's figures; fills ``captions``."""
+    from cfql.experiments import bench_figures as B
+
+    bench, seek = metrics["benchmark"], metrics["seek_learned"]
+    n = bench["config"]["seeds"]
+    data: dict[str, Any] = {}
+    data["bench_learning_curves"] = B.curves_figure(fig_dir, "bench_learning_curves",
+                                                    bench["curves"], n)
+    captions["bench_learning_curves"] = (
+        "Learning curves on the progress benchmark: every 2000 training steps the frozen greedy "
+        "policy is evaluated on a medium and a high density generated arena it never trained "
+        "in; dashed: the baselines on the same poses.")
+    data["bench_scores"] = B.scores_figure(
+        fig_dir, "bench_scores", bench["scores"],
+        f"Progress score of every policy, one dot per seed ({n} seeds)")
+    captions["bench_scores"] = (
+        "Progress score (mean over the medium and high density generated arenas of the mean "
+        "over random poses, 1000 steps each) of each trained learner, its untrained policy and "
+        "the baselines; bars: medians.")
+    data.update(B.seek_figures(fig_dir, seek["figure"], seek["config"]["seeds"]))
+    captions["fig13_ql_seek_rewards"] = (
+        "Paper Fig. 13 in a setting where the light can be found (start 0.2-0.45 m from the "
+        "light, in view): seek reward per iteration of a learning run, mean over seeds, for the "
+        "learner trained with its phototactic prior off, the untrained learner (prior off) and "
+        "the untrained learner with the hand-written prior.")
+    captions["fig14_ql_seek_accumulated"] = (
+        "Paper Fig. 14 in the same setting: accumulated seek reward, median over seeds.")
+    return data
 
 
 def make_replays(
@@ -325,7 +378,7 @@ def reproduce(
     tasks = build_tasks(cfg, len(arena.starts))
     # Plan first, here: it takes a fraction of a second and rejects an arena whose goal no
     # start can reach before any learning runs.
-    plan_tasks = [t for t in tasks if t.kind == "plan"]
+    plan_tasks = [t for t in tasks if isinstance(t, Task) and t.kind == "plan"]
     plans = [run_task(t) for t in plan_tasks]
     radius = float(SimParams().robot_radius_m)
     for p in plans:
@@ -342,7 +395,7 @@ def reproduce(
     existed = out.exists()
     try:
         rest = run_tasks(
-            [t for t in tasks if t.kind != "plan"],
+            [t for t in tasks if t not in plan_tasks],
             executor=executor,
             jobs=jobs,
             ray_address=ray_address,
@@ -350,17 +403,28 @@ def reproduce(
         )
         results = sorted(plans + rest, key=lambda r: r["key"])
         repo_root = Path(__file__).resolve().parents[3]
-        metrics = build_metrics(results, asdict(cfg), repo_root)
+        paper_runs = [r for r in results if not r["key"].startswith(("bench/", "seek-study/"))]
+        metrics = build_metrics(paper_runs, asdict(cfg), repo_root)
+        if cfg.benchmark:
+            from cfql.benchmark.seek import analyse_seek
+            from cfql.benchmark.study import analyse
+
+            metrics["benchmark"] = analyse(results, cfg.bench_config())
+            metrics["seek_learned"] = analyse_seek(results, cfg.seek_config())
+            metrics["targets"] = (metrics["benchmark"]["targets"]
+                                  + [metrics["seek_learned"]["target"]] + metrics["targets"])
         with staged_dir(out) as stage:
             fig_dir = stage / "figures"
             fig_dir.mkdir()
-            figs = make_figures(results, metrics, arena, fig_dir)
+            figs = make_figures(paper_runs, metrics, arena, fig_dir)
+            if cfg.benchmark:
+                figs["data"].update(make_benchmark_figures(metrics, fig_dir, figs["captions"]))
             replays = make_replays(
-                results, metrics, arena, fig_dir, float(SimParams().robot_radius_m)
+                paper_runs, metrics, arena, fig_dir, float(SimParams().robot_radius_m)
             )
             atomic_write_bytes(fig_dir / "data.json", dumps_json(figs["data"]))
             atomic_write_bytes(stage / "metrics.json", dumps_json(metrics))
-            atomic_write_bytes(stage / "runs.json", dumps_json(run_summaries(results)))
+            atomic_write_bytes(stage / "runs.json", dumps_json(run_summaries(paper_runs)))
             wall = time.monotonic() - t0
             timing = {
                 "wall_time_s": round(wall, 1),

@@ -1,23 +1,51 @@
 """``report.md`` and a self-contained ``report.html`` from the metrics and figures.
 
-The report is built as a list of blocks (headings, paragraphs, tables, images) rendered twice:
-as Markdown with relative image links, and as HTML with every image embedded as a base64 data
-URI, so the HTML file can be mailed or archived on its own. The paper's claims stand beside our
-measurements, and the agreement statements are derived from the measured numbers, never typed in.
+The report is a list of typed blocks (headings, paragraphs, tables, images) built by one
+function per section and rendered twice: as Markdown with relative image links, and as HTML with
+every image embedded as a base64 data URI, so the HTML file can be mailed or archived on its
+own. It opens with "Does it learn?", the benchmark that can tell learning from a constant
+policy; the paper's claims follow, each beside the baseline that puts it in context, and every
+verdict is derived from the measured numbers, never typed in.
 """
 
 from __future__ import annotations
 
 import base64
 import html
+from collections.abc import Callable
 from pathlib import Path
-from typing import Any
+from typing import Any, NamedTuple
 
 from cfql.experiments.figures import AGENT_LABELS
 from cfql.experiments.metrics import AVOID_AGENTS, NAV_AGENTS
 from cfql.fileio import atomic_write_bytes
 
-Block = tuple[Any, ...]
+
+class Heading(NamedTuple):
+    level: int
+    text: str
+
+
+class Para(NamedTuple):
+    text: str
+
+
+class Code(NamedTuple):
+    text: str
+
+
+class Table(NamedTuple):
+    head: list[str]
+    rows: list[list[str]]
+
+
+class Image(NamedTuple):
+    path: str
+    caption: str
+
+
+Block = Heading | Para | Code | Table | Image
+LEARNERS_ORDER = ("ql", "fql", "cfql")
 
 
 def _f(v: Any, nd: int = 1) -> str:
@@ -35,7 +63,7 @@ def _unit(v: float | None, nd: int, unit: str) -> str:
 
 
 def _ci(s: dict[str, Any] | None, nd: int = 1) -> str:
-    if not s:
+    if not s or s.get("ci95") is None:
         return "n/a"
     return f"[{_f(s['ci95'][0], nd)}, {_f(s['ci95'][1], nd)}]"
 
@@ -44,303 +72,416 @@ def _pct(v: float) -> str:
     return f"{100 * v:.0f} %"
 
 
-def _claims(m: dict[str, Any]) -> list[list[str]]:
-    ag = m["agents"]
+def _p(v: float | None) -> str:
+    return "n/a" if v is None else (f"{v:.2g}" if v >= 0.001 else "< 0.001")
 
-    def acc(a: str) -> float:
-        return ag[a]["avoid"]["accumulated_paper_scale"]["median"]
+
+def _interval_word(n: int) -> str:
+    """What an interval over ``n`` seeds is: with very few seeds, only a range."""
+    return "95 % CI" if n >= 10 else f"range ({n} seeds, not a 95 % interval)"
+
+
+# --------------------------------------------------------------------------- sections
+
+
+def section_header(m: dict[str, Any]) -> list[Block]:
+    cfg = m["config"]
+    arena = Path(cfg["arena"]).stem
+    return [
+        Heading(1, "cfql reproduction of Wicaksono et al., Compact Fuzzy Q Learning"),
+        Para(f"Arena `{arena}`, {cfg['seeds']} seeds per experiment, {cfg['learn_steps']} "
+             f"learning iterations, navigation budget {cfg['nav_max_steps']} control steps of "
+             f"32 ms{' (quick run)' if cfg['quick'] else ''}. Medians with 95 % bootstrap "
+             "confidence intervals of the median (2000 resamples, fixed seed); success rates "
+             "with Wilson 95 % intervals; with fewer than 10 seeds an interval is only a range "
+             "and is labelled so. Single-run figures show the median-seed run, named in each "
+             "caption."),
+    ]
+
+
+def _score_row(label: str, s: dict[str, Any], n: int) -> list[str]:
+    return [label, _f(s["summary"]["median"]), _ci(s["summary"]),
+            _f(s["collisions"]["median"]), _f(s["coverage"]["median"])]
+
+
+def section_learns(m: dict[str, Any]) -> list[Block]:
+    """Does it learn? The benchmark, the curves, the tests, the learned search target."""
+    b = m.get("benchmark")
+    if not b:
+        return []
+    n = b["config"]["seeds"]
+    word = _interval_word(n)
+    sc, t, pr = b["scores"], b["tests"], b["paper_reward"]
+    spin_paper = pr["spin"]
+    out: list[Block] = [Heading(2, "Does it learn?")]
+    out.append(Para(
+        "The paper's obstacle-avoidance reward (+1 while both IR readings are far) is maximised "
+        "by circling: a robot that pivots on the spot in free space never meets an obstacle "
+        "and never loses a point. From random poses of the benchmark's arenas the constant "
+        f"pivot `spin` scores a median {_f(spin_paper['paper_reward']['median'])} of 1000 on "
+        f"that reward, {spin_paper['ceiling_runs']} of its {spin_paper['runs']} runs at the "
+        f"ceiling and {spin_paper['no_obstacle_runs']} never meeting an obstacle; trained "
+        f"learners reach the ceiling in {sum(pr[a]['ceiling_runs'] for a in LEARNERS_ORDER)} "
+        f"of {sum(pr[a]['runs'] for a in LEARNERS_ORDER)} runs. So that reward cannot show "
+        "learning, and we judge learning on a benchmark of our own."))
+    out.append(Para(
+        "**The benchmark.** The `progress` reward credits the body's forward travel in each "
+        "control step (+1 for a full forward step, +1/2 for a pivot, 0 for a turn on the spot) "
+        "and scores every refused move (a collision) -1, so no constant action maximises it. "
+        f"Each learner trains {b['config']['train_steps']} steps in its own generated arena "
+        "with nothing else driving (no escape reflex, no stuck watch), over the turn-on-the-spot "
+        "actions of the paper's Fig. 8 (CFQL through its `spin` option). The frozen greedy "
+        f"policy is then evaluated from {b['config']['poses']} random poses, "
+        f"{b['config']['eval_steps']} steps each, in generated arenas it never saw; a score is "
+        "the mean progress reward per 1000 steps over the poses, averaged over the "
+        f"{len(b['target_arenas'])} medium and high density arenas. Baselines and untrained "
+        "policies run from exactly the same poses, so every comparison is paired by seed."))
+    rows = [_score_row(AGENT_LABELS.get(k, k), v, n) for k, v in sc.items()]
+    out.append(Table(["policy", "median score", word, "median collisions",
+                      "median cells visited"], rows))
+    rows = []
+    for a in LEARNERS_ORDER:
+        for other, d in [("untrained", t["vs_untrained"][a])] + [
+                (x, t["vs_baselines"][a][x]) for x in ("spin", "forward", "random",
+                                                       "reactive", "braitenberg")]:
+            rows.append([AGENT_LABELS[a], other, _f(d["mean_diff"]),
+                         f"[{_f(d['ci95'][0])}, {_f(d['ci95'][1])}]", _f(d["d_z"], 2),
+                         _p(d["p"]), "yes" if d["ci95"][0] > 0 else "**no**"])
+    out.append(Heading(3, "Each learner against its untrained policy and the baselines"))
+    out.append(Table(["learner", "against", "mean paired difference", word, "d_z",
+                      "Wilcoxon p", "better (interval > 0)"], rows))
+    out.append(Para(
+        "Greedy ties go to the lowest action index in all three learners, so an untrained "
+        "learner (a flat table) drives exactly like `spin`; their equal scores above confirm "
+        "it. The hand-written reactive table is what a person would write for Table 1's 9 "
+        "states; it is the bar a 9-state learner can be measured against."))
+    out.append(Heading(3, "FQL, CFQL and QL against each other"))
+    rows = []
+    for key, d in t["learners"].items():
+        x, y = key.split("_vs_")
+        rows.append([f"{AGENT_LABELS[x]} - {AGENT_LABELS[y]}", _f(d["mean_diff"]),
+                     f"[{_f(d['ci95'][0])}, {_f(d['ci95'][1])}]", _f(d["d_z"], 2),
+                     _p(d["p"])])
+    out.append(Table(["difference", "mean", word, "effect size d_z", "Wilcoxon p"], rows))
+    r = t["cfql_vs_095_fql"]
+    out.append(Para(
+        f"The paper's claim re-tested where it can fail: CFQL / FQL = {_f(r['ratio'], 3)} "
+        f"(paired bootstrap {word} {_f(r['ci95'][0], 3) if r['ci95'] else 'n/a'} .. "
+        f"{_f(r['ci95'][1], 3) if r['ci95'] else 'n/a'}); one-sided Wilcoxon test of "
+        f"CFQL - 0.95 FQL > 0: p = {_p(r['p'])}. Verdict: **{r['verdict']}** (shown = the "
+        "whole interval at or above 0.95)."))
+    out.append(Image("figures/bench_learning_curves.png", "Learning curves on the benchmark."))
+    out.append(Image("figures/bench_scores.png", "Every policy's score, one dot per seed."))
+    out += _section_per_arena(b)
+    out += _section_fig9(b, word)
+    out += _section_seek(m, word)
+    return out
+
+
+def _section_per_arena(b: dict[str, Any]) -> list[Block]:
+    names = b["suite"]
+    shown = [k for k in ("ql", "fql", "cfql", "spin", "random", "reactive") if k in b["per_arena"]]
+    rows = [[n] + [_f(b["per_arena"][k][n]["progress"], 0) for k in shown] for n in names]
+    return [Heading(3, "Per arena"),
+            Para("Median over seeds of the mean progress reward per 1000 steps, in every arena "
+                 "of the suite (generated arenas `gen-<density>-<seed>`, then the shipped ones)."),
+            Table(["arena"] + [AGENT_LABELS.get(k, k) for k in shown], rows)]
+
+
+def _section_fig9(b: dict[str, Any], word: str) -> list[Block]:
+    f9 = b.get("fig9")
+    if not f9:
+        return []
+    rows = [[AGENT_LABELS.get(k, k), _f(v["summary"]["median"]), _ci(v["summary"])]
+            for k, v in f9["scores"].items()]
+    better = [a for a in LEARNERS_ORDER if f9["vs_untrained"][a]["ci95"][0] > 0]
+    return [
+        Heading(3, "With the robots' own Fig. 9 pivots"),
+        Para("The same protocol over the actions the robots drive with, Fig. 9's forward "
+             "pivots (0, v), (v, v), (v, 0). A pivot cannot turn without moving forward, so a "
+             "robot touching an obstacle has no move that is not refused until it has turned "
+             "away, about 40 steps; with the learners' discount of 7/8 that escape is invisible "
+             "to them, and a constant pivot already earns +1/2 per step. Learners above their "
+             "untrained policy (interval > 0): "
+             + (", ".join(AGENT_LABELS[a] for a in better) if better else "none") + "."),
+        Table(["policy", "median score", word], rows)]
+
+
+def _section_seek(m: dict[str, Any], word: str) -> list[Block]:
+    s = m.get("seek_learned")
+    if not s:
+        return []
+    c = s["config"]
+    rows = [[k, _pct(v["overall"]["rate"]),
+             f"[{_pct(v['overall']['ci95'][0])}, {_pct(v['overall']['ci95'][1])}]",
+             _pct(v["summary"]["median"])] for k, v in s["policies"].items()]
+    tests = [[k.replace("_", " "), _f(d["mean_diff"], 2),
+              f"[{_f(d['ci95'][0], 2)}, {_f(d['ci95'][1], 2)}]", _p(d["p"])]
+             for k, d in s["tests"].items()]
+    return [
+        Heading(3, "Search target, learned"),
+        Para("From the arena's starts the light is hidden behind a wall, and with the "
+             "hand-written phototactic prior off a QL learner never finds it (its reward is a "
+             "flat -2). Here the QL robot's seek behaviour starts 0.2-0.45 m from the light "
+             f"with the light in view, on `{c['arena']}`. It trains {c['episodes']} episodes of "
+             f"{c['episode_steps']} steps with the prior off (exploration "
+             f"{c['train_epsilon']}), then its frozen greedy policy drives from "
+             f"{c['test_poses']} test poses per seed ({c['eval_steps']} steps); success = both "
+             "light readings above 300. Every policy starts from the same poses."),
+        Table(["policy", "success (all runs)", "Wilson 95 % CI", "median per seed"], rows),
+        Table(["paired comparison (per-seed success rate)", "mean difference", word,
+               "Wilcoxon p"], tests),
+        Image("figures/fig13_ql_seek_rewards.png", "Paper Fig. 13, light in view."),
+        Image("figures/fig14_ql_seek_accumulated.png", "Paper Fig. 14, light in view."),
+    ]
+
+
+# The paper's claims as data: (claim, how ours is measured, verdict function).
+def _claim_rows(m: dict[str, Any]) -> list[list[str]]:
+    ag = m["agents"]
+    bench = m.get("benchmark")
+
+    def acc(a: str) -> float | None:
+        s = ag.get(a, {}).get("avoid")
+        return s["accumulated_paper_scale"]["median"] if s else None
 
     def nav(a: str, k: str) -> float | None:
         s = ag[a]["navigation"].get(k)
         return s["median"] if s else None
 
-    rows = []
+    spin = acc("spin")
     fql, ql, cfql = acc("fql"), acc("ql"), acc("cfql")
-    rows.append(
-        [
-            "FQL collects more than 600 accumulated OA reward in 1000 iterations",
-            f"FQL median {_f(fql)}",
-            "agree" if fql > 600 else "disagree",
-        ]
-    )
-    rows.append(
-        [
-            "QL collects only about 200 in 1000 iterations (the paper's Fig. 12 shows 500)",
-            f"QL median {_f(ql)}",
-            "agree" if ql < fql else "disagree (QL not below FQL)",
-        ]
-    )
-    rows.append(
-        [
-            "CFQL collects a little less than FQL, not significantly",
-            f"CFQL median {_f(cfql)} = {_f(100 * cfql / fql if fql else 0)} % of FQL",
-            "agree"
-            if 0.8 * fql <= cfql <= fql
-            else ("CFQL above FQL" if cfql > fql else "disagree (CFQL well below FQL)"),
-        ]
-    )
+    context = (f"a constant pivot (spin) scores {_f(spin)} in the same runs" if spin is not None
+               else "no constant-pivot baseline was run")
+
+    def uninformative(passes: bool, spin_passes: bool) -> str:
+        if spin_passes:
+            return "uninformative: spin passes it too" + (" (ours passes)" if passes else "")
+        return "agree" if passes else "disagree"
+
+    rows = [
+        ["FQL collects more than 600 accumulated OA reward in 1000 iterations",
+         f"FQL median {_f(fql)}; {context}",
+         uninformative(fql is not None and fql > 600, spin is not None and spin > 600)],
+        ["QL collects only about 200 in 1000 iterations, less than FQL",
+         f"QL median {_f(ql)}; {context}",
+         uninformative(ql is not None and fql is not None and ql < fql,
+                       spin is not None and fql is not None and spin >= fql)],
+        ["CFQL collects a little less than FQL (paper's reward)",
+         f"CFQL median {_f(cfql)} = {_f(100 * cfql / fql if fql and cfql else 0)} % of FQL; "
+         f"{context}",
+         uninformative(cfql is not None and fql is not None and 0.8 * fql <= cfql,
+                       spin is not None and fql is not None and spin >= 0.8 * fql)],
+    ]
+    if bench:
+        r = bench["tests"]["cfql_vs_095_fql"]
+        sc = bench["scores"]
+        rows.append([
+            "CFQL learns obstacle avoidance nearly as well as FQL (re-tested on the benchmark)",
+            f"progress score CFQL {_f(sc['cfql']['summary']['median'])}, FQL "
+            f"{_f(sc['fql']['summary']['median'])}, spin {_f(sc['spin']['summary']['median'])}, "
+            f"reactive table {_f(sc['reactive']['summary']['median'])}; CFQL / FQL "
+            f"{_f(r['ratio'], 3)}",
+            {"shown": "agree (CFQL >= 0.95 FQL, interval)",
+             "point estimate only": "agree on the point estimate, not shown by the interval",
+             "missed": "disagree", "undefined": "undefined (FQL's score not positive)"}[
+                r["verdict"]]])
     lens = {a: nav(a, "path_length_m_reached") for a in ("fql", "cfql", "ql")}
     turns = {a: nav(a, "turning_rad_reached") for a in ("fql", "cfql", "ql")}
+    brait = ag.get("braitenberg", {}).get("navigation", {})
+    b_len = (brait.get("path_length_m_reached") or {}).get("median")
+    b_turn = (brait.get("turning_rad_reached") or {}).get("median")
     known = all(v is not None for v in (*lens.values(), *turns.values()))
-    order_ok = known and lens["fql"] <= lens["cfql"] <= lens["ql"]
-    turn_ok = known and turns["fql"] <= turns["cfql"] <= turns["ql"]
-    rows.append(
-        [
-            "FQL gives the shortest paths, CFQL next, QL last",
-            ", ".join(f"{AGENT_LABELS[a]} {_unit(v, 2, 'm')}" for a, v in lens.items()),
-            "agree" if order_ok else "disagree",
-        ]
-    )
-    rows.append(
-        [
-            "FQL gives the smoothest paths, CFQL next, QL last",
-            ", ".join(f"{AGENT_LABELS[a]} {_unit(v, 1, 'rad')}" for a, v in turns.items()),
-            "agree" if turn_ok else "disagree",
-        ]
-    )
+    rows.append(["FQL gives the shortest paths, CFQL next, QL last",
+                 ", ".join(f"{AGENT_LABELS[a]} {_unit(v, 2, 'm')}" for a, v in lens.items())
+                 + f"; Braitenberg (no learning) {_unit(b_len, 2, 'm')}",
+                 "agree" if known and lens["fql"] <= lens["cfql"] <= lens["ql"] else "disagree"])
+    rows.append(["FQL gives the smoothest paths, CFQL next, QL last",
+                 ", ".join(f"{AGENT_LABELS[a]} {_unit(v, 1, 'rad')}" for a, v in turns.items())
+                 + f"; Braitenberg {_unit(b_turn, 1, 'rad')}",
+                 "agree" if known and turns["fql"] <= turns["cfql"] <= turns["ql"]
+                 else "disagree"])
     sr = {a: ag[a]["navigation"]["success_rate"] for a in LEARNERS_ORDER}
-    rows.append(
-        [
-            "Every learner accomplishes the mission (reaches the light) from 3 starts",
-            ", ".join(f"{AGENT_LABELS[a]} {_pct(v)}" for a, v in sr.items()),
-            "agree"
-            if min(sr.values()) >= 0.95
-            else ("partly" if min(sr.values()) >= 0.5 else "disagree"),
-        ]
-    )
+    b_sr = brait.get("success_rate")
+    rows.append(["Every learner accomplishes the mission (reaches the light) from 3 starts",
+                 ", ".join(f"{AGENT_LABELS[a]} {_pct(v)}" for a, v in sr.items())
+                 + (f"; Braitenberg {_pct(b_sr)}" if b_sr is not None else "")
+                 + "; the search target's phototactic prior and the escape reflex are "
+                 "hand-written",
+                 ("agree" if min(sr.values()) >= 0.95 else
+                  ("partly" if min(sr.values()) >= 0.5 else "disagree"))
+                 + (" (a hand-written vehicle does too)" if b_sr is not None and b_sr >= 0.95
+                    else "")])
     return rows
 
 
-LEARNERS_ORDER = ("ql", "fql", "cfql")
+def section_claims(m: dict[str, Any]) -> list[Block]:
+    rows = _claim_rows(m)
+    agree = [r[0] for r in rows if r[2].startswith("agree")]
+    other = [f"{r[0]}: {r[2]}" for r in rows if not r[2].startswith("agree")]
+    return [
+        Heading(2, "Paper's claims beside our measurements"),
+        Para("Every claim of the paper, with the baseline that says what its number means. A "
+             "verdict that a constant policy would also pass is marked uninformative, never "
+             "agree."),
+        Table(["paper", "ours, with its baseline", "verdict"], rows),
+        Para("Where we agree: " + ("; ".join(agree) if agree else "nowhere") + "."),
+        Para("Where we do not, or cannot tell: " + ("; ".join(other) if other else "nowhere")
+             + "."),
+    ]
+
+
+def section_targets(m: dict[str, Any]) -> list[Block]:
+    rows = []
+    for t in m["targets"]:
+        thr = f"{t['op']} {_f(t['threshold'], 3)}" if "op" in t else "see text"
+        rows.append([t["name"], _f(t["value"], 3), thr, "yes" if t["met"] else "**no**"])
+    missed = [t["name"] for t in m["targets"] if not t["met"]]
+    return [Heading(2, "Targets"), Table(["target", "value", "threshold", "met"], rows),
+            Para(f"{len(rows) - len(missed)} of {len(rows)} targets met."
+                 + (" Missed: " + "; ".join(missed) + "." if missed else ""))]
+
+
+def section_avoid(m: dict[str, Any]) -> list[Block]:
+    ag, cfg = m["agents"], m["config"]
+    rows = []
+    for a in AVOID_AGENTS:
+        s = ag.get(a, {}).get("avoid")
+        if not s:
+            continue
+        acc = s["accumulated_paper_scale"]
+        rows.append([AGENT_LABELS[a], _f(acc["median"]), _f(acc["mean"]), _ci(acc),
+                     _f(s["collisions"]["median"]), f"{s.get('ceiling_runs', 'n/a')} / "
+                     f"{s.get('runs', 'n/a')}", _f(s.get("no_obstacle_runs"))])
+    return [
+        Heading(2, f"The paper's obstacle-avoidance experiment ({cfg['learn_steps']} "
+                   "iterations)"),
+        Table(["agent", "median acc. reward", "mean", _interval_word(cfg["seeds"]) +
+               " (median)", "median collisions", "runs at the ceiling",
+               "runs never meeting an obstacle"], rows),
+        Para("The paper's reward, exactly as the paper defines it, on the QL/FQL scale (+1 both "
+             "IR <= 100, 0 one, -1 none); CFQL learns on its own non-negative scale (2/1/0) and "
+             "is converted. The robots learn in their avoid mode, whose escape reflex pivots a "
+             "pinned robot out. Baselines: spin (a constant pivot), forward, the reactive table "
+             "(all three over the robots' Fig. 9 actions), the Braitenberg avoider and the "
+             "random policy (the QL robot's three actions drawn uniformly). The constant pivot "
+             "reaches the ceiling: this experiment shows what a reward is collected, not that "
+             "anything was learned; see \"Does it learn?\"."),
+    ]
+
+
+def section_seek_paper(m: dict[str, Any]) -> list[Block]:
+    seek = m["agents"]["ql"].get("seek")
+    if not seek:
+        return []
+    acc = seek["accumulated_paper_scale"]
+    return [Heading(2, "Search-target learning in the paper's setting (QL, prior on)"),
+            Table(["agent", "median acc. reward", "mean", _interval_word(m["config"]["seeds"])
+                   + " (median)"], [["QL", _f(acc["median"]), _f(acc["mean"]), _ci(acc)]]),
+            Para("From the arena's starts, with the hand-written phototactic prior on; what "
+                 "learning adds over that prior is measured under \"Search target, "
+                 "learned\".")]
+
+
+def section_navigation(m: dict[str, Any]) -> list[Block]:
+    ag = m["agents"]
+    rows = []
+    for a in NAV_AGENTS:
+        n = ag[a]["navigation"]
+        ratio, ci = n["path_length_ratio"], n["success_rate_ci95"]
+        rows.append([AGENT_LABELS[a], f"{_pct(n['success_rate'])} [{_pct(ci[0])}, "
+                     f"{_pct(ci[1])}]", _pct(n["all_starts_success_rate"]),
+                     _f(n["steps"]["median"], 0), _f(n["path_length_m"]["median"], 2),
+                     f"{_f(ratio['median'], 2)} {_ci(ratio, 2)}" if ratio else "n/a",
+                     f"{_f(n['turning_rad']['median'], 1)} {_ci(n['turning_rad'])}",
+                     _f(n["collisions"]["median"], 0)])
+    per = []
+    for a in NAV_AGENTS:
+        for k, ps in ag[a]["navigation"]["per_start"].items():
+            ci = ps["success_rate_ci95"]
+            per.append([AGENT_LABELS[a], k.replace("start", "start "),
+                        f"{_pct(ps['success_rate'])} [{_pct(ci[0])}, {_pct(ci[1])}]",
+                        _f(ps["path_length_m_median"], 2), _f(ps["turning_rad_median"], 1)])
+    return [
+        Heading(2, "Navigation (3 starts x all seeds)"),
+        Table(["agent", "success [95 % CI]", "seeds with all 3 starts", "median steps",
+               "median path (m)", "path / shortest (reached)", "median turning (rad)",
+               "median collisions"], rows),
+        Para("The full subsumption controller, learning online; its search target has the "
+             "hand-written phototactic prior and its avoid layer the escape reflex, so these "
+             "runs measure the controller, not learning alone (the Braitenberg vehicle learns "
+             "nothing). Steps, path length and turning are over all runs (a failed run counts "
+             "its whole budget); the ratio to the shortest path is over runs that reached the "
+             "target. A run reaches the target when the stop behaviour is active with the "
+             "robot's centre within the goal radius of the light. A collision is a control step "
+             "whose move the simulator refused."),
+        Heading(3, "Navigation per start"),
+        Table(["agent", "start", "success [95 % CI]", "median path (m)",
+               "median turning (rad)"], per),
+        Heading(3, "Shortest collision-free paths (robot radius from SimParams)"),
+        Table(["start", "length (m)"], [[k.replace("start", "start "), _f(v["length_m"], 3)]
+                                        for k, v in sorted(m["optimum"].items())]),
+    ]
+
+
+_FOOTPRINT_COLS = ("state_bytes", "ram_bytes", "flash_bytes", "cycles_per_step_median",
+                   "cycles_per_step_max", "us_per_step_median", "fits")
+
+
+def section_footprint(m: dict[str, Any]) -> list[Block]:
+    fp = m.get("footprint")
+    if not fp:
+        return []
+    rows = []
+    for mcu, builds in sorted(fp.items()):
+        if not isinstance(builds, dict):
+            continue
+        for build, d in sorted(builds.items()):
+            if isinstance(d, dict) and any(c in d for c in _FOOTPRINT_COLS):
+                rows.append([mcu, build, *(_f(d.get(c), 1) for c in _FOOTPRINT_COLS)])
+    out: list[Block] = [Heading(2, "Footprint on the MCU (bench/results/mcu.json)")]
+    if rows:
+        out.append(Table(["MCU", "build", "state (B)", "RAM (B)", "flash (B)",
+                          "median cycles/step", "max cycles/step", "median us/step", "fits"],
+                         rows))
+    else:
+        out.append(Code(_json_block(fp)))
+    return out
+
+
+def section_figures(captions: dict[str, str], replays: dict[str, str]) -> list[Block]:
+    out: list[Block] = [Heading(2, "Figures")]
+    out += [Image(f"figures/{name}.png", cap) for name, cap in captions.items()
+            if not name.startswith("bench_") and not name.startswith(("fig13", "fig14"))]
+    out.append(Heading(2, "Replays"))
+    out += [Image(f"figures/{name}", cap) for name, cap in replays.items()]
+    return out
+
+
+def section_run(timing: dict[str, Any]) -> list[Block]:
+    return [Heading(2, "Run"), Code(timing["command"]),
+            Para(f"Wall time {timing['wall_time_s']} s for {timing['tasks']} tasks (executor "
+                 f"{timing['executor']}, jobs {timing['jobs']}). The wall time is the only "
+                 "figure that differs between runs; it is kept out of metrics.json.")]
+
+
+def _toc(blocks: list[Block]) -> list[Block]:
+    heads = [b.text for b in blocks if isinstance(b, Heading) and b.level == 2]
+    return [Heading(2, "Contents"), Para(" · ".join(heads))]
 
 
 def build_blocks(
     m: dict[str, Any], captions: dict[str, str], replays: dict[str, str], timing: dict[str, Any]
 ) -> list[Block]:
-    """The report's content, independent of the output format."""
-    ag = m["agents"]
-    cfg = m["config"]
-    b: list[Block] = [("h", 1, "cfql reproduction of Wicaksono et al., Compact Fuzzy Q Learning")]
-    b.append(
-        (
-            "p",
-            f"Arena `{cfg['arena']}`, {cfg['seeds']} seeds per experiment, "
-            f"{cfg['learn_steps']} learning iterations, navigation budget "
-            f"{cfg['nav_max_steps']} control steps of 32 ms"
-            f"{' (quick run)' if cfg['quick'] else ''}. Medians with 95 % bootstrap "
-            f"confidence intervals of the median (2000 resamples, fixed seed); success "
-            f"rates with Wilson 95 % intervals. Single-run figures show the median-seed "
-            f"run, named in each caption.",
-        )
-    )
-    b.append(("h", 2, "Run"))
-    b.append(("code", timing["command"]))
-    b.append(
-        (
-            "p",
-            f"Wall time {timing['wall_time_s']} s for {timing['tasks']} tasks "
-            f"(executor {timing['executor']}, jobs {timing['jobs']}). The wall time is the "
-            f"only figure that differs between runs; it is kept out of metrics.json.",
-        )
-    )
-
-    b.append(("h", 2, "Paper's claims beside our measurements"))
-    claims = _claims(m)
-    b.append(("table", ["paper", "ours", "verdict"], claims))
-    agree = [c[0] for c in claims if c[2] == "agree"]
-    disagree = [f"{c[0]}: ours {c[1]} ({c[2]})" for c in claims if c[2] != "agree"]
-    b.append(("p", "Where we agree: " + ("; ".join(agree) if agree else "nowhere") + "."))
-    b.append(("p", "Where we do not: " + ("; ".join(disagree) if disagree else "nowhere") + "."))
-
-    b.append(("h", 2, "Targets (issue 5)"))
-    b.append(
-        (
-            "table",
-            ["target", "value", "threshold", "met"],
-            [
-                [
-                    t["name"],
-                    _f(t["value"], 3),
-                    f"{t['op']} {_f(t['threshold'], 3)}",
-                    "yes" if t["met"] else "**no**",
-                ]
-                for t in m["targets"]
-            ],
-        )
-    )
-    missed = [t["name"] for t in m["targets"] if not t["met"]]
-    b.append(
-        (
-            "p",
-            f"{len(m['targets']) - len(missed)} of {len(m['targets'])} targets met."
-            + (" Missed: " + "; ".join(missed) + "." if missed else ""),
-        )
-    )
-
-    b.append(("h", 2, f"Obstacle avoidance learning ({cfg['learn_steps']} iterations)"))
-    rows = []
-    for a in AVOID_AGENTS:
-        s = ag[a].get("avoid")
-        if not s:
-            continue
-        acc = s["accumulated_paper_scale"]
-        rows.append(
-            [
-                AGENT_LABELS[a],
-                _f(acc["median"]),
-                _f(acc["mean"]),
-                _ci(acc),
-                _f(s["collisions"]["median"]),
-            ]
-        )
-    b.append(
-        (
-            "table",
-            ["agent", "median acc. reward", "mean", "95 % CI (median)", "median collisions"],
-            rows,
-        )
-    )
-    b.append(
-        (
-            "p",
-            "Accumulated reward on the QL/FQL scale (+1 both IR <= 100, 0 one, -1 none); "
-            "CFQL learns on its own non-negative scale (2/1/0) and is converted. The "
-            "Braitenberg avoider and the random policy (the QL robot's three actions drawn "
-            "uniformly at every step) learn nothing.",
-        )
-    )
-    seek = ag["ql"].get("seek")
-    if seek:
-        b.append(("h", 2, "Search-target learning (QL)"))
-        acc = seek["accumulated_paper_scale"]
-        b.append(
-            (
-                "table",
-                ["agent", "median acc. reward", "mean", "95 % CI (median)"],
-                [["QL", _f(acc["median"]), _f(acc["mean"]), _ci(acc)]],
-            )
-        )
-
-    b.append(("h", 2, "Navigation (3 starts x all seeds)"))
-    rows = []
-    for a in NAV_AGENTS:
-        n = ag[a]["navigation"]
-        ratio = n["path_length_ratio"]
-        rows.append(
-            [
-                AGENT_LABELS[a],
-                f"{_pct(n['success_rate'])} [{_pct(n['success_rate_ci95'][0])}, "
-                f"{_pct(n['success_rate_ci95'][1])}]",
-                _pct(n["all_starts_success_rate"]),
-                _f(n["steps"]["median"], 0),
-                _f(n["path_length_m"]["median"], 2),
-                f"{_f(ratio['median'], 2)} {_ci(ratio, 2)}" if ratio else "n/a",
-                f"{_f(n['turning_rad']['median'], 1)} {_ci(n['turning_rad'])}",
-                _f(n["collisions"]["median"], 0),
-            ]
-        )
-    b.append(
-        (
-            "table",
-            [
-                "agent",
-                "success [95 % CI]",
-                "seeds with all 3 starts",
-                "median steps",
-                "median path (m)",
-                "path / shortest (reached)",
-                "median turning (rad)",
-                "median collisions",
-            ],
-            rows,
-        )
-    )
-    b.append(
-        (
-            "p",
-            "Steps, path length and turning are over all runs (a failed run counts its "
-            "whole budget); the ratio to the shortest path is over runs that reached the "
-            "target. A run reaches the target when the stop behaviour is active with the "
-            "robot's centre within the goal radius of the light. A collision is a control "
-            "step whose move the simulator refused because the body would have entered an "
-            "obstacle or wall.",
-        )
-    )
-    b.append(("h", 3, "Navigation per start"))
-    rows = []
-    for a in NAV_AGENTS:
-        for k, ps in ag[a]["navigation"]["per_start"].items():
-            ci = ps["success_rate_ci95"]
-            rows.append(
-                [
-                    AGENT_LABELS[a],
-                    k,
-                    f"{_pct(ps['success_rate'])} [{_pct(ci[0])}, {_pct(ci[1])}]",
-                    _f(ps["path_length_m_median"], 2),
-                    _f(ps["turning_rad_median"], 1),
-                ]
-            )
-    b.append(
-        (
-            "table",
-            ["agent", "start", "success [95 % CI]", "median path (m)", "median turning (rad)"],
-            rows,
-        )
-    )
-    b.append(("h", 3, "Shortest collision-free paths (robot radius from SimParams)"))
-    b.append(
-        (
-            "table",
-            ["start", "length (m)"],
-            [[k, _f(v["length_m"], 3)] for k, v in sorted(m["optimum"].items())],
-        )
-    )
-    fp = m.get("footprint")
-    if fp:
-        b.append(("h", 2, "Footprint on the MCU (bench/results/mcu.json)"))
-        cols = (
-            "state_bytes",
-            "ram_bytes",
-            "flash_bytes",
-            "cycles_per_step_median",
-            "cycles_per_step_max",
-            "us_per_step_median",
-            "fits",
-        )
-        rows = []
-        for mcu, builds in sorted(fp.items()):
-            if not isinstance(builds, dict):
-                continue
-            for build, d in sorted(builds.items()):
-                if isinstance(d, dict) and any(c in d for c in cols):
-                    rows.append([mcu, build, *(_f(d.get(c), 1) for c in cols)])
-        if rows:
-            b.append(
-                (
-                    "table",
-                    [
-                        "MCU",
-                        "build",
-                        "state (B)",
-                        "RAM (B)",
-                        "flash (B)",
-                        "median cycles/step",
-                        "max cycles/step",
-                        "median us/step",
-                        "fits",
-                    ],
-                    rows,
-                )
-            )
-        else:
-            b.append(("code", _json_block(fp)))
-    b.append(("h", 2, "Figures"))
-    for name, cap in captions.items():
-        b.append(("img", f"figures/{name}.png", cap))
-    b.append(("h", 2, "Replays"))
-    for name, cap in replays.items():
-        b.append(("img", f"figures/{name}", cap))
-    return b
+    """The report's content, independent of the output format, one section after another."""
+    sections: list[Callable[[], list[Block]]] = [
+        lambda: section_learns(m), lambda: section_claims(m), lambda: section_targets(m),
+        lambda: section_avoid(m), lambda: section_seek_paper(m),
+        lambda: section_navigation(m), lambda: section_footprint(m),
+        lambda: section_figures(captions, replays), lambda: section_run(timing),
+    ]
+    body = [blk for make in sections for blk in make()]
+    return section_header(m) + _toc(body) + body
 
 
 def _json_block(obj: Any) -> str:
@@ -349,24 +490,26 @@ def _json_block(obj: Any) -> str:
     return json.dumps(obj, indent=1, sort_keys=True)
 
 
+def _anchor(text: str) -> str:
+    return "".join(c if c.isalnum() else "-" for c in text.lower()).strip("-")
+
+
 def to_markdown(blocks: list[Block]) -> str:
     """Render blocks as GitHub-flavoured Markdown."""
     out = []
     for blk in blocks:
-        kind = blk[0]
-        if kind == "h":
-            out.append("#" * blk[1] + " " + blk[2])
-        elif kind == "p":
-            out.append(blk[1])
-        elif kind == "code":
-            out.append("```\n" + blk[1] + "\n```")
-        elif kind == "table":
-            head, rows = blk[1], blk[2]
-            lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
-            lines += ["| " + " | ".join(str(c) for c in r) + " |" for r in rows]
+        if isinstance(blk, Heading):
+            out.append("#" * blk.level + " " + blk.text)
+        elif isinstance(blk, Para):
+            out.append(blk.text)
+        elif isinstance(blk, Code):
+            out.append("```\n" + blk.text + "\n```")
+        elif isinstance(blk, Table):
+            lines = ["| " + " | ".join(blk.head) + " |", "|" + "---|" * len(blk.head)]
+            lines += ["| " + " | ".join(str(c) for c in r) + " |" for r in blk.rows]
             out.append("\n".join(lines))
-        elif kind == "img":
-            out.append(f"![{blk[2]}]({blk[1]})\n\n*{blk[2]}*")
+        elif isinstance(blk, Image):
+            out.append(f"![{blk.caption}]({blk.path})\n\n*{blk.caption}*")
     return "\n\n".join(out) + "\n"
 
 
@@ -388,26 +531,27 @@ def to_html(blocks: list[Block], root: Path) -> str:
         "</head><body>",
     ]
     for blk in blocks:
-        kind = blk[0]
-        if kind == "h":
-            out.append(f"<h{blk[1]}>{_inline(blk[2])}</h{blk[1]}>")
-        elif kind == "p":
-            out.append(f"<p>{_inline(blk[1])}</p>")
-        elif kind == "code":
-            out.append(f"<pre>{html.escape(blk[1])}</pre>")
-        elif kind == "table":
-            rows = "".join("<th>" + _inline(h) + "</th>" for h in blk[1])
+        if isinstance(blk, Heading):
+            out.append(f"<h{blk.level} id='{_anchor(blk.text)}'>{_inline(blk.text)}"
+                       f"</h{blk.level}>")
+        elif isinstance(blk, Para):
+            out.append(f"<p>{_inline(blk.text)}</p>")
+        elif isinstance(blk, Code):
+            out.append(f"<pre>{html.escape(blk.text)}</pre>")
+        elif isinstance(blk, Table):
+            rows = "".join("<th>" + _inline(h) + "</th>" for h in blk.head)
             body = "".join(
-                "<tr>" + "".join(f"<td>{_inline(str(c))}</td>" for c in r) + "</tr>" for r in blk[2]
+                "<tr>" + "".join(f"<td>{_inline(str(c))}</td>" for c in r) + "</tr>"
+                for r in blk.rows
             )
             out.append(f"<table><tr>{rows}</tr>{body}</table>")
-        elif kind == "img":
-            path = root / blk[1]
+        elif isinstance(blk, Image):
+            path = root / blk.path
             mime = "image/gif" if path.suffix == ".gif" else "image/png"
             data = base64.b64encode(path.read_bytes()).decode()
             out.append(
-                f"<figure><img src='data:{mime};base64,{data}' alt='{html.escape(blk[2])}'>"
-                f"<figcaption>{_inline(blk[2])}</figcaption></figure>"
+                f"<figure><img src='data:{mime};base64,{data}' alt='{html.escape(blk.caption)}'>"
+                f"<figcaption>{_inline(blk.caption)}</figcaption></figure>"
             )
     out.append("</body></html>")
     return "\n".join(out) + "\n"

@@ -82,10 +82,14 @@ def learn_run(
     rewards: list[int] = []
     rewards_paper: list[int] = []
     # Iteration 0 acts; the reward of each action arrives with the next sensors.
-    wheels, _, _ = robot.step(world.sense())
+    sensors = world.sense()
+    ir_max = int(sensors[0, :2].max())
+    wheels, _, _ = robot.step(sensors)
     for _ in range(steps):
         world.step(wheels)
-        wheels, _, _ = robot.step(world.sense())
+        sensors = world.sense()
+        ir_max = max(ir_max, int(sensors[0, :2].max()))
+        wheels, _, _ = robot.step(sensors)
         info = robot.last_info()
         rewards.append(int(info[own_key][0]))
         rewards_paper.append(int(info[paper_key][0]))
@@ -103,6 +107,7 @@ def learn_run(
         "accumulated": int(sum(rewards)),
         "accumulated_paper_scale": int(sum(rewards_paper)),
         "collisions": int(world.collisions[0]),
+        "ir_max": ir_max,
     }
     result["policy"] = (
         None

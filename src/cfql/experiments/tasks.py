@@ -8,7 +8,8 @@ salted ``hash()``, so the same task gives the same result in any process, on any
 Kinds:
 
 - ``"learn"``: one learning run of the ``avoid`` or ``seek`` behaviour (``cfql.experiments.runs
-  .learn_run``), or the Braitenberg baseline on ``avoid`` (agent ``"braitenberg"``).
+  .learn_run``), or a baseline on ``avoid``: ``"braitenberg"``, or ``"spin"``, ``"forward"``,
+  ``"reactive"`` (:func:`cfql.benchmark.evaluate.baseline_learn_run`).
 - ``"navigate"``: one navigation run from start ``start`` with the full controller
   (``runs.navigate_run``) or the Braitenberg baseline.
 - ``"plan"``: the shortest collision-free path from start ``start`` to the goal circle.
@@ -89,11 +90,22 @@ def _json_default(obj: Any) -> Any:
     raise TypeError(f"not JSON serialisable: {type(obj).__name__}")
 
 
-def run_task(task: Task) -> dict[str, Any]:
+#: Baselines of the paper's obstacle-avoidance experiment that drive the robots' own actions.
+PAPER_OA_BASELINES = ("spin", "forward", "reactive")
+
+
+def run_task(task: Any) -> dict[str, Any]:
     """Run one task and return its result: ``{"task": {...}, "seed": int, "result": {...}}``.
 
-    A pure function of ``task``: no timing, no host data in the result.
+    A pure function of ``task``: no timing, no host data in the result. The benchmark's and
+    the seek study's tasks (:mod:`cfql.benchmark`) run through their own runners.
     """
+    if not isinstance(task, Task):
+        from cfql.benchmark.seek import SeekTask, run_seek_task
+        from cfql.benchmark.study import run_bench_task
+
+        result = run_seek_task(task) if isinstance(task, SeekTask) else run_bench_task(task)
+        return _canonical(result)
     seed = task.seed
     if task.kind == "plan":
         result = _run_plan(task)
@@ -129,6 +141,10 @@ def _run_plan(task: Task) -> dict[str, Any]:
 
 
 def _run_learn(task: Task, seed: int) -> dict[str, Any]:
+    if task.agent in PAPER_OA_BASELINES:
+        from cfql.benchmark.evaluate import baseline_learn_run
+
+        return baseline_learn_run(task.arena, task.agent, task.steps, seed)
     if task.agent == "braitenberg":
         from cfql.experiments.braitenberg import braitenberg_avoid_run
 

@@ -1,0 +1,174 @@
+"""Evaluation without learning: a frozen policy driven from many random poses of one arena.
+
+``evaluate(policy, arena, poses, steps, seed)`` places ``poses`` robots at random collision-free
+poses (uniform position and heading, drawn from the seed), drives all of them ``steps`` control
+steps with the policy (one batched simulator step per control step), and scores each robot:
+
+- ``paper_reward``: the paper's obstacle-avoidance reward summed over the steps (-1/0/+1 per
+  step, the QL/FQL scale), computed from the readings after each move.
+- ``progress_reward``: the progress reward (:mod:`cfql.benchmark.rewards`) summed over the
+  steps, on the QL/FQL scale (-1 .. +1 per step).
+- ``collisions``: refused moves.
+- ``coverage_cells``: distinct 5 cm x 5 cm cells the body's centre visited.
+- ``met_obstacle``: whether any IR reading was ever above 0, i.e. an obstacle came within the
+  sensors' range (a robot that never meets an obstacle tells nothing about avoidance).
+
+The run is a pure function of (policy, arena, poses, steps, seed): the poses, the simulator's
+noise and a random policy's choices come from three streams spawned from ``SeedSequence(seed)``.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from cfql.benchmark.policies import BatchPolicy
+from cfql.benchmark.rewards import forward_step_m, paper_reward, progress_level
+
+#: Side of a coverage cell, metres.
+CELL_M = 0.05
+#: Clearance of a random start pose from walls and obstacles beyond the body, metres.
+POSE_MARGIN_M = 0.005
+#: Fields of every per-pose record and of the summary.
+FIELDS = ("paper_reward", "progress_reward", "collisions", "coverage_cells")
+
+
+def random_poses(world: Any, n: int, rng: np.random.Generator) -> np.ndarray:
+    """``(n, 3)`` collision-free poses of ``world``'s arena, uniform in position and heading.
+
+    A candidate is kept when the body, grown by ``POSE_MARGIN_M``, touches nothing. Candidates
+    are drawn in blocks, so the result is a function of ``rng``'s state only.
+    """
+    arena, r = world.arena, world.params.robot_radius_m + POSE_MARGIN_M
+    out: list[np.ndarray] = []
+    for _ in range(1000):
+        m = max(64, 4 * n)
+        cand = np.column_stack([
+            rng.uniform(r, arena.width_m - r, m), rng.uniform(r, arena.height_m - r, m),
+            rng.uniform(-np.pi, np.pi, m)])
+        free = np.array([arena.clearance(x, y) >= r for x, y in cand[:, :2]])
+        out.extend(cand[free])
+        if len(out) >= n:
+            return np.array(out[:n])
+    raise ValueError(f"{arena.name}: could not place {n} random poses")
+
+
+def _streams(seed: int) -> tuple[np.random.Generator, ...]:
+    seqs = np.random.SeedSequence(seed).spawn(3)
+    return tuple(np.random.default_rng(s) for s in seqs)
+
+
+def rollout(policy: BatchPolicy, world: Any, steps: int, rng: np.random.Generator
+            ) -> dict[str, np.ndarray]:
+    """Drive every robot of ``world`` from its current pose; per-robot totals as arrays."""
+    n, step_m = world.n_robots, forward_step_m(world.params)
+    paper = np.zeros(n, dtype=np.int64)
+    levels = np.zeros(n, dtype=np.int64)
+    collisions = np.zeros(n, dtype=np.int64)
+    met = np.zeros(n, dtype=bool)
+    pose = world.poses
+    cells = [{(int(x // CELL_M), int(y // CELL_M))} for x, y in pose[:, :2]]
+    sensors = world.sense()
+    met |= (sensors[:, :2] > 0).any(axis=1)
+    for _ in range(steps):
+        collided = world.step(policy.act(sensors, rng))
+        after = world.poses
+        sensors = world.sense()
+        paper += paper_reward(sensors)
+        levels += progress_level(pose, after, collided, step_m)
+        collisions += collided
+        met |= (sensors[:, :2] > 0).any(axis=1)
+        for c, (x, y) in zip(cells, after[:, :2].tolist(), strict=True):
+            c.add((int(x // CELL_M), int(y // CELL_M)))
+        pose = after
+    return {
+        "paper_reward": paper,
+        "progress_reward": levels / 2.0 - steps,  # Sum of level / 2 - 1 over the steps.
+        "collisions": collisions,
+        "coverage_cells": np.array([len(c) for c in cells], dtype=np.int64),
+        "met_obstacle": met,
+    }
+
+
+def summary_of(values: np.ndarray) -> dict[str, Any]:
+    """``{median, mean, ci95}`` of one measure over poses (ci95: bootstrap of the median)."""
+    from cfql.experiments.stats import bootstrap_ci
+
+    v = np.asarray(values, dtype=np.float64)
+    return {"median": float(np.median(v)), "mean": float(v.mean()),
+            "ci95": bootstrap_ci(v, "median")}
+
+
+def evaluate(policy: BatchPolicy, arena: Any, poses: int = 40, steps: int = 1000,
+             seed: int = 0, params: Any = None) -> dict[str, Any]:
+    """Evaluate a frozen policy from ``poses`` random poses, ``steps`` steps each.
+
+    Args:
+        policy: A baseline or a :class:`~cfql.benchmark.policies.GreedyPolicy`.
+        arena: A loaded :class:`~cfql.sim.Arena`.
+        poses: Number of random start poses (robots), >= 1.
+        steps: Control steps from each pose, >= 1.
+        seed: Seed of the poses, the simulator noise and a random policy's draws.
+        params: Simulator parameters (default :class:`~cfql.sim.SimParams`).
+
+    Returns:
+        The ``eval.json`` content: ``summary`` (each of :data:`FIELDS` as ``{median, mean,
+        ci95}``, plus ``ceiling_runs`` and ``no_obstacle_runs`` counts) and ``per_pose``.
+    """
+    from cfql.sim import SimParams, World
+
+    if poses < 1 or steps < 1:
+        raise ValueError(f"poses and steps must be >= 1 (got {poses}, {steps})")
+    pose_rng, sim_rng, policy_rng = _streams(seed)
+    world = World(arena, n_robots=poses, params=params or SimParams(), rng=sim_rng)
+    start = random_poses(world, poses, pose_rng)
+    world.reset(start)
+    totals = rollout(policy, world, steps, policy_rng)
+    per_pose = []
+    for i in range(poses):
+        rec: dict[str, Any] = {"pose": i, "start_pose": [round(float(v), 6) for v in start[i]]}
+        for f in FIELDS:
+            v = totals[f][i]
+            rec[f] = float(v) if f == "progress_reward" else int(v)
+        rec["met_obstacle"] = bool(totals["met_obstacle"][i])
+        per_pose.append(rec)
+    summary: dict[str, Any] = {f: summary_of(totals[f]) for f in FIELDS}
+    summary["ceiling_runs"] = int(np.sum(totals["paper_reward"] == steps))
+    summary["no_obstacle_runs"] = int(np.sum(~totals["met_obstacle"]))
+    return {
+        "policy": policy.name, "arena": arena.name, "poses": int(poses), "steps": int(steps),
+        "seed": int(seed), "summary": summary, "per_pose": per_pose,
+    }
+
+
+def baseline_learn_run(arena_path: str, name: str, steps: int, seed: int,
+                       start: int | None = None) -> dict[str, Any]:
+    """A baseline in the paper's obstacle-avoidance experiment, shaped like ``learn.json``.
+
+    The baseline (:data:`~cfql.benchmark.policies.BASELINES` except Braitenberg, over the robots'
+    own Fig. 9 actions) drives ``steps`` iterations from ``arena.starts[seed % n]`` with the
+    simulator noise of that run seed (:func:`cfql.experiments.runs.run_world`), so it sees what
+    the learners see; the rewards are the paper's, from the readings after each move.
+    """
+    from cfql.benchmark.policies import baseline
+    from cfql.experiments.runs import run_world
+
+    arena, world = run_world(arena_path, seed)
+    k = seed % len(arena.starts) if start is None else start
+    world.reset_to_start(k)
+    policy = baseline(name, "fig9")
+    rng = np.random.default_rng(np.random.SeedSequence(seed, spawn_key=(2,)))
+    sensors = world.sense()
+    rewards: list[int] = []
+    ir_max = int(sensors[0, :2].max())
+    for _ in range(steps):
+        world.step(policy.act(sensors, rng))
+        sensors = world.sense()
+        rewards.append(int(paper_reward(sensors)[0]))
+        ir_max = max(ir_max, int(sensors[0, :2].max()))
+    return {"agent": name, "behaviour": "avoid", "arena": arena.name,
+            "arena_file": str(arena_path), "start": int(k), "seed": int(seed),
+            "steps": int(steps), "rewards": rewards, "rewards_paper_scale": rewards,
+            "accumulated": int(sum(rewards)), "accumulated_paper_scale": int(sum(rewards)),
+            "collisions": int(world.collisions[0]), "ir_max": ir_max}

@@ -1,0 +1,162 @@
+"""Learning obstacle avoidance with the bare learners of the core, no hand-written help.
+
+``train(agent, arena, steps, seed, reward)`` drives one robot whose obstacle-avoidance learner
+(QL, FQL or CFQL, the C core's code with its robot's parameters) chooses every action and learns
+from every step, the reward of each action arriving with the next readings (eq. 1's (s, a, r, s')).
+Unlike the robots' avoid mode there is no escape reflex and no stuck watch: nothing but the
+learner drives, so whatever the frozen policy does afterwards was learned.
+
+Training runs in episodes of ``episode_steps`` control steps, each from a fresh random
+collision-free pose of the training arena (the learner forgets its last action at a reset, so no
+update spans two episodes); the q table carries over. At every checkpoint the frozen greedy
+policy can be evaluated by a callback, which gives the learning curve.
+
+Rewards: ``progress`` (:mod:`cfql.benchmark.rewards`; CFQL learns from the level 0..4, QL and
+FQL from ``level / 2 - 1``) or ``paper`` (+1 / 0 / -1 from the IR readings; CFQL learns from its
++1-shifted design 2 / 1 / 0). CFQL's q values start at the fixed point that makes it the exact
+affine image of FQL started at 0 under the same reward (``q_init = (level of reward 0) *
+2**Q_SHIFT / (1 - gamma)``).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Sequence
+from typing import Any
+
+import numpy as np
+
+from cfql.benchmark.evaluate import random_poses
+from cfql.benchmark.policies import LEARNERS, make_learner
+from cfql.benchmark.rewards import REWARDS, action_pairs, forward_step_m, ir_far_threshold
+
+#: Control steps per training episode (one random start pose each).
+EPISODE_STEPS = 500
+
+
+def _cfql_q_init(zero_level: int, learner_defaults: Any) -> int:
+    """CFQL's q value of receiving level ``zero_level`` for ever (fixed point)."""
+    from cfql._core import lib
+
+    return (zero_level << int(lib.CFQL_Q_SHIFT)) << int(learner_defaults.gamma_shift)
+
+
+def new_learner(agent: str, reward: str, seed: int, actions: str = "fig8") -> Any:
+    """The learner of ``agent`` for training under ``reward`` over ``actions``."""
+    from cfql._core import lib
+
+    if agent not in LEARNERS:
+        raise ValueError(f"agent must be one of {', '.join(LEARNERS)} (got {agent!r})")
+    if reward not in REWARDS:
+        raise ValueError(f"reward must be one of {', '.join(REWARDS)} (got {reward!r})")
+    if agent == "cfql":
+        zero = 2 if reward == "progress" else 1  # The compact image of reward 0.
+        q_init = _cfql_q_init(zero, lib.cfql_cfql_default_params())
+        return make_learner(agent, seed, actions, q_init=q_init)
+    return make_learner(agent, seed, actions)
+
+
+def _reward(agent: str, reward: str, before: Sequence[float], after: Sequence[float],
+            collided: bool, sensors: Sequence[int], step_m: float, far: int) -> float | int:
+    """The learner's own reward of one step (scalar: the loop runs one robot)."""
+    if reward == "paper":
+        paper = (sensors[0] <= far) + (sensors[1] <= far) - 1
+        return paper + 1 if agent == "cfql" else float(paper)
+    if collided:
+        level = 0
+    else:
+        along = ((after[0] - before[0]) * math.cos(before[2])
+                 + (after[1] - before[1]) * math.sin(before[2]))
+        level = min(4, max(0, math.floor(2.0 * along / step_m + 0.5) + 2))
+    return level if agent == "cfql" else level / 2.0 - 1.0
+
+
+def train(agent: str, arena: Any, steps: int, seed: int, reward: str = "progress",
+          episode_steps: int = EPISODE_STEPS, checkpoints: Sequence[int] = (),
+          on_checkpoint: Callable[[int, np.ndarray], Any] | None = None,
+          params: Any = None, actions: str = "fig8") -> dict[str, Any]:
+    """Train one learner; returns its q table, the reward it collected and checkpoint results.
+
+    Args:
+        agent: ``"ql"``, ``"fql"`` or ``"cfql"``.
+        arena: The training :class:`~cfql.sim.Arena`.
+        steps: Learning steps in all, >= 1.
+        seed: Seed of the learner's exploration, the poses and the simulator noise.
+        reward: ``"progress"`` or ``"paper"``.
+        episode_steps: Steps per episode (a new random pose each), >= 1.
+        checkpoints: Step counts (0..steps) after which ``on_checkpoint`` is called.
+        on_checkpoint: ``f(step, q_table)``; its results are returned in order.
+        params: Simulator parameters (default :class:`~cfql.sim.SimParams`).
+        actions: Action set, ``"fig8"`` (turns on the spot) or ``"fig9"`` (forward pivots).
+
+    Returns:
+        ``{"q": (9, 3) table, "rewards_paper_scale": per-step rewards on the QL/FQL scale,
+        "collisions": int, "checkpoints": [f(step, q), ...]}``.
+    """
+    from cfql.sim import SimParams, World
+
+    if steps < 1 or episode_steps < 1:
+        raise ValueError(f"steps and episode_steps must be >= 1 (got {steps}, {episode_steps})")
+    root = np.random.SeedSequence(seed)
+    learner_seed = int(root.generate_state(1)[0])
+    pose_seq, sim_seq = root.spawn(2)
+    learner = new_learner(agent, reward, int(learner_seed), actions)
+    pose_rng, sim_rng = np.random.default_rng(pose_seq), np.random.default_rng(sim_seq)
+    world = World(arena, n_robots=1, params=params or SimParams(), rng=sim_rng)
+    step_m, far, pairs = forward_step_m(world.params), ir_far_threshold(), action_pairs(actions)
+    marks = sorted(set(int(c) for c in checkpoints))
+    results: list[Any] = []
+    if marks and marks[0] == 0 and on_checkpoint is not None:
+        results.append(on_checkpoint(0, learner.q))
+    rewards: list[float] = []
+    collisions = 0
+    for t in range(steps):
+        if t % episode_steps == 0:
+            world.reset(random_poses(world, 1, pose_rng))
+            learner.forget()
+            sensors = world.sense()[0].tolist()
+            pose = world.poses[0].tolist()
+        out = learner.act(sensors[0], sensors[1])
+        wheels = pairs[out] if agent == "ql" else out
+        collided = bool(world.step(np.asarray(wheels, dtype=np.int16).reshape(1, 2))[0])
+        after = world.poses[0].tolist()
+        sensors = world.sense()[0].tolist()
+        r = _reward(agent, reward, pose, after, collided, sensors, step_m, far)
+        learner.learn(r, sensors[0], sensors[1])
+        rewards.append(float(r) - 1.0 if agent == "cfql" and reward == "paper" else
+                       (r / 2.0 - 1.0 if agent == "cfql" else float(r)))
+        collisions += collided
+        pose = after
+        if on_checkpoint is not None and t + 1 in marks:
+            results.append(on_checkpoint(t + 1, learner.q))
+    return {"q": learner.q, "rewards_paper_scale": rewards, "collisions": collisions,
+            "checkpoints": results}
+
+
+def learn_progress_run(arena_path: str, agent: str, steps: int, seed: int,
+                       actions: str = "fig8") -> dict[str, Any]:
+    """``cfql learn --reward progress``: one training run in one arena, as ``learn.json``.
+
+    Returns the ``learn.json`` content (``rewards`` on the learner's own scale, CFQL's levels
+    0..4; ``rewards_paper_scale`` on the QL/FQL scale) plus ``"policy"``: the learned
+    :class:`~cfql.policy.Policy`, whose ``meta`` records the reward and the action set.
+    """
+    from cfql.policy import Policy
+    from cfql.sim import load_arena
+
+    arena = load_arena(arena_path)
+    run = train(agent, arena, steps, seed, reward="progress", actions=actions)
+    paper = run["rewards_paper_scale"]
+    own = [int(round(2 * r + 2)) for r in paper] if agent == "cfql" else paper
+    meta = {"arena": arena.name, "behaviour": "avoid", "seed": int(seed), "steps": int(steps),
+            "reward": "progress", "actions": actions}
+    empty_seek = make_learner(agent).q  # The robot's seek table is not trained here.
+    return {
+        "agent": agent, "behaviour": "avoid", "reward": "progress", "actions": actions,
+        "arena": arena.name, "arena_file": str(arena_path), "seed": int(seed),
+        "steps": int(steps), "episode_steps": EPISODE_STEPS,
+        "rewards": own, "rewards_paper_scale": paper,
+        "accumulated": float(sum(own)), "accumulated_paper_scale": float(sum(paper)),
+        "collisions": int(run["collisions"]),
+        "policy": Policy(agent, {"avoid": run["q"], "seek": empty_seek}, meta),
+    }

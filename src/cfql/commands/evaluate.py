@@ -1,0 +1,106 @@
+"""``cfql evaluate``: score a frozen policy, or a baseline, without learning.
+
+The policy drives from P random collision-free poses of the arena (default 40) for S control
+steps each (default 1000) and is scored on the paper's obstacle-avoidance reward, on the
+progress reward (forward travel, refused moves penalised), on collisions and on the number of
+distinct 5 cm cells visited. Give exactly one of ``--policy FILE`` (a learned policy file; its
+obstacle-avoidance table is used greedily), ``--baseline NAME`` (spin, forward, random,
+reactive, braitenberg) or ``--agent A`` alone (that learner's untrained greedy policy).
+Writes ``eval.json`` into ``--out``; the same arguments give the same bytes.
+"""
+
+from __future__ import annotations
+
+import argparse
+
+from cfql.commands._common import (
+    AGENTS,
+    arena_file,
+    input_file,
+    output_dir,
+    positive_int,
+    seed_int,
+)
+from cfql.errors import InputError
+
+#: Upper bounds of --poses and --steps (the run holds one robot per pose in memory).
+MAX_POSES = 1000
+MAX_STEPS = 1_000_000
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    from cfql.benchmark.policies import BASELINES
+
+    p = sub.add_parser("evaluate", help="score a frozen policy or a baseline (no learning)",
+                       description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    which = p.add_mutually_exclusive_group()
+    which.add_argument("--policy", help="policy file written by cfql learn")
+    which.add_argument("--baseline", choices=BASELINES, help="a hand-written baseline policy")
+    p.add_argument("--agent", choices=AGENTS,
+                   help="learner of the policy (checked against --policy; alone: untrained)")
+    p.add_argument("--arena", required=True, help="arena TOML file or shipped arena name")
+    p.add_argument("--poses", type=positive_int, default=40, help="random start poses (40)")
+    p.add_argument("--steps", type=positive_int, default=1000,
+                   help="control steps from each pose (1000)")
+    p.add_argument("--seed", required=True, type=seed_int, help="seed of poses and noise")
+    p.add_argument("--actions", choices=("fig8", "fig9"), default=None,
+                   help="action set: fig8 turns on the spot, fig9 the robots' forward pivots "
+                   "(default: the policy file's, else fig8)")
+    p.add_argument("--out", required=True, help="output folder (gets eval.json)")
+    p.set_defaults(func=run)
+
+
+def _policy(args: argparse.Namespace):
+    from cfql.benchmark.policies import GreedyPolicy, baseline
+    from cfql.policy import load_policy
+
+    actions = args.actions or "fig8"
+    if args.baseline is not None:
+        if args.agent is not None:
+            raise InputError("--agent: not used with --baseline (a baseline has no learner)")
+        return baseline(args.baseline, actions), {"baseline": args.baseline, "actions": actions}
+    if args.policy is not None:
+        path = input_file(args.policy, "--policy")
+        pol = load_policy(path)
+        if args.agent is not None and args.agent != pol.agent:
+            raise InputError(f"--agent {args.agent}: {args.policy} is a {pol.agent} policy")
+        if "avoid" not in pol.tables:
+            raise InputError(f"{args.policy}: tables.avoid is missing")
+        # A policy learned by the robots (paper reward) used their Fig. 9 pivots.
+        learned_with = pol.meta.get("actions", "fig9") if isinstance(pol.meta, dict) else "fig9"
+        if learned_with not in ("fig8", "fig9"):
+            raise InputError(f"{args.policy}: meta.actions must be fig8 or fig9 "
+                             f"(got {learned_with!r})")
+        actions = args.actions or learned_with
+        return GreedyPolicy(pol.agent, pol.tables["avoid"], actions=actions), {
+            "policy_file": str(args.policy), "agent": pol.agent, "actions": actions,
+            "meta": pol.meta}
+    if args.agent is None:
+        raise InputError("give one of --policy FILE, --baseline NAME or --agent A (untrained)")
+    return GreedyPolicy(args.agent, None, name=f"{args.agent}-untrained", actions=actions), {
+        "agent": args.agent, "untrained": True, "actions": actions}
+
+
+def run(args: argparse.Namespace) -> int:
+    from cfql.benchmark.evaluate import evaluate
+    from cfql.fileio import atomic_write_json, staged_dir
+    from cfql.sim import load_arena
+
+    if args.poses > MAX_POSES:
+        raise InputError(f"--poses {args.poses}: must be <= {MAX_POSES}")
+    if args.steps > MAX_STEPS:
+        raise InputError(f"--steps {args.steps}: must be <= {MAX_STEPS}")
+    arena = load_arena(arena_file(args.arena))
+    policy, source = _policy(args)
+    out = output_dir(args.out)
+    result = evaluate(policy, arena, args.poses, args.steps, args.seed)
+    result["source"] = source
+    result["arena_file"] = str(args.arena)
+    with staged_dir(out) as stage:
+        atomic_write_json(stage / "eval.json", result)
+    s = result["summary"]
+    print(f"evaluate: {policy.name} on {arena.name}, {args.poses} poses x {args.steps} steps: "
+          f"progress {s['progress_reward']['median']:g} (median), paper "
+          f"{s['paper_reward']['median']:g}, collisions {s['collisions']['median']:g}, "
+          f"cells {s['coverage_cells']['median']:g} -> {out}/eval.json")
+    return 0
