@@ -129,8 +129,11 @@ def _arenas(task: BenchTask, final: bool) -> list[str]:
         targets = suite.target_names(cfg.quick)
         return [next(n for n in targets if "-medium-" in n), next(n for n in targets
                                                                    if "-high-" in n)]
-    return suite.target_names(cfg.quick) if task.actions == "fig9" else suite.suite_names(
-        cfg.quick)
+    # The untrained policies (identical to spin, checked by the tests) and the Fig. 9 variant
+    # are scored where the targets are judged; the rest on the whole suite.
+    if task.actions == "fig9" or task.kind == "untrained":
+        return suite.target_names(cfg.quick)
+    return suite.suite_names(cfg.quick)
 
 
 def _eval_all(policy: Any, task: BenchTask, names: list[str], poses: int) -> dict[str, Any]:
@@ -282,18 +285,19 @@ def analyse(results: list[dict[str, Any]], cfg: BenchConfig) -> dict[str, Any]:
                                                        "collisions")),
                        "coverage": summarise(_scores(bench, kind, pol, "fig8", targets,
                                                      "coverage"))}
-        per_arena[lab] = {n: {f: summarise(_scores(bench, kind, pol, "fig8", [n], f))["median"]
-                              for f in ("progress", "progress_median", "paper", "collisions",
-                                        "coverage")} for n in names}
         rows = [r for r in bench if r["task"]["kind"] == kind and r["task"]["policy"] == pol
                 and r["task"]["actions"] == "fig8"]
-        runs = sum(cfg.poses for _ in rows) * len(names)
+        evaluated = list(rows[0]["result"]["final"])
+        per_arena[lab] = {n: {f: summarise(_scores(bench, kind, pol, "fig8", [n], f))["median"]
+                              for f in ("progress", "progress_median", "paper", "collisions",
+                                        "coverage")} for n in evaluated}
+        runs = cfg.poses * len(rows) * len(evaluated)
         paper[lab] = {
-            "paper_reward": summarise(_scores(bench, kind, pol, "fig8", names, "paper")),
+            "paper_reward": summarise(_scores(bench, kind, pol, "fig8", evaluated, "paper")),
             "ceiling_runs": int(sum(r["result"]["final"][n]["ceiling_runs"] for r in rows
-                                    for n in names)),
+                                    for n in evaluated)),
             "no_obstacle_runs": int(sum(r["result"]["final"][n]["no_obstacle_runs"]
-                                        for r in rows for n in names)),
+                                        for r in rows for n in evaluated)),
             "runs": int(runs)}
     tests: dict[str, Any] = {"vs_untrained": {}, "vs_baselines": {}, "learners": {}}
     for a in LEARNERS:

@@ -40,7 +40,7 @@ AGENT_LABELS = {
     "cfql": "CFQL",
     "braitenberg": "Braitenberg",
     "random": "random",
-    "spin": "spin (constant pivot)",
+    "spin": "spin (constant turn)",
     "forward": "forward",
     "reactive": "reactive table",
 }

@@ -99,6 +99,12 @@ def section_header(m: dict[str, Any]) -> list[Block]:
     ]
 
 
+def _policy_label(key: str) -> str:
+    """``fql`` -> FQL, ``fql-untrained`` -> FQL untrained, baselines by their labels."""
+    base, _, rest = key.partition("-")
+    return AGENT_LABELS.get(base, base) + (f" {rest}" if rest else "")
+
+
 def _score_row(label: str, s: dict[str, Any], n: int) -> list[str]:
     return [label, _f(s["summary"]["median"]), _ci(s["summary"]),
             _f(s["collisions"]["median"]), _f(s["coverage"]["median"])]
@@ -116,9 +122,9 @@ def section_learns(m: dict[str, Any]) -> list[Block]:
     out: list[Block] = [Heading(2, "Does it learn?")]
     out.append(Para(
         "The paper's obstacle-avoidance reward (+1 while both IR readings are far) is maximised "
-        "by circling: a robot that pivots on the spot in free space never meets an obstacle "
+        "by circling: a robot that turns on the spot in free space never meets an obstacle "
         "and never loses a point. From random poses of the benchmark's arenas the constant "
-        f"pivot `spin` scores a median {_f(spin_paper['paper_reward']['median'])} of 1000 on "
+        f"turn `spin` scores a median {_f(spin_paper['paper_reward']['median'])} of 1000 on "
         f"that reward, {spin_paper['ceiling_runs']} of its {spin_paper['runs']} runs at the "
         f"ceiling and {spin_paper['no_obstacle_runs']} never meeting an obstacle; trained "
         f"learners reach the ceiling in {sum(pr[a]['ceiling_runs'] for a in LEARNERS_ORDER)} "
@@ -136,7 +142,7 @@ def section_learns(m: dict[str, Any]) -> list[Block]:
         "the mean progress reward per 1000 steps over the poses, averaged over the "
         f"{len(b['target_arenas'])} medium and high density arenas. Baselines and untrained "
         "policies run from exactly the same poses, so every comparison is paired by seed."))
-    rows = [_score_row(AGENT_LABELS.get(k, k), v, n) for k, v in sc.items()]
+    rows = [_score_row(_policy_label(k), v, n) for k, v in sc.items()]
     out.append(Table(["policy", "median score", word, "median collisions",
                       "median cells visited"], rows))
     rows = []
@@ -192,7 +198,7 @@ def _section_fig9(b: dict[str, Any], word: str) -> list[Block]:
     f9 = b.get("fig9")
     if not f9:
         return []
-    rows = [[AGENT_LABELS.get(k, k), _f(v["summary"]["median"]), _ci(v["summary"])]
+    rows = [[_policy_label(k), _f(v["summary"]["median"]), _ci(v["summary"])]
             for k, v in f9["scores"].items()]
     better = [a for a in LEARNERS_ORDER if f9["vs_untrained"][a]["ci95"][0] > 0]
     return [
