@@ -13,7 +13,8 @@ from cfql.cli import main
 
 # A tiny configuration through the hidden test knobs: 2 seeds, 60 learning iterations,
 # 200-step navigation budget. Everything else is the real pipeline.
-TINY = ["reproduce", "--seeds", "2", "--learn-steps", "60", "--max-steps", "200"]
+TINY = ["reproduce", "--seeds", "2", "--learn-steps", "60", "--max-steps", "200",
+        "--bench-steps", "200"]
 DETERMINISTIC = ["metrics.json", "runs.json", "figures/data.json"]
 
 
@@ -27,7 +28,8 @@ def _expected_files() -> list[str]:
         for s in range(3):
             paper[first + s] = f"{agent}_trajectory_start{s + 1}"
     stems = [f"fig{n}_{v}" for n, v in sorted(paper.items())]
-    stems += ["cmp_avoid_accumulated", "cmp_navigation_bars"]
+    stems += ["cmp_avoid_accumulated", "cmp_navigation_bars", "bench_learning_curves",
+              "bench_scores", "seek_shipped_start_rewards", "seek_shipped_start_accumulated"]
     stems += [f"cmp_trajectories_start{s}" for s in (1, 2, 3)]
     for stem in stems:
         names += [f"figures/{stem}.png", f"figures/{stem}.svg"]
@@ -67,7 +69,15 @@ def test_metrics_follow_the_contract(tiny_run: Path) -> None:
     assert all(p["reachable"] and p["length_m"] > 0 for p in m["optimum"].values())
     assert len(m["targets"]) >= 10
     for t in m["targets"]:
-        assert set(t) == {"name", "value", "op", "threshold", "met"}
+        assert set(t) >= {"name", "value", "met"}
+    b = m["benchmark"]
+    assert set(b["scores"]) >= {"ql", "fql", "cfql", "spin", "forward", "random", "reactive",
+                                "braitenberg", "ql-untrained"}
+    assert len(b["scores"]["cfql"]["per_seed"]) == 2
+    assert set(b["tests"]) >= {"vs_untrained", "vs_baselines", "learners", "cfql_vs_095_fql"}
+    assert set(m["seek_learned"]["policies"]) == {"learned", "untrained", "random", "prior",
+                                                   "prior+learned"}
+    assert m["agents"]["spin"]["avoid"]["ceiling_runs"] <= 2
     # The random policy's accumulated reward is recomputed from runs.json.
     runs = json.loads((tiny_run / "runs.json").read_text())
     rnd = sorted(r["accumulated_paper_scale"] for r in runs
@@ -78,10 +88,11 @@ def test_metrics_follow_the_contract(tiny_run: Path) -> None:
 
 def test_report_has_tables_claims_and_embedded_images(tiny_run: Path) -> None:
     md = (tiny_run / "report.md").read_text()
-    assert "Paper's claims beside our measurements" in md and "Where we do not" in md
+    assert md.index("## Does it learn?") < md.index("## Paper's claims beside our measurements")
+    assert "Where we do not" in md and "uninformative" in md
     assert "| target | value | threshold | met |" in md and "Wall time" in md
     html = (tiny_run / "report.html").read_text()
-    assert html.count("data:image/png;base64,") == 22 and html.count("data:image/gif") == 3
+    assert html.count("data:image/png;base64,") == 26 and html.count("data:image/gif") == 3
     assert "src='figures/" not in html
 
 

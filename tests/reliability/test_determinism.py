@@ -57,7 +57,7 @@ def test_navigate_same_seed_same_bytes(agent: str, tmp_path: Path) -> None:
 
 def test_reproduce_same_bytes_any_jobs(tmp_path: Path) -> None:
     common = ["reproduce", "--quick", "--seeds", "2", "--learn-steps", "100", "--max-steps",
-              "200"]
+              "200", "--bench-steps", "200"]
     _ok(*common, "--jobs", "1", "--out", str(tmp_path / "j1"))
     _ok(*common, "--jobs", "2", "--out", str(tmp_path / "j2"))
     a = (tmp_path / "j1" / "metrics.json").read_bytes()

@@ -18,8 +18,10 @@ Per seed index:
    ``eval_steps`` steps each, success = both light readings above 300 (reward +2) at some step:
    the learned policy (frozen, greedy, prior off), the untrained policy (prior off), uniformly
    random actions, the prior alone (frozen untrained table, prior on) and prior + learning.
-4. The Figs. 13-14 runs: one learning run of ``figure_steps`` iterations from a light-in-view
-   pose after training, prior off, beside the untrained robot with the prior off and on.
+4. The Figs. 13-14 runs: one learning run of ``figure_steps`` iterations of the full
+   subsumption controller (obstacle avoidance and stop active, so a robot that finds the light
+   stops there, as in the paper) from a light-in-view pose after training, prior off, beside the
+   untrained controller with the prior off and on; the reward is the search target's.
 """
 
 from __future__ import annotations
@@ -50,9 +52,9 @@ class SeekConfig:
     figure_steps: int = 1000
 
     @classmethod
-    def quick_config(cls) -> SeekConfig:
+    def quick_config(cls, seeds: int = 3) -> SeekConfig:
         """The ``--quick`` study."""
-        return cls(seeds=3, episodes=30, test_poses=10)
+        return cls(seeds=seeds, episodes=30, test_poses=10)
 
 
 @dataclass(frozen=True, order=True)
@@ -98,12 +100,14 @@ def _at_target(sensors: np.ndarray) -> np.ndarray:
 
 
 def _episode(arena: Any, table: np.ndarray | None, pose: np.ndarray, steps: int, seed: int,
-             learning: bool, **overrides: Any) -> tuple[np.ndarray, list[int]]:
-    """One seek run of one QL robot; returns its seek table and per-step paper rewards."""
+             learning: bool, mode: str = "seek", **overrides: Any
+             ) -> tuple[np.ndarray, list[int]]:
+    """One run of one QL robot in ``mode``; returns its seek table and the search-target
+    reward (paper scale) of every step."""
     from cfql.controller import RobotBatch
     from cfql.sim import World
 
-    robot = RobotBatch("ql", 1, [seed], mode="seek", learning=learning, **overrides)
+    robot = RobotBatch("ql", 1, [seed], mode=mode, learning=learning, **overrides)
     if table is not None:
         robot.set_q("seek", table)
     world = World(arena, 1, rng=np.random.default_rng(seed))
@@ -114,8 +118,8 @@ def _episode(arena: Any, table: np.ndarray | None, pose: np.ndarray, steps: int,
     for _ in range(steps):
         world.step(wheels)
         sensors = world.sense()
-        wheels, _, r = robot.step(sensors)
-        rewards.append(int(r[0]))
+        wheels, _, _ = robot.step(sensors)
+        rewards.append(int(robot.last_info()["reward_seek_paper"][0]))
     return robot.get_q("seek"), rewards
 
 
@@ -179,10 +183,11 @@ def run_seek_task(task: SeekTask) -> dict[str, Any]:
     fig_pose = light_in_view_poses(arena, 1, np.random.default_rng(_seed("figure", i)),
                                    radius)[0]
     fs = _seed("figure-run", i)
+    nav = "navigate"
     figure = {
-        "learned": _episode(arena, learned, fig_pose, cfg.figure_steps, fs, True, **off)[1],
-        "untrained": _episode(arena, None, fig_pose, cfg.figure_steps, fs, True, **off)[1],
-        "prior": _episode(arena, None, fig_pose, cfg.figure_steps, fs, True)[1],
+        "learned": _episode(arena, learned, fig_pose, cfg.figure_steps, fs, True, nav, **off)[1],
+        "untrained": _episode(arena, None, fig_pose, cfg.figure_steps, fs, True, nav, **off)[1],
+        "prior": _episode(arena, None, fig_pose, cfg.figure_steps, fs, True, nav)[1],
     }
     return {"task": {"seed_index": i, "config": asdict(cfg)}, "key": task.key,
             "result": {"success": success, "figure_rewards": figure,

@@ -66,9 +66,9 @@ class BenchConfig:
     fig9: bool = True
 
     @classmethod
-    def quick_config(cls) -> BenchConfig:
+    def quick_config(cls, seeds: int = QUICK_SEEDS) -> BenchConfig:
         """The ``--quick`` study: 3 seeds, the quick suite, shorter training."""
-        return cls(seeds=QUICK_SEEDS, train_steps=10_000, checkpoint_every=2_000, poses=20,
+        return cls(seeds=seeds, train_steps=10_000, checkpoint_every=2_000, poses=20,
                    curve_poses=10, quick=True)
 
 

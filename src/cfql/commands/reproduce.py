@@ -59,6 +59,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     # Test and tuning knobs, hidden from --help: the paper's budgets are the defaults.
     p.add_argument("--learn-steps", type=positive_int, default=None, help=argparse.SUPPRESS)
     p.add_argument("--max-steps", type=positive_int, default=None, help=argparse.SUPPRESS)
+    p.add_argument("--bench-steps", type=positive_int, default=None, help=argparse.SUPPRESS)
     p.set_defaults(func=run)
 
 
@@ -97,6 +98,7 @@ def _command_line(args: argparse.Namespace) -> str:
         "arena",
         "learn_steps",
         "max_steps",
+        "bench_steps",
     ):
         v = getattr(args, opt)
         if v is not None:
@@ -124,6 +126,7 @@ def run(args: argparse.Namespace) -> int:
         learn_steps=args.learn_steps or P.LEARN_STEPS,
         nav_max_steps=args.max_steps or (P.QUICK_NAV_MAX_STEPS if args.quick else P.NAV_MAX_STEPS),
         quick=bool(args.quick),
+        bench_steps=args.bench_steps,
     )
     on_total, on_task, close = _progress()
     command = _command_line(args)

@@ -62,18 +62,34 @@ class ReproConfig:
     nav_max_steps: int = NAV_MAX_STEPS
     quick: bool = False
     benchmark: bool = True
+    bench_steps: int | None = None
 
     def bench_config(self) -> Any:
-        """The benchmark study's configuration (:class:`cfql.benchmark.study.BenchConfig`)."""
+        """The benchmark study's configuration (:class:`cfql.benchmark.study.BenchConfig`).
+
+        ``bench_steps`` (a test knob) shrinks it to that many training steps, 3 poses of 100
+        steps and the quick suite.
+        """
         from cfql.benchmark.study import BenchConfig
 
-        return BenchConfig.quick_config() if self.quick else BenchConfig(seeds=self.seeds)
+        if self.bench_steps is not None:
+            return BenchConfig(seeds=self.seeds, train_steps=self.bench_steps,
+                               checkpoint_every=max(1, self.bench_steps // 2), poses=3,
+                               eval_steps=100, curve_poses=2, quick=True)
+        if self.quick:
+            return BenchConfig.quick_config(seeds=self.seeds)
+        return BenchConfig(seeds=self.seeds)
 
     def seek_config(self) -> Any:
         """The learned-seek study's configuration (:class:`cfql.benchmark.seek.SeekConfig`)."""
         from cfql.benchmark.seek import SeekConfig
 
-        return SeekConfig.quick_config() if self.quick else SeekConfig(seeds=self.seeds)
+        if self.bench_steps is not None:
+            return SeekConfig(seeds=self.seeds, episodes=2, episode_steps=50, test_poses=3,
+                              eval_steps=50, figure_steps=50)
+        if self.quick:
+            return SeekConfig.quick_config(seeds=self.seeds)
+        return SeekConfig(seeds=self.seeds)
 
 
 def build_tasks(cfg: ReproConfig, n_starts: int) -> list[Any]:
