@@ -70,3 +70,9 @@ def arena_file(name_or_path: str) -> Path:
 
     path = Path(resolve_arena(name_or_path))
     return input_file(str(path), "--arena")
+
+
+def default_out(command: str, *parts: object) -> str:
+    """The default ``--out``: ``runs/COMMAND-PART-PART...`` (e.g. ``runs/learn-avoid-cfql``)."""
+    words = [command, *(str(p) for p in parts if p is not None and str(p) != "")]
+    return str(Path("runs") / "-".join(w.replace(os.sep, "_") for w in words))

@@ -1,15 +1,25 @@
 """``cfql learn``: the paper's learning experiments (Figs. 11-14, 18-19, 23-24).
 
 For ``--behaviour avoid`` the obstacle-avoidance behaviour drives the robot at every step and
-learns; for ``seek`` the search-target behaviour does. Writes ``learn.json`` (DESIGN.md §4) and the
-learned policy file ``policy.json`` into ``--out``.
+learns; for ``seek`` the search-target behaviour does. Writes ``learn.json`` and the learned
+policy file ``policy.json`` into ``--out`` (formats: docs/formats.md, ``cfql schema learn``).
+
+With no options, CFQL learns obstacle avoidance for the paper's 1000 iterations in the shipped
+``reference`` arena with seed 0, into ``runs/learn-avoid-cfql-reference-seed0-1000steps``.
 """
 
 from __future__ import annotations
 
 import argparse
 
-from cfql.commands._common import AGENTS, arena_file, output_dir, positive_int, seed_int
+from cfql.commands._common import (
+    AGENTS,
+    arena_file,
+    default_out,
+    output_dir,
+    positive_int,
+    seed_int,
+)
 from cfql.fileio import atomic_write_json, staged_dir
 from cfql.policy import save_policy
 
@@ -18,14 +28,16 @@ def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser(
         "learn", help="run one learning experiment (avoid or seek)", description=__doc__
     )
-    p.add_argument("--behaviour", required=True, choices=("avoid", "seek"))
-    p.add_argument("--agent", required=True, choices=AGENTS)
-    p.add_argument(
-        "--arena", required=True, help="arena TOML file or shipped arena name (reference)"
-    )
-    p.add_argument("--steps", required=True, type=positive_int, help="iterations (control steps)")
-    p.add_argument("--seed", required=True, type=seed_int)
-    p.add_argument("--out", required=True, help="output folder")
+    p.add_argument("--behaviour", default="avoid", choices=("avoid", "seek"),
+                   help="behaviour that learns (default: avoid)")
+    p.add_argument("--agent", default="cfql", choices=AGENTS, help="learner (default: cfql)")
+    p.add_argument("--arena", default="reference",
+                   help="arena TOML file or shipped arena name (default: reference)")
+    p.add_argument("--steps", default=1000, type=positive_int,
+                   help="iterations, i.e. control steps of 32 ms (default: 1000, as the paper)")
+    p.add_argument("--seed", default=0, type=seed_int, help="run seed (default: 0)")
+    p.add_argument("--out", help="output folder (default: runs/learn-BEHAVIOUR-AGENT-ARENA-"
+                   "seedS-Nsteps)")
     p.set_defaults(func=run)
 
 
@@ -35,7 +47,9 @@ def run(args: argparse.Namespace) -> int:
 
     arena_path = arena_file(args.arena)
     load_arena(arena_path)  # Validate before any work.
-    out = output_dir(args.out)
+    out = output_dir(args.out or default_out(
+        "learn", args.behaviour, args.agent, arena_path.stem, f"seed{args.seed}",
+        f"{args.steps}steps"))
     result = learn_run(str(arena_path), args.agent, args.behaviour, args.steps, args.seed)
     policy = result.pop("policy")
     with staged_dir(out) as stage:

@@ -1,17 +1,25 @@
-"""``cfql navigate``: the full subsumption controller from one start pose, learning online.
+"""``cfql navigate``: the full subsumption controller from a start pose, learning online.
 
 Runs until the stop behaviour holds the robot within the goal radius of the light
-(``reached: true``) or ``--max-steps`` pass. Writes ``run.json`` (DESIGN.md §4) and
-``trajectory.png`` (the path coloured by active behaviour) into ``--out``.
+(``reached: true``) or ``--max-steps`` pass. With ``--start K`` it writes ``run.json`` and
+``trajectory.png`` (the path coloured by active behaviour) into ``--out``; without it, it runs
+every start of the arena and writes ``startK/run.json`` and ``startK/trajectory.png`` for each,
+plus ``trajectories.png`` with all paths. Formats: docs/formats.md, ``cfql schema run``.
+
+With no options but ``--agent``, it navigates the shipped ``reference`` arena from all three
+starts with seed 0, into ``runs/navigate-AGENT-reference-seed0``.
 """
 
 from __future__ import annotations
 
 import argparse
+from pathlib import Path
+from typing import Any
 
 from cfql.commands._common import (
     AGENTS,
     arena_file,
+    default_out,
     input_file,
     non_negative_int,
     output_dir,
@@ -19,31 +27,44 @@ from cfql.commands._common import (
     seed_int,
 )
 from cfql.errors import InputError
-from cfql.fileio import atomic_write_json, staged_dir
+from cfql.fileio import atomic_write_bytes, atomic_write_json, staged_dir
+
+#: Default step budget: the one ``cfql reproduce`` gives each navigation run.
+DEFAULT_MAX_STEPS = 10000
 
 
 def register(sub: argparse._SubParsersAction) -> None:
-    p = sub.add_parser("navigate", help="navigate to the light from one start", description=__doc__)
-    p.add_argument("--agent", required=True, choices=AGENTS)
-    p.add_argument(
-        "--arena", required=True, help="arena TOML file or shipped arena name (reference)"
-    )
-    p.add_argument("--start", required=True, type=non_negative_int, help="start index in the arena")
-    p.add_argument("--seed", required=True, type=seed_int)
-    p.add_argument("--max-steps", required=True, type=positive_int)
+    p = sub.add_parser("navigate", help="navigate to the light from the arena's starts",
+                       description=__doc__)
+    p.add_argument("--agent", default="cfql", choices=AGENTS, help="learner (default: cfql)")
+    p.add_argument("--arena", default="reference",
+                   help="arena TOML file or shipped arena name (default: reference)")
+    p.add_argument("--start", type=non_negative_int,
+                   help="0-based start index in the arena (default: every start)")
+    p.add_argument("--seed", default=0, type=seed_int, help="run seed (default: 0)")
+    p.add_argument("--max-steps", default=DEFAULT_MAX_STEPS, type=positive_int,
+                   help=f"control steps before giving up (default: {DEFAULT_MAX_STEPS})")
     p.add_argument("--policy", help="start from a policy file saved by `cfql learn`")
-    p.add_argument("--out", required=True, help="output folder")
+    p.add_argument("--out", help="output folder (default: runs/navigate-AGENT-ARENA-seedS"
+                   "[-startK])")
     p.set_defaults(func=run)
+
+
+def _title(args: argparse.Namespace, start: int, result: dict[str, Any]) -> str:
+    return (f"{args.agent.upper()} from start {start} (seed {args.seed}): "
+            + ("reached" if result["reached"] else "not reached")
+            + f" in {result['steps']} steps")
 
 
 def run(args: argparse.Namespace) -> int:
     from cfql.experiments.runs import navigate_run
     from cfql.policy import load_policy
-    from cfql.sim import load_arena, render_arena
+    from cfql.sim import load_arena
+    from cfql.sim.raster import ArenaRaster
 
     arena_path = arena_file(args.arena)
     arena = load_arena(arena_path)
-    if args.start >= len(arena.starts):
+    if args.start is not None and args.start >= len(arena.starts):
         raise InputError(
             f"--start {args.start}: out of range ({arena_path} has {len(arena.starts)} starts, "
             f"indices 0..{len(arena.starts) - 1})"
@@ -51,25 +72,29 @@ def run(args: argparse.Namespace) -> int:
     policy = None
     if args.policy is not None:
         policy = load_policy(input_file(args.policy, "--policy"), agent=args.agent)
-    out = output_dir(args.out)
-    result = navigate_run(
-        str(arena_path), args.agent, args.start, args.seed, args.max_steps, policy
-    )
+    out = output_dir(args.out or default_out(
+        "navigate", args.agent, arena_path.stem, f"seed{args.seed}",
+        None if args.start is None else f"start{args.start}"))
+    starts = range(len(arena.starts)) if args.start is None else [args.start]
+    raster = ArenaRaster(arena)
+    paths, names, lines = [], [], []
     with staged_dir(out) as stage:
-        atomic_write_json(stage / "run.json", result)
-        traj = [row[1:3] for row in result["trajectory"]]
-        behaviours = [row[4] for row in result["trajectory"]]
-        render_arena(
-            arena,
-            stage / "trajectory.png",
-            trajectories=[traj],
-            behaviours=[behaviours],
-            title=f"{args.agent.upper()} from start {args.start} (seed {args.seed}): "
-            + ("reached" if result["reached"] else "not reached")
-            + f" in {result['steps']} steps",
-        )
-    print(
-        f"navigate: {args.agent} start {args.start}: reached={result['reached']} "
-        f"steps={result['steps']} path={result['path_length_m']:.3f} m -> {out}/run.json"
-    )
+        for k in starts:
+            result = navigate_run(str(arena_path), args.agent, k, args.seed, args.max_steps,
+                                  policy)
+            folder = stage if args.start is not None else stage / f"start{k}"
+            folder.mkdir(exist_ok=True)
+            atomic_write_json(folder / "run.json", result)
+            paths.append([row[1:3] for row in result["trajectory"]])
+            names.append([row[4] for row in result["trajectory"]])
+            atomic_write_bytes(folder / "trajectory.png",
+                               raster.png(paths[-1:], names[-1:], _title(args, k, result)))
+            rel = Path(folder.relative_to(stage)) / "run.json"
+            lines.append(f"navigate: {args.agent} start {k}: reached={result['reached']} "
+                         f"steps={result['steps']} path={result['path_length_m']:.3f} m "
+                         f"-> {out / rel}")
+        if args.start is None:
+            atomic_write_bytes(stage / "trajectories.png", raster.png(
+                paths, names, f"{args.agent.upper()} from every start (seed {args.seed})"))
+    print("\n".join(lines))
     return 0

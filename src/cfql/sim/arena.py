@@ -1,6 +1,6 @@
 """Arena files: loading, full validation and the geometry of obstacles.
 
-The format is DESIGN.md §4: metres and degrees, heading 0 along +x,
+The format (docs/formats.md, schema ``cfql schema arena``): metres and degrees, heading 0 along +x,
 counter-clockwise positive, walls at ``[0, width_m] x [0, height_m]``.
 Every mistake in a file raises :class:`cfql.errors.InputError` with one line
 naming the file and the field, e.g.
@@ -362,7 +362,7 @@ def parse_arena(doc: dict, path: str, name_default: str) -> Arena:
 
 
 def load_arena(path: str | os.PathLike[str]) -> Arena:
-    """Load and fully validate an arena TOML file (DESIGN.md §4).
+    """Load and fully validate an arena TOML file (format: docs/formats.md).
 
     Args:
         path: The ``.toml`` file.
@@ -423,5 +423,11 @@ def resolve_arena(name_or_path: str | os.PathLike[str]) -> Path:
     cand = arenas_dir() / f"{p.name}.toml"
     if cand.exists():
         return cand
-    raise InputError(f"{name_or_path}: no such arena file or shipped arena (looked in "
-                     f"{arenas_dir()})")
+    raise InputError(f"{name_or_path}: no such arena file or shipped arena (shipped: "
+                     f"{', '.join(shipped_arenas()) or 'none'})")
+
+
+def shipped_arenas() -> list[str]:
+    """The names of the shipped arenas (the ``.toml`` stems in :func:`arenas_dir`), sorted."""
+    folder = arenas_dir()
+    return sorted(p.stem for p in folder.glob("*.toml")) if folder.is_dir() else []
