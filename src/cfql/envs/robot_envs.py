@@ -8,18 +8,18 @@ of ``params.dt_s`` = 32 ms (one "iteration" of the paper).
 
 from __future__ import annotations
 
-import io
+import math
 import os
-from typing import Any
+from collections.abc import Callable
+from typing import Any, ClassVar
 
 import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
 from cfql.sim import SimParams, World, load_arena, resolve_arena
-from cfql.sim.render import render_png
 
-#: The paper's thresholds (DESIGN.md §2): IR <= 100 is "far", light > 300 is "near".
+#: The paper's thresholds: IR <= 100 is "far", light > 300 is "near" (Sec. 4).
 IR_FAR = 100
 LIGHT_NEAR = 300
 
@@ -36,16 +36,45 @@ def seek_reward(obs: np.ndarray) -> float:
     return (-2.0, -1.0, 2.0)[near]
 
 
-class _RobotEnv(gym.Env):
-    """Shared machinery of the cfql environments (see the subclasses' docstrings)."""
+#: A batch reward: ``fn(env, obs, collided, pose_before, pose_after) -> (N,) float64`` for
+#: (N, 4) uint16 readings after the step, (N,) bool refused moves and (N, 3) poses. ``env``
+#: is the single env or the vector env (both carry the arguments, e.g. ``collision_penalty``).
+BatchReward = Callable[[Any, np.ndarray, np.ndarray, np.ndarray, np.ndarray], np.ndarray]
 
-    metadata = {"render_modes": ["rgb_array"], "render_fps": 31}
+
+def avoid_reward_batch(env: Any, obs: np.ndarray, collided: np.ndarray, before: np.ndarray,
+                       after: np.ndarray) -> np.ndarray:
+    """:func:`avoid_reward` of every row of ``obs``."""
+    return ((obs[:, 0] <= IR_FAR).astype(np.float64) + (obs[:, 1] <= IR_FAR)) - 1.0
+
+
+_SEEK_TABLE = np.array([-2.0, -1.0, 2.0])
+
+
+def navigation_reward_batch(env: Any, obs: np.ndarray, collided: np.ndarray,
+                            before: np.ndarray, after: np.ndarray) -> np.ndarray:
+    """:func:`seek_reward` of every row, minus ``env.collision_penalty`` where it collided."""
+    near = (obs[:, 2] > LIGHT_NEAR).astype(np.int64) + (obs[:, 3] > LIGHT_NEAR)
+    return _SEEK_TABLE[near] - env.collision_penalty * collided
+
+
+class _RobotEnv(gym.Env):
+    """Shared machinery of the cfql environments (see the subclasses' docstrings).
+
+    A new task is a subclass that sets :attr:`reward_batch` (and, for a faster single env,
+    overrides :meth:`_reward`); its vector twin in :mod:`cfql.envs.vector` is one more line.
+    """
+
+    metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 31}
+    #: The task's reward over a batch of robots (shared with the vector env).
+    reward_batch: ClassVar[BatchReward] = staticmethod(avoid_reward_batch)
 
     def __init__(self, arena: str | os.PathLike[str] = "reference",
                  params: SimParams | None = None, forward_speed: int = 50,
                  turn_speed: int = 30, render_mode: str | None = None) -> None:
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
-            raise ValueError(f"render_mode must be None or 'rgb_array' (got {render_mode!r})")
+            raise ValueError(f"render_mode must be None, 'human' or 'rgb_array' "
+                             f"(got {render_mode!r})")
         self.arena_path = str(resolve_arena(arena))
         self.arena = load_arena(self.arena_path)
         self.params = params if params is not None else SimParams()
@@ -65,6 +94,23 @@ class _RobotEnv(gym.Env):
         self.world = World(self.arena, 1, self.params, rng=np.random.default_rng(0))
         self._trail: list[np.ndarray] = []
         self._obs = np.zeros(4, dtype=np.uint16)
+        self._pose = np.zeros(3)
+        self._view: Any = None
+        self._prepare()
+
+    def _prepare(self) -> None:
+        """Wheel commands converted once per action (the step's fast path)."""
+        self._wheels = [self.world.prepared_wheels(self.wheel_actions[a:a + 1])
+                        for a in range(3)]
+
+    # Pickling: the prepared commands and any window hold C pointers; rebuild them.
+    def __getstate__(self) -> dict[str, Any]:
+        return {k: v for k, v in self.__dict__.items() if k not in ("_wheels", "_view")}
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        self.__dict__.update(state)
+        self._view = None
+        self._prepare()
 
     def reset(self, *, seed: int | None = None,
               options: dict[str, Any] | None = None) -> tuple[np.ndarray, dict]:
@@ -85,29 +131,69 @@ class _RobotEnv(gym.Env):
         self.start_index = int(k)
         self.world.reset_to_start(self.start_index)
         self._obs = self.world.sense()[0]
-        self._trail = [self.world.poses[0]]
+        self._pose = self.world.poses[0]
+        self._trail = [self._pose]
+        if self.render_mode == "human":
+            self.render()
         return self._obs.copy(), self._info(False)
 
     def _info(self, collided: bool) -> dict[str, Any]:
-        return {"pose": self.world.poses[0], "collided": bool(collided),
-                "collisions": int(self.world.collisions[0]), "start": self.start_index}
+        return {"pose": self._pose, "collided": collided,
+                "collisions": int(self.world._collisions[0]), "start": self.start_index}
 
     def _advance(self, action: Any) -> tuple[np.ndarray, bool]:
-        if not self.action_space.contains(action):
+        """One control step: (readings after it, whether the move was refused)."""
+        if action.__class__ is int or isinstance(action, np.integer):
+            a = int(action)
+            ok = 0 <= a <= 2
+        else:
+            ok = self.action_space.contains(action)
+            a = int(action) if ok else -1
+        if not ok:
             raise ValueError(f"action must be 0, 1 or 2 (got {action!r})")
-        collided = bool(self.world.step(self.wheel_actions[int(action)][None, :])[0])
-        self._obs = self.world.sense()[0]
-        self._trail.append(self.world.poses[0])
-        return self._obs.copy(), collided
+        collided, sensors = self.world.step_sense(self._wheels[a])
+        self._obs = sensors[0]
+        self._before, self._pose = self._pose, self.world.poses[0]
+        if self.render_mode is not None:
+            self._trail.append(self._pose)
+            if self.render_mode == "human":
+                self.render()
+        return self._obs.copy(), bool(collided[0])
+
+    def _reward(self, obs: np.ndarray, collided: bool) -> float:
+        """This step's reward (the batch reward of one robot unless a subclass is faster)."""
+        return float(type(self).reward_batch(self, obs[None, :], np.array([collided]),
+                                             self._before[None, :], self._pose[None, :])[0])
 
     def render(self) -> np.ndarray | None:
-        """An RGB image (H, W, 3) uint8 of the arena and the episode's path so far."""
-        if self.render_mode != "rgb_array":
+        """``rgb_array``: an (H, W, 3) uint8 image of the arena, the path so far and the robot.
+        ``human``: the same picture in a window (needs pygame: ``pip install pygame``),
+        paced at ``metadata["render_fps"]``."""
+        if self.render_mode is None:
+            gym.logger.warn("render() called without a render_mode; pass render_mode="
+                            "'rgb_array' or 'human' to gymnasium.make")
             return None
-        from PIL import Image
+        from cfql.sim.raster import ArenaRaster
 
-        png = render_png(self.arena, [np.array(self._trail)], title=type(self).__name__)
-        return np.asarray(Image.open(io.BytesIO(png)).convert("RGB"))
+        if self._view is None:
+            self._view = {"raster": ArenaRaster(self.arena, robot_radius_m=
+                                                self.params.robot_radius_m)}
+        trail = np.array(self._trail) if len(self._trail) > 1 else None
+        frame = self._view["raster"].frame(trail, robot=self._pose, title=type(self).__name__)
+        if self.render_mode == "rgb_array":
+            return frame
+        from cfql.envs.window import show_frame
+
+        show_frame(self._view, frame, self.metadata["render_fps"])
+        return None
+
+    def close(self) -> None:
+        """Close the ``human`` window, if any."""
+        if self._view is not None and "window" in self._view:
+            from cfql.envs.window import close_window
+
+            close_window(self._view)
+        self._view = None
 
 
 class ObstacleAvoidanceEnv(_RobotEnv):
@@ -155,13 +241,17 @@ class ObstacleAvoidanceEnv(_RobotEnv):
     ``gym.make("cfql/ObstacleAvoidance-v0", arena="reference", params=None,
     forward_speed=50, turn_speed=30, render_mode=None)``: ``arena`` is a TOML path or a
     shipped arena's name; ``params`` a :class:`cfql.sim.SimParams` (default: Webots
-    noise on); ``render_mode="rgb_array"`` draws the arena and path.
+    noise on); ``render_mode="rgb_array"`` returns frames of the arena, the path and the
+    robot, ``render_mode="human"`` shows them in a window (needs ``pygame``).
     """
 
     def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict]:
         """Apply action for one control step; returns (obs, reward, False, False, info)."""
         obs, collided = self._advance(action)
-        return obs, avoid_reward(obs), False, False, self._info(collided)
+        return obs, self._reward(obs, collided), False, False, self._info(collided)
+
+    def _reward(self, obs: np.ndarray, collided: bool) -> float:
+        return avoid_reward(obs)
 
 
 class NavigationEnv(_RobotEnv):
@@ -196,6 +286,8 @@ class NavigationEnv(_RobotEnv):
     As :class:`ObstacleAvoidanceEnv`, plus ``collision_penalty=1.0``.
     """
 
+    reward_batch = staticmethod(navigation_reward_batch)
+
     def __init__(self, arena: str | os.PathLike[str] = "reference",
                  params: SimParams | None = None, forward_speed: int = 50,
                  turn_speed: int = 30, render_mode: str | None = None,
@@ -205,16 +297,19 @@ class NavigationEnv(_RobotEnv):
 
     def _info(self, collided: bool) -> dict[str, Any]:
         info = super()._info(collided)
-        x, y, _ = info["pose"]
+        x, y = float(self._pose[0]), float(self._pose[1])
         lx, ly = self.arena.light_position_m
-        info["distance_m"] = float(np.hypot(x - lx, y - ly))
+        info["distance_m"] = math.hypot(x - lx, y - ly)
         return info
+
+    def _reward(self, obs: np.ndarray, collided: bool) -> float:
+        return seek_reward(obs) - (self.collision_penalty if collided else 0.0)
 
     def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict]:
         """Apply action for one control step; returns (obs, reward, terminated, False, info)."""
         obs, collided = self._advance(action)
         info = self._info(collided)
-        reward = seek_reward(obs) - (self.collision_penalty if collided else 0.0)
+        reward = self._reward(obs, collided)
         at_light = bool(obs[2] > LIGHT_NEAR and obs[3] > LIGHT_NEAR)
         terminated = at_light and info["distance_m"] <= self.arena.goal_radius_m
         return obs, reward, terminated, False, info

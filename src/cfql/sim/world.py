@@ -215,6 +215,27 @@ class World:
         self._collisions[:] = 0
         self._collided[:] = 0
 
+    def place(self, indices: Any, poses: Any) -> None:
+        """Move only robots ``indices`` to ``poses`` and zero their collision counts.
+
+        The other robots keep their poses and counts. Unlike :meth:`reset`, the poses are not
+        checked: they must be known-free poses, such as the arena's starts.
+
+        Args:
+            indices: (M,) robot indices.
+            poses: (M, 3) [x_m, y_m, heading_rad], headings in (-pi, pi].
+        """
+        idx = np.asarray(indices, dtype=np.int64)
+        self._pose[idx] = poses
+        self._lib.cfql_sim_headings(self.n_robots, self._p_pose, self._p_cs)
+        self._collisions[idx] = 0
+        self._collided[idx] = 0
+
+    def prepared_wheels(self, wheels: Any) -> Any:
+        """``wheels`` checked and converted once, for repeated :meth:`step` /
+        :meth:`step_sense` calls with the same commands (saves the per-call conversion)."""
+        return _Prepared(self, wheels)
+
     def reset_to_start(self, k: int | Any = 0) -> None:
         """Put robot i at ``arena.starts[k]`` (or ``arena.starts[k[i]]`` for a sequence)."""
         idx = np.broadcast_to(np.asarray(k, dtype=np.int64), (self.n_robots,))
@@ -234,6 +255,8 @@ class World:
 
     def _wheels(self, wheels: Any) -> Any:
         """The wheel commands as a ``int16_t *`` (after checking and converting them)."""
+        if wheels.__class__ is _Prepared and wheels.world is self:
+            return wheels.ptr
         w = np.asarray(wheels)
         if w.dtype != np.int16:
             if w.dtype.kind not in "iu":
@@ -282,3 +305,13 @@ class World:
                                       pw, ps, self._p_collided, self._p_collisions, pz,
                                       self._p_sensors)
         return self._collided.view(bool).copy(), self._sensors.copy()
+
+
+class _Prepared:
+    """Wheel commands converted once for one World (see :meth:`World.prepared_wheels`)."""
+
+    def __init__(self, world: World, wheels: Any) -> None:
+        self.world = world
+        world._wheels(wheels)
+        self.array = world._w_keep
+        self.ptr = world._ffi.cast("int16_t *", world._ffi.from_buffer(self.array))
