@@ -7,12 +7,18 @@
 * ``cfql/Navigation-v0`` (:class:`NavigationEnv`): reach the light, with the
   paper's search-target reward, 3000 steps at most.
 
+Each also has a vector version over the batched simulator (:mod:`cfql.envs.vector`),
+registered as its ``vector_entry_point``, so ``gymnasium.make_vec`` steps all robots in one
+call into the C kernel.
+
 Example::
 
     import gymnasium as gym
     import cfql.envs  # noqa: F401
     env = gym.make("cfql/ObstacleAvoidance-v0")
     obs, info = env.reset(seed=0)
+    envs = gym.make_vec("cfql/ObstacleAvoidance-v0", num_envs=1024)
+    obs, infos = envs.reset(seed=0)          # sub-env i is seeded with 0 + i
 """
 
 from __future__ import annotations
@@ -24,10 +30,12 @@ from cfql.envs.robot_envs import NavigationEnv, ObstacleAvoidanceEnv
 __all__ = ["NavigationEnv", "ObstacleAvoidanceEnv"]
 
 _ENVS = {
-    "cfql/ObstacleAvoidance-v0": ("cfql.envs.robot_envs:ObstacleAvoidanceEnv", 1000),
-    "cfql/Navigation-v0": ("cfql.envs.robot_envs:NavigationEnv", 3000),
+    "cfql/ObstacleAvoidance-v0": ("ObstacleAvoidanceEnv", "ObstacleAvoidanceVectorEnv", 1000),
+    "cfql/Navigation-v0": ("NavigationEnv", "NavigationVectorEnv", 3000),
 }
 
-for _id, (_entry, _steps) in _ENVS.items():
+for _id, (_single, _vector, _steps) in _ENVS.items():
     if _id not in gymnasium.registry:
-        gymnasium.register(id=_id, entry_point=_entry, max_episode_steps=_steps)
+        gymnasium.register(id=_id, entry_point=f"cfql.envs.robot_envs:{_single}",
+                           vector_entry_point=f"cfql.envs.vector:{_vector}",
+                           max_episode_steps=_steps)
