@@ -299,7 +299,8 @@ class NavigationEnv(_RobotEnv):
         info = super()._info(collided)
         x, y = float(self._pose[0]), float(self._pose[1])
         lx, ly = self.arena.light_position_m
-        info["distance_m"] = math.sqrt((x - lx) ** 2 + (y - ly) ** 2)
+        dx, dy = x - lx, y - ly
+        info["distance_m"] = math.sqrt(dx * dx + dy * dy)
         return info
 
     def _reward(self, obs: np.ndarray, collided: bool) -> float:

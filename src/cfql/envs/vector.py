@@ -292,7 +292,8 @@ class NavigationVectorEnv(RobotVectorEnv):
 
     def _terminated(self, obs: np.ndarray, pose: np.ndarray) -> np.ndarray:
         lx, ly = self.arena.light_position_m
-        dist = np.sqrt((pose[:, 0] - lx) ** 2 + (pose[:, 1] - ly) ** 2)
+        dx, dy = pose[:, 0] - lx, pose[:, 1] - ly
+        dist = np.sqrt(dx * dx + dy * dy)  # The single env's formula, operation for operation.
         at_light = (obs[:, 2] > LIGHT_NEAR) & (obs[:, 3] > LIGHT_NEAR)
         return at_light & (dist <= self.arena.goal_radius_m)
 
@@ -300,6 +301,7 @@ class NavigationVectorEnv(RobotVectorEnv):
         infos = super()._infos(collided)
         lx, ly = self.arena.light_position_m
         pose = infos["pose"]
-        infos["distance_m"] = np.sqrt((pose[:, 0] - lx) ** 2 + (pose[:, 1] - ly) ** 2)
+        dx, dy = pose[:, 0] - lx, pose[:, 1] - ly
+        infos["distance_m"] = np.sqrt(dx * dx + dy * dy)
         infos["_distance_m"] = self._ones.copy()
         return infos
