@@ -1,7 +1,7 @@
 """Tests of the controller bindings (cfql.controller) over the C robots.
 
 Oracles here are written independently of the C code: the paper's reward tables (Section 4)
-and the subsumption priority order of DESIGN.md section 2.
+and the subsumption priority order of docs/controller.md.
 """
 
 from __future__ import annotations

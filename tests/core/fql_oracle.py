@@ -2,7 +2,7 @@
 
 It shares no code with ``core/src/fql.c``: membership triangles, product t-norm, per-rule
 epsilon-greedy, global action, ``Q(x, A)``, ``V(x')``, TD error and the per-rule update of
-DESIGN.md section 2, in NumPy float64. To reproduce the C learner's exploration decisions it
+docs/algorithms.md, in NumPy float64. To reproduce the C learner's exploration decisions it
 replays the documented draw protocol (``cfql/fql.h``): Marsaglia's xorshift32 (13, 17, 5),
 one draw per firing rule in increasing rule index, exploring when the draw is below
 ``floor(float32(epsilon) * 2**32)``, the random action from the draw's top two bits with 3

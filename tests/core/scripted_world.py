@@ -3,7 +3,7 @@
 Deliberately simple and self-contained (the real simulator lives in ``cfql.sim``): a disc
 robot (radius 2.85 cm, wheel radius 0.8 cm, axle 5.3 cm) in a 0.5 m x 0.5 m room with one
 cylinder; two IR rays at +-30 degrees from the heading, starting on the body, read
-``1023 * (1 - d / 5 cm)`` (0 beyond 5 cm, the Khepera-like table of DESIGN.md section 5);
+``1023 * (1 - d / 5 cm)`` (0 beyond 5 cm, the Khepera-like table of docs/simulator.md);
 differential-drive kinematics with a 32 ms step; a move that would overlap a wall or the
 cylinder is not applied. Wheel commands are speed units (0.1 rad/s).
 """

@@ -19,7 +19,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                                parser_class=type(p))
     actions.required = True
     check = actions.add_parser("check", help="validate an arena file and summarise it",
-                               description="Validate an arena TOML file (DESIGN.md §4).")
+                               description="Validate an arena TOML file (format: docs/formats.md).")
     check.add_argument("file", help="arena TOML file or shipped arena name")
     check.set_defaults(func=run_check)
     show = actions.add_parser("show", help="draw an arena to a PNG",

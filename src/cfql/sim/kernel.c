@@ -1,7 +1,7 @@
 /*
  * kernel.c - sensors and kinematics of the cfql simulator (see kernel.h).
  *
- * The models follow Webots, which the paper used (DESIGN.md section 5):
+ * The models follow Webots, which the paper used (docs/simulator.md):
  * DifferentialWheels kinematics, a ray-cast infra-red DistanceSensor and a
  * LightSensor with attenuation, incidence factor and occlusion, both read
  * through Webots lookup tables. The arithmetic is written in the same order

@@ -2,7 +2,7 @@
 
 Every default follows the Webots model the paper used (Webots 5.5.2,
 DifferentialWheels robot with DistanceSensor and LightSensor devices) and a
-Khepera-I-like body (DESIGN.md §5). Lookup tables use Webots' semantics: rows
+Khepera-I-like body (docs/simulator.md). Lookup tables use Webots' semantics: rows
 ``(input, output, noise)``, linear interpolation of output and noise between
 rows, inputs clamped to the first/last row, relative Gaussian noise
 ``value * (1 + noise * N(0, 1))``.
@@ -18,7 +18,7 @@ Table = tuple[tuple[float, float, float], ...]
 #: Largest number of rays per IR sensor.
 MAX_IR_RAYS = 64
 
-# Khepera-like infra-red table (DESIGN.md §5): 1023 when touching, 0 beyond
+# Khepera-like infra-red table (docs/simulator.md): 1023 when touching, 0 beyond
 # 5 cm, 1 % relative noise at the far end. Output 100 is at
 # 0.05 * (1 - 100/1023) = 4.51 cm, the paper's "far" threshold.
 DEFAULT_IR_TABLE: Table = ((0.0, 1023.0, 0.0), (0.05, 0.0, 0.01))

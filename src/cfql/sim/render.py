@@ -14,7 +14,7 @@ from cfql.errors import InputError
 from cfql.fileio import atomic_write_bytes
 from cfql.sim.arena import Arena, Cylinder
 
-#: Colour of each subsumption behaviour (DESIGN.md §2) in trajectory plots.
+#: Colour of each subsumption behaviour (docs/controller.md) in trajectory plots.
 BEHAVIOUR_COLOURS = {
     "avoid": "#d62728",
     "stop": "#111111",
