@@ -12,8 +12,8 @@ up the right one, turning the robot away. With nothing in range both wheels get
 Phototaxis (search target) steers toward the brighter light sensor with a gain on the normalised
 left-right difference; when both light readings exceed 300 (the paper's "at the target"
 threshold) the robot stops. The arbitration mirrors the learners' subsumption order
-(docs/controller.md): obstacle sensed → avoid; else both light > 300 → stop; else light sensed → seek; else
-wander (the Braitenberg cruise).
+(docs/controller.md): obstacle sensed → avoid; else both light > 300 → stop; else light
+sensed → seek; else wander (the Braitenberg cruise).
 
 Both runs return the same dict shapes as ``cfql.experiments.runs``: ``learn.json`` for the avoid
 task (rewards on the paper's QL/FQL scale) and ``run.json`` for navigation.

@@ -24,9 +24,9 @@ stays truthful and only the controller's view is damaged):
 =====================  ==========================================================================
 
 Measures: navigation success rate and collisions per run; accumulated OA reward over the avoid
-run, on the QL/FQL scale (``-1/0/+1``, docs/algorithms.md) and computed from the **true** IR readings,
-so a controller that is blind to an obstacle is not credited for it; and collisions in that run.
-Rewards the controller *learns from* come from the damaged readings, as on a real robot.
+run, on the QL/FQL scale (``-1/0/+1``, docs/algorithms.md) and computed from the **true** IR
+readings, so a controller that is blind to an obstacle is not credited for it; and collisions in
+that run. Rewards the controller *learns from* come from the damaged readings, as on a real robot.
 
 Which learner degrades least: for each learner, the mean over the five non-reference conditions of
 the drop from ``noise_x1`` in success rate (percentage points) and in mean accumulated OA reward.

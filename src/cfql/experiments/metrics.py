@@ -1,7 +1,8 @@
 """From task results to ``metrics.json``: per-learner summaries, baselines, ratios, targets.
 
-The keys documented in docs/formats.md (schema ``cfql schema metrics``) are kept exactly (``agents.<name>.avoid.accumulated_paper_scale.{median,
-mean, ci95}`` and ``agents.<name>.navigation.{success_rate, steps.median, path_length_m.median,
+The keys documented in docs/formats.md (schema ``cfql schema metrics``) are kept exactly
+(``agents.<name>.avoid.accumulated_paper_scale.{median, mean, ci95}`` and
+``agents.<name>.navigation.{success_rate, steps.median, path_length_m.median,
 turning_rad.median}``); everything else is added beside them. Nothing here depends on time or
 host, so ``metrics.json`` is byte-identical between runs with the same options.
 """
