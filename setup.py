@@ -25,6 +25,9 @@ class BuildPyWithArenas(build_py):
 
 setup(
     cmdclass={"build_py": BuildPyWithArenas},
+    # Both cffi extensions use only the stable ABI (they are built as *.abi3.so), so one wheel
+    # serves every CPython >= 3.11.
+    options={"bdist_wheel": {"py_limited_api": "cp311"}},
     cffi_modules=[
         "src/cfql/_build_core.py:ffibuilder",
         "src/cfql/sim/_build_kernel.py:ffibuilder",

@@ -24,5 +24,8 @@ fi
 
 PY="${PYTHON:-python3}"
 "$PY" -m pip install -q --upgrade pip >/dev/null 2>&1 || true
+# The SPDX license string of pyproject.toml needs setuptools >= 77, also for in-place builds
+# (python3 setup.py build_ext --inplace) that use the installed setuptools.
+"$PY" -m pip install -q --upgrade "setuptools>=77"
 "$PY" -m pip install -q -e ".[test${CFQL_EXTRAS:+,$CFQL_EXTRAS}]"
 echo "setup: done ($("$PY" -c 'import cfql; print("cfql", cfql.__version__)'))"
