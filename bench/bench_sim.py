@@ -2,7 +2,9 @@
 
 One "step" is what a control cycle costs the simulator: ``World.sense()`` (2 IR ray casts,
 2 light sensors with occlusion) plus ``World.step()`` (kinematics + collision test), the
-controller excluded. Figures are medians of several repeats on the reference arena. The
+controller excluded. Figures are medians of several repeats (9 by default, each running at least
+``--min-time`` = 0.5 s, so clock and scheduler noise average out), printed with their spread
+(min .. max over the repeats), on the reference arena. The
 batch is also timed with the fused ``World.step_sense`` call and with several rays per IR
 sensor (``--rays``, Webots ``numberOfRays``), and for each ray count it reports how many
 collisions happen with both IR readings 0 (or "far", <= 100) just before: contacts the
@@ -15,8 +17,8 @@ obstacles, one differential-drive robot of the same radius, a 2-beam 2D lidar
 
 Usage::
 
-    python bench/bench_sim.py [--arena arenas/reference.toml] [--repeats 7] [--rays 1 3 5]
-                              [--json OUT]
+    python bench/bench_sim.py [--arena arenas/reference.toml] [--repeats 9] [--min-time 0.5]
+                              [--rays 1 3 5] [--json OUT]
 """
 
 from __future__ import annotations
@@ -53,26 +55,48 @@ def _cpu_name() -> str:
     return platform.processor() or "unknown"
 
 
-def bench_single(arena: Any, params: SimParams, steps: int, repeats: int) -> float:
-    """Median steps/s of one robot (sense + step per control cycle, Python call included)."""
+def _spread(rates: list[float]) -> dict[str, float]:
+    """Median, min, max and relative spread ((max - min) / median) of repeated rates."""
+    med = statistics.median(rates)
+    return {"median": med, "min": min(rates), "max": max(rates),
+            "spread": (max(rates) - min(rates)) / med if med else 0.0, "repeats": len(rates)}
+
+
+#: Rates of every repeat of the last bench_single / bench_batch call (for the spread).
+LAST: dict[str, list[float]] = {"rates": [], "cpu_rates": []}
+
+
+def bench_single(arena: Any, params: SimParams, steps: int, repeats: int,
+                 min_time: float = 0.0) -> float:
+    """Median steps/s of one robot (sense + step per control cycle, Python call included).
+
+    Each repeat runs blocks of ``steps`` cycles until at least ``min_time`` seconds passed.
+    """
     rates = []
     wheels = np.array([[-30, 30], [50, 50], [30, -30]], dtype=np.int16)
+    cmd = [wheels[i % 3:i % 3 + 1] for i in range(steps)]
     for r in range(repeats):
         world = World(arena, 1, params, rng=np.random.default_rng(r))
         world.reset_to_start(0)
-        cmd = [wheels[i % 3:i % 3 + 1] for i in range(steps)]
-        t0 = time.perf_counter()
-        for c in cmd:
-            world.sense()
-            world.step(c)
-        rates.append(steps / (time.perf_counter() - t0))
+        done, t0 = 0, time.perf_counter()
+        while True:
+            for c in cmd:
+                world.sense()
+                world.step(c)
+            done += steps
+            elapsed = time.perf_counter() - t0
+            if elapsed >= min_time:
+                break
+        rates.append(done / elapsed)
+    LAST["rates"], LAST["cpu_rates"] = rates, []
     return statistics.median(rates)
 
 
 def bench_batch(arena: Any, params: SimParams, n: int, steps: int, repeats: int,
-                threads: int = 1, fused: bool = False) -> float:
+                threads: int = 1, fused: bool = False, min_time: float = 0.0) -> float:
     """Median robot-steps/s of a batch of n robots (one sense + one step call per cycle, or
-    one ``step_sense`` call with ``fused``)."""
+    one ``step_sense`` call with ``fused``); each repeat runs blocks of ``steps`` cycles until
+    at least ``min_time`` seconds passed."""
     rng = np.random.default_rng(0)
     world = World(arena, n, params, rng=np.random.default_rng(1), threads=threads)
     world.reset_to_start(rng.integers(len(arena.starts), size=n))
@@ -83,15 +107,22 @@ def bench_batch(arena: Any, params: SimParams, n: int, steps: int, repeats: int,
     rates, cpu_rates = [], []
     for _ in range(repeats):
         t0, c0 = time.perf_counter(), time.process_time()
-        if fused:
-            for i in range(steps):
-                world.step_sense(cmds[i % 16])
-        else:
-            for i in range(steps):
-                world.sense()
-                world.step(cmds[i % 16])
-        rates.append(n * steps / (time.perf_counter() - t0))
-        cpu_rates.append(n * steps / (time.process_time() - c0))
+        done = 0
+        while True:
+            if fused:
+                for i in range(steps):
+                    world.step_sense(cmds[i % 16])
+            else:
+                for i in range(steps):
+                    world.sense()
+                    world.step(cmds[i % 16])
+            done += steps
+            elapsed = time.perf_counter() - t0
+            if elapsed >= min_time:
+                break
+        rates.append(n * done / elapsed)
+        cpu_rates.append(n * done / (time.process_time() - c0))
+    LAST["rates"], LAST["cpu_rates"] = rates, cpu_rates
     if threads == 1:
         # Robot-steps per CPU-second of this process: on a shared machine this is less
         # affected by other processes than wall-clock time (for 1 thread only).
@@ -199,10 +230,13 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--arena", default=os.path.join(os.path.dirname(__file__), "..",
                                                     "arenas", "reference.toml"))
-    ap.add_argument("--repeats", type=int, default=7)
+    ap.add_argument("--repeats", type=int, default=9)
+    ap.add_argument("--min-time", type=float, default=0.5,
+                    help="seconds each repeat runs at least (default 0.5): short runs are "
+                    "dominated by clock and scheduler noise")
     ap.add_argument("--single-steps", type=int, default=20000)
     ap.add_argument("--batch", type=int, default=1024)
-    ap.add_argument("--batch-steps", type=int, default=200)
+    ap.add_argument("--batch-steps", type=int, default=100)
     ap.add_argument("--irsim-steps", type=int, default=400)
     ap.add_argument("--rays", type=int, nargs="*", default=[1, 3, 5],
                     help="IR rays per sensor to time the batch with (default 1 3 5)")
@@ -217,27 +251,39 @@ def main(argv: list[str] | None = None) -> int:
         "python": sys.version.split()[0], "kernel_threads": int(lib.cfql_sim_threads()),
         "repeats": args.repeats,
     }
-    res["single_steps_per_s"] = bench_single(arena, noisy, args.single_steps, args.repeats)
+    spread: dict[str, dict[str, float]] = {}
+    res["spread"] = spread
+    mt = args.min_time
+    res["min_time_s"] = mt
+    res["single_steps_per_s"] = bench_single(arena, noisy, args.single_steps, args.repeats, mt)
+    spread["single_steps_per_s"] = _spread(LAST["rates"])
     res["single_steps_per_s_noiseless"] = bench_single(arena, clean, args.single_steps,
-                                                       args.repeats)
+                                                       args.repeats, mt)
+    spread["single_steps_per_s_noiseless"] = _spread(LAST["rates"])
     res["batch_robots"] = args.batch
     res["load_average_start"] = os.getloadavg()[0] if hasattr(os, "getloadavg") else None
     threads = [1, 2] if lib.cfql_sim_threads() > 1 else [1]
     for t in threads:
         res[f"batch_robot_steps_per_s_threads{t}"] = bench_batch(
-            arena, noisy, args.batch, args.batch_steps, args.repeats, t)
+            arena, noisy, args.batch, args.batch_steps, args.repeats, t, min_time=mt)
+        spread[f"batch_robot_steps_per_s_threads{t}"] = _spread(LAST["rates"])
         if t == 1:
+            spread["batch_robot_steps_per_cpu_s"] = _spread(LAST["cpu_rates"])
             res["batch_robot_steps_per_cpu_s"] = bench_batch.last_cpu_rate  # type: ignore
         res[f"batch_robot_steps_per_s_noiseless_threads{t}"] = bench_batch(
-            arena, clean, args.batch, args.batch_steps, args.repeats, t)
+            arena, clean, args.batch, args.batch_steps, args.repeats, t, min_time=mt)
+        spread[f"batch_robot_steps_per_s_noiseless_threads{t}"] = _spread(LAST["rates"])
         if t == 1:
             res["batch_robot_steps_per_cpu_s_noiseless"] = bench_batch.last_cpu_rate  # type: ignore
     res["batch_robot_steps_per_s_step_sense"] = bench_batch(
-        arena, noisy, args.batch, args.batch_steps, args.repeats, 1, fused=True)
+        arena, noisy, args.batch, args.batch_steps, args.repeats, 1, fused=True, min_time=mt)
+    spread["batch_robot_steps_per_s_step_sense"] = _spread(LAST["rates"])
     # Several rays per IR sensor (Webots numberOfRays), default aperture, noise on, 1 thread.
     for rays in args.rays:
         res[f"batch_robot_steps_per_s_ir_rays{rays}"] = bench_batch(
-            arena, replace(noisy, ir_rays=rays), args.batch, args.batch_steps, args.repeats, 1)
+            arena, replace(noisy, ir_rays=rays), args.batch, args.batch_steps, args.repeats, 1,
+            min_time=mt)
+        spread[f"batch_robot_steps_per_s_ir_rays{rays}"] = _spread(LAST["rates"])
         res[f"batch_robot_steps_per_cpu_s_ir_rays{rays}"] = bench_batch.last_cpu_rate  # type: ignore
     for rays in args.rays:
         res[f"blind_contacts_ir_rays{rays}"] = blind_contacts(
@@ -247,7 +293,7 @@ def main(argv: list[str] | None = None) -> int:
 
     print(f"machine: {res['machine']}; Python {res['python']}; OpenMP threads available "
           f"{res['kernel_threads']}; load average {res['load_average_start']} at the start, "
-          f"{res['load_average']} at the end; median of {args.repeats} repeats")
+          f"{res['load_average']} at the end; median of {args.repeats} repeats of >= {mt} s")
     print(f"single robot (noise on):          {res['single_steps_per_s']:12,.0f} steps/s")
     print(f"single robot (noise off):         {res['single_steps_per_s_noiseless']:12,.0f} "
           "steps/s")
@@ -270,6 +316,9 @@ def main(argv: list[str] | None = None) -> int:
         zero, far, total = res[f"blind_contacts_ir_rays{rays}"]
         print(f"{rays} IR ray(s): of {total} new contacts, {100 * zero:.1f} % with both IR "
               f"readings 0 and {100 * far:.1f} % with both <= 100 just before")
+    print("spread over the repeats ((max - min) / median):")
+    for key, d in spread.items():
+        print(f"  {key:45s} {d['min']:12,.0f} .. {d['max']:12,.0f}  ({100 * d['spread']:.1f} %)")
     if res["irsim_steps_per_s"] is None:
         print("IR-SIM: not installed (pip install ir-sim) - no side-by-side figure")
     else:

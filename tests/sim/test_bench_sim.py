@@ -16,7 +16,7 @@ def test_bench_sim_reports_every_figure(tmp_path: Path, capsys) -> None:
     out = tmp_path / "sim.json"
     assert mod.main(["--repeats", "1", "--single-steps", "30", "--batch", "64",
                      "--batch-steps", "3", "--irsim-steps", "3", "--rays", "1", "3",
-                     "--blind-steps", "60", "--json", str(out)]) == 0
+                     "--blind-steps", "60", "--min-time", "0", "--json", str(out)]) == 0
     res = json.loads(out.read_text())
     keys = ["single_steps_per_s", "single_steps_per_s_noiseless",
             "batch_robot_steps_per_s_threads1", "batch_robot_steps_per_s_noiseless_threads1",
