@@ -1,4 +1,4 @@
-# Benchmarks of the cfql core (issue 6). Everything is built under build/.
+# Benchmarks of the cfql core. Everything is built under build/.
 #
 #   make -C bench                      build the harness, every firmware and host runner
 #   make -C bench results              build, run everything, write results/*.json

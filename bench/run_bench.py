@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Run every cfql benchmark and write ``bench/results/mcu.json`` and ``host.json`` (issue 6).
+"""Run every cfql benchmark and write ``bench/results/mcu.json`` and ``host.json``.
 
     python3 bench/run_bench.py [--mcu-only] [--trace FILE] [--out DIR]
 
@@ -38,7 +38,7 @@ BUILD = BENCH / "build"
 DEFAULT_TRACE = BENCH / "traces" / "reference.csv"
 RESULTS = BENCH / "results"
 
-#: Benchmarked steps, in the order of the issue's table.
+#: Benchmarked steps, in the order of the results table.
 NAMES = (
     "ql_float",
     "ql_int",
@@ -400,7 +400,7 @@ def ratios(mcu: dict[str, Any], host: dict[str, Any]) -> dict[str, Any]:
 
 
 def targets(mcu: dict[str, Any]) -> list[dict[str, Any]]:
-    """The issue's targets with the measured figure and whether each is met."""
+    """The benchmark targets with the measured figure and whether each is met."""
     a = mcu["atmega328p"]
     t85 = mcu["attiny85"].get("controller_cfql", {})
     cf, fq, ctl = a.get("cfql", {}), a.get("fql", {}), a.get("controller_cfql", {})

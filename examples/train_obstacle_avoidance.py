@@ -4,12 +4,17 @@ Plain NumPy on top of the Gymnasium vector env (``gymnasium.make_vec``), CPU onl
 the paper's 3 x 3 grid of IR levels (far / medium / near for each front sensor, Table 1), the
 update is eq. (1), ``Q(s, a) += alpha * (r + gamma * max_a' Q(s', a') - Q(s, a))``, averaged
 over the robots that visited (s, a) in a step. Prints the learned greedy policy and its mean
-reward per step against a uniformly random policy, both measured on fresh episodes.
+reward per step beside a uniformly random and an always-forward policy, all measured on fresh
+episodes, and how often the learned policy drives forward.
+
+With ``cfql/ObstacleAvoidance-v0`` (the paper's reward: +1 whenever both IR sensors read far)
+the learner finds what the paper's reward pays most for: turning on the spot, which never meets
+an obstacle. Pass the id of an env with a reward that credits forward travel to learn to avoid.
 
 Usage::
 
     python examples/train_obstacle_avoidance.py [--env cfql/ObstacleAvoidance-v0]
-        [--num-envs 1024] [--steps 300] [--seed 0]
+        [--arena cluttered] [--num-envs 1024] [--steps 1000] [--seed 0]
 """
 
 from __future__ import annotations
@@ -33,11 +38,11 @@ def state_of(obs: np.ndarray) -> np.ndarray:
     return 3 * levels[:, 0] + levels[:, 1]
 
 
-def train(env_id: str, num_envs: int, steps: int, seed: int, alpha: float = 0.1,
+def train(env_id: str, arena: str, num_envs: int, steps: int, seed: int, alpha: float = 0.1,
           gamma: float = 0.9, epsilon: float = 0.1) -> np.ndarray:
     """The learned (9, 3) q-table after ``steps`` vector steps of ``num_envs`` robots."""
     rng = np.random.default_rng(seed)
-    envs = gym.make_vec(env_id, num_envs=num_envs)
+    envs = gym.make_vec(env_id, num_envs=num_envs, arena=arena)
     q = np.zeros((9, 3))
     obs, _ = envs.reset(seed=seed)
     s = state_of(obs)
@@ -57,38 +62,47 @@ def train(env_id: str, num_envs: int, steps: int, seed: int, alpha: float = 0.1,
     return q
 
 
-def mean_reward(env_id: str, policy: Callable[[np.ndarray], np.ndarray], num_envs: int,
-                steps: int, seed: int) -> float:
-    """Mean reward per step of ``policy`` (obs -> actions) on fresh episodes."""
-    envs = gym.make_vec(env_id, num_envs=num_envs)
+def evaluate(env_id: str, arena: str, policy: Callable[[np.ndarray], np.ndarray],
+             num_envs: int, steps: int, seed: int) -> tuple[float, float]:
+    """(mean reward per step, share of forward actions) of ``policy`` (obs -> actions) on
+    fresh episodes."""
+    envs = gym.make_vec(env_id, num_envs=num_envs, arena=arena)
     obs, _ = envs.reset(seed=seed)
-    total = 0.0
+    total = forward = 0.0
     for _ in range(steps):
-        obs, r, _, _, _ = envs.step(policy(obs))
+        actions = policy(obs)
+        obs, r, _, _, _ = envs.step(actions)
         total += float(r.mean())
+        forward += float((actions == 1).mean())
     envs.close()
-    return total / steps
+    return total / steps, forward / steps
 
 
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--env", default="cfql/ObstacleAvoidance-v0")
+    ap.add_argument("--arena", default="cluttered")
     ap.add_argument("--num-envs", type=int, default=1024)
-    ap.add_argument("--steps", type=int, default=300)
+    ap.add_argument("--steps", type=int, default=1000)
     ap.add_argument("--seed", type=int, default=0)
     args = ap.parse_args(argv)
-    q = train(args.env, args.num_envs, args.steps, args.seed)
+    q = train(args.env, args.arena, args.num_envs, args.steps, args.seed)
     rng = np.random.default_rng(args.seed + 1)
-    greedy = mean_reward(args.env, lambda o: q[state_of(o)].argmax(axis=1), args.num_envs,
-                         args.steps, args.seed + 1000)
-    random = mean_reward(args.env, lambda o: rng.integers(0, 3, len(o)), args.num_envs,
-                         args.steps, args.seed + 1000)
+    policies = {
+        "learned": lambda o: q[state_of(o)].argmax(axis=1),
+        "random": lambda o: rng.integers(0, 3, len(o)),
+        "forward": lambda o: np.ones(len(o), dtype=np.int64),
+    }
+    results = {name: evaluate(args.env, args.arena, fn, args.num_envs, args.steps,
+                              args.seed + 1000) for name, fn in policies.items()}
     names = ("left", "forward", "right")
     print("greedy action per state (ir_left level, ir_right level):")
     for i in range(9):
         print(f"  ({'fmn'[i // 3]}, {'fmn'[i % 3]}): {names[int(q[i].argmax())]:8s} q = "
               + " ".join(f"{v:6.2f}" for v in q[i]))
-    print(f"mean reward per step: learned {greedy:.3f}, random {random:.3f}")
+    for name, (reward, forward) in results.items():
+        print(f"{name:8s} mean reward per step {reward:6.3f}, forward actions "
+              f"{100 * forward:5.1f} %")
     return 0
 
 

@@ -1,4 +1,4 @@
-"""Sensor faults: how each learner copes with noisier sensors and broken ones (issue 7).
+"""Sensor faults: how each learner copes with noisier sensors and broken ones.
 
 For each learner (QL, FQL, CFQL) and each condition below, two batched experiments run over the
 same seeds, with the controller learning online exactly as in ``cfql navigate`` / ``cfql learn``:

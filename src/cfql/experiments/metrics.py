@@ -121,7 +121,7 @@ def _target(name: str, value: float | None, op: str, threshold: float | None) ->
 
 
 def targets(agents: dict[str, Any]) -> list[dict[str, Any]]:
-    """Every issue-5 target: its measured value, threshold and whether it is met."""
+    """Every reproduction target: its measured value, threshold and whether it is met."""
 
     def avoid_med(a: str) -> float:
         return float(agents[a]["avoid"]["accumulated_paper_scale"]["median"])
