@@ -133,3 +133,32 @@ def test_bad_actions_and_arguments() -> None:
         ObstacleAvoidanceVectorEnv(0)
     with pytest.raises(ValueError, match="seed"):
         envs.reset(seed=[1, 2, 3])
+
+
+def _forward_travel_reward(env: object, obs: np.ndarray, collided: np.ndarray,
+                           before: np.ndarray, after: np.ndarray) -> np.ndarray:
+    """A test reward of another shape: metres travelled along the old heading, minus hits."""
+    along = ((after[:, 0] - before[:, 0]) * np.cos(before[:, 2])
+             + (after[:, 1] - before[:, 1]) * np.sin(before[:, 2]))
+    return 100.0 * along - collided
+
+
+class _TravelEnv(cfql.envs.ObstacleAvoidanceEnv):
+    reward_batch = staticmethod(_forward_travel_reward)
+
+
+class _TravelVectorEnv(ObstacleAvoidanceVectorEnv):
+    env_class = _TravelEnv
+
+
+def test_a_task_with_another_reward_is_two_small_subclasses() -> None:
+    env_id = "cfql-test/Travel-v0"
+    if env_id not in gym.registry:
+        gym.register(env_id, entry_point=_TravelEnv, vector_entry_point=_TravelVectorEnv,
+                     max_episode_steps=50)
+    fast, sync = _pair(env_id, 4, AutoresetMode.NEXT_STEP)
+    _compare(fast, sync, 120, seed=5)
+    single = gym.make(env_id)
+    single.reset(seed=0, options={"start": 0})
+    _, r, *_ = single.step(1)
+    assert r > 0.0 and r != 1.0  # Forward travel, not the paper's +1.

@@ -61,8 +61,17 @@ def navigation_reward_batch(env: Any, obs: np.ndarray, collided: np.ndarray,
 class _RobotEnv(gym.Env):
     """Shared machinery of the cfql environments (see the subclasses' docstrings).
 
-    A new task is a subclass that sets :attr:`reward_batch` (and, for a faster single env,
-    overrides :meth:`_reward`); its vector twin in :mod:`cfql.envs.vector` is one more line.
+    A task with another reward is a subclass that sets :attr:`reward_batch`; its vector twin
+    is a subclass of the vector env with ``env_class`` set to it::
+
+        class MyAvoidEnv(ObstacleAvoidanceEnv):
+            reward_batch = staticmethod(my_reward_batch)   # (env, obs, collided, before, after)
+
+        class MyAvoidVectorEnv(ObstacleAvoidanceVectorEnv):
+            env_class = MyAvoidEnv
+
+    then ``gymnasium.register(id, entry_point=MyAvoidEnv, vector_entry_point=MyAvoidVectorEnv,
+    max_episode_steps=1000)``.
     """
 
     metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 31}
@@ -251,7 +260,9 @@ class ObstacleAvoidanceEnv(_RobotEnv):
         return obs, self._reward(obs, collided), False, False, self._info(collided)
 
     def _reward(self, obs: np.ndarray, collided: bool) -> float:
-        return avoid_reward(obs)
+        if type(self).reward_batch is avoid_reward_batch:  # The scalar fast path.
+            return avoid_reward(obs)
+        return super()._reward(obs, collided)
 
 
 class NavigationEnv(_RobotEnv):
@@ -304,7 +315,9 @@ class NavigationEnv(_RobotEnv):
         return info
 
     def _reward(self, obs: np.ndarray, collided: bool) -> float:
-        return seek_reward(obs) - (self.collision_penalty if collided else 0.0)
+        if type(self).reward_batch is navigation_reward_batch:  # The scalar fast path.
+            return seek_reward(obs) - (self.collision_penalty if collided else 0.0)
+        return super()._reward(obs, collided)
 
     def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict]:
         """Apply action for one control step; returns (obs, reward, terminated, False, info)."""
