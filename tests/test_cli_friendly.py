@@ -106,3 +106,14 @@ def test_argcomplete_hook_completes_commands() -> None:
                         "from cfql.cli import main; sys.exit(main())"],
                        env=env, capture_output=True, text=True, stdin=subprocess.DEVNULL)
     assert r.returncode == 0 and r.stdout.split() == ["navigate"], (r.stdout, r.stderr)
+
+
+def test_a_closed_pipe_ends_quietly() -> None:
+    # As in `cfql schema metrics | head -1`: the reader is gone before cfql writes.
+    env = dict(os.environ, PYTHONPATH=str(REPO / "src"))
+    p = subprocess.Popen([sys.executable, "-m", "cfql", "schema", "metrics"], env=env,
+                         stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    p.stdout.close()
+    err = p.stderr.read().decode()
+    p.wait()
+    assert err == "" and p.returncode in (0, 141)

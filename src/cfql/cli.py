@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import os
 import re
 import sys
 import textwrap
@@ -113,6 +114,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     except InputError as exc:
         print(f"cfql: error: {exc}", file=sys.stderr)
         return 2
+    except BrokenPipeError:
+        # The reader of our output went away (``cfql schema run | head``): stop quietly, as
+        # command-line tools do, and keep Python from complaining when it flushes stdout.
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 141
     except OSError as exc:
         # A file the user named could not be read or written (permissions, full disk, ...).
         where = f"{exc.filename}: " if exc.filename else ""
