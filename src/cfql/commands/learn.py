@@ -31,13 +31,13 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--behaviour", default="avoid", choices=("avoid", "seek"),
                    help="behaviour that learns (default: avoid)")
     p.add_argument("--agent", default="cfql", choices=AGENTS, help="learner (default: cfql)")
-    p.add_argument("--arena", default="reference",
+    p.add_argument("--arena", default="reference", metavar="NAME|FILE",
                    help="arena TOML file or shipped arena name (default: reference)")
-    p.add_argument("--steps", default=1000, type=positive_int,
+    p.add_argument("--steps", default=1000, type=positive_int, metavar="N",
                    help="iterations, i.e. control steps of 32 ms (default: 1000, as the paper)")
-    p.add_argument("--seed", default=0, type=seed_int, help="run seed (default: 0)")
-    p.add_argument("--out", help="output folder (default: runs/learn-BEHAVIOUR-AGENT-ARENA-"
-                   "seedS-Nsteps)")
+    p.add_argument("--seed", default=0, type=seed_int, metavar="S", help="run seed (default: 0)")
+    p.add_argument("--out", metavar="DIR",
+                   help="output folder (default: runs/learn-BEHAVIOUR-AGENT-ARENA-seedS-Nsteps)")
     p.set_defaults(func=run)
 
 

@@ -6,8 +6,8 @@ Runs until the stop behaviour holds the robot within the goal radius of the ligh
 every start of the arena and writes ``startK/run.json`` and ``startK/trajectory.png`` for each,
 plus ``trajectories.png`` with all paths. Formats: docs/formats.md, ``cfql schema run``.
 
-With no options but ``--agent``, it navigates the shipped ``reference`` arena from all three
-starts with seed 0, into ``runs/navigate-AGENT-reference-seed0``.
+With no options, CFQL navigates the shipped ``reference`` arena from all three starts with
+seed 0, into ``runs/navigate-cfql-reference-seed0``.
 """
 
 from __future__ import annotations
@@ -37,16 +37,17 @@ def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("navigate", help="navigate to the light from the arena's starts",
                        description=__doc__)
     p.add_argument("--agent", default="cfql", choices=AGENTS, help="learner (default: cfql)")
-    p.add_argument("--arena", default="reference",
+    p.add_argument("--arena", default="reference", metavar="NAME|FILE",
                    help="arena TOML file or shipped arena name (default: reference)")
-    p.add_argument("--start", type=non_negative_int,
+    p.add_argument("--start", type=non_negative_int, metavar="K",
                    help="0-based start index in the arena (default: every start)")
-    p.add_argument("--seed", default=0, type=seed_int, help="run seed (default: 0)")
-    p.add_argument("--max-steps", default=DEFAULT_MAX_STEPS, type=positive_int,
+    p.add_argument("--seed", default=0, type=seed_int, metavar="S", help="run seed (default: 0)")
+    p.add_argument("--max-steps", default=DEFAULT_MAX_STEPS, type=positive_int, metavar="N",
                    help=f"control steps before giving up (default: {DEFAULT_MAX_STEPS})")
-    p.add_argument("--policy", help="start from a policy file saved by `cfql learn`")
-    p.add_argument("--out", help="output folder (default: runs/navigate-AGENT-ARENA-seedS"
-                   "[-startK])")
+    p.add_argument("--policy", metavar="FILE",
+                   help="start from a policy file saved by `cfql learn`")
+    p.add_argument("--out", metavar="DIR",
+                   help="output folder (default: runs/navigate-AGENT-ARENA-seedS[-startK])")
     p.set_defaults(func=run)
 
 
