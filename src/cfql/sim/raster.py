@@ -36,6 +36,16 @@ _LEGEND_W = 120
 _TITLE_H = 24
 
 
+def _font(size: int) -> Any:
+    """Pillow's built-in font at ``size`` pixels (its small bitmap font on Pillow < 10.1)."""
+    from PIL import ImageFont
+
+    try:
+        return ImageFont.load_default(size=size)
+    except (TypeError, OSError):
+        return ImageFont.load_default()
+
+
 def _rgb(hex_colour: str) -> tuple[int, int, int]:
     h = hex_colour.lstrip("#")
     return int(h[0:2], 16), int(h[2:4], 16), int(h[4:6], 16)
@@ -66,6 +76,7 @@ class ArenaRaster:
         self.width = self.plot_w + (_LEGEND_W if legend else 0)
         self.height = self.plot_h + _TITLE_H
         self.background = Image.new("RGB", (self.width, self.height), "white")
+        self.font, self.title_font = _font(12), _font(15)
         self._draw_arena()
 
     # ------------------------------------------------------------------ geometry
@@ -114,7 +125,7 @@ class ArenaRaster:
             d.line([tuple(self.to_px((sx, sy))), tuple(self.to_px(tip))], fill=_rgb(_START),
                    width=2)
             c = self.to_px((sx, sy))
-            d.text((c[0] - 6, c[1] + r_px + 2), f"S{i}", fill=_rgb(_START))
+            d.text((c[0] - 7, c[1] + r_px + 2), f"S{i}", fill=_rgb(_START), font=self.font)
 
     def _dashed_circle(self, d: Any, xy: Any, r_px: float, colour: tuple[int, int, int]) -> None:
         c = self.to_px(xy)
@@ -136,13 +147,13 @@ class ArenaRaster:
     def _draw_legend(self, d: Any, used: set[str], plain: bool) -> None:
         x, y = self.plot_w + 4, _TITLE_H + self.margin
         self._star(d, np.array([x + 8, y + 6]), 6.0)
-        d.text((x + 22, y), "light", fill="black")
+        d.text((x + 22, y), "light", fill="black", font=self.font)
         y += 16
         d.arc([x + 2, y, x + 14, y + 12], 0, 360, fill=_rgb("#e6a100"), width=2)
-        d.text((x + 22, y), "goal radius", fill="black")
+        d.text((x + 22, y), "goal radius", fill="black", font=self.font)
         y += 16
         d.ellipse([x + 2, y, x + 14, y + 12], fill="white", outline=_rgb(_START), width=2)
-        d.text((x + 22, y), "start", fill="black")
+        d.text((x + 22, y), "start", fill="black", font=self.font)
         entries = [(n, BEHAVIOUR_COLOURS[n]) for n in ("avoid", "stop", "seek", "wander")
                    if n in used]
         if plain:
@@ -150,7 +161,7 @@ class ArenaRaster:
         for name, colour in entries:
             y += 16
             d.line([(x + 1, y + 6), (x + 15, y + 6)], fill=_rgb(colour), width=3)
-            d.text((x + 22, y), name, fill="black")
+            d.text((x + 22, y), name, fill="black", font=self.font)
 
     # ------------------------------------------------------------------ dynamic layer
 
@@ -211,7 +222,8 @@ class ArenaRaster:
                    width=2)
         if self.legend:
             self._draw_legend(d, used, bool(trajectories) and behaviours is None)
-        d.text((self.margin, 6), title if title is not None else self.arena.name, fill="black")
+        d.text((self.margin, 4), title if title is not None else self.arena.name, fill="black",
+               font=self.title_font)
         return img
 
     @staticmethod
