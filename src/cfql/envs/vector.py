@@ -39,41 +39,65 @@ class _PerRobotDraws:
 
     Robot i's words come from ``gens[i].bit_generator.random_raw`` in blocks of ``steps``
     control steps, exactly as a one-robot World's draws do; :meth:`advance` moves the robots of
-    a mask one step on and gathers their words into the contiguous (N, k) array the kernel reads.
+    a mask one step on. While every robot is at the same place in its block (the usual case:
+    episodes of one length start together), the kernel reads the words in place, one (N, k)
+    row of the (steps, N, k) block; otherwise they are gathered into a (N, k) array.
     """
 
     def __init__(self, n: int, k: int, ffi: Any) -> None:
         self.n, self.k = n, k
         self.steps = max(1, min(64, _BLOCK_VALUES // k))  # As World's draws for one robot.
         self.raw_count = (self.steps * k + 1) // 2
-        self.buf = np.zeros((n, self.steps, k), dtype=np.uint32)
+        self.buf = np.zeros((self.steps, n, k), dtype=np.uint32)
         self.pos = np.full(n, self.steps, dtype=np.int64)
         self.cur = np.zeros((n, k), dtype=np.uint32)
-        self._ptr = ffi.cast("uint32_t *", ffi.from_buffer(self.cur))
+        self._cur_ptr = ffi.cast("uint32_t *", ffi.from_buffer(self.cur))
+        self._buf_ptr = ffi.cast("uint32_t *", ffi.from_buffer(self.buf))
+        self._ptr = self._cur_ptr
         self._rows = np.arange(n)
+        self.uniform = self.steps  # The common position of every robot, or -1.
 
     def empty(self, idx: np.ndarray) -> None:
         """Drop the buffered words of robots ``idx`` (a reset reseeds a single env's World)."""
         self.pos[idx] = self.steps
+        self.uniform = self.steps if len(idx) == self.n else -1
+
+    def _refill(self, gens: list[np.random.Generator], rows: np.ndarray) -> None:
+        count = self.steps * self.k
+        for i in rows.tolist():
+            raw = gens[i].bit_generator.random_raw(self.raw_count)
+            words = raw.view(np.uint32)[:count]
+            self.buf[:, i, :] = words.reshape(self.steps, self.k)
+        self.pos[rows] = 0
 
     def advance(self, gens: list[np.random.Generator], idx: np.ndarray | None = None) -> None:
         """Give robots ``idx`` (default: all) their next words; the others keep stale ones."""
+        if idx is not None and len(idx) == self.n:
+            idx = None
+        elif idx is not None and len(idx) == 0:
+            self._ptr = self._cur_ptr
+            return
+        if idx is None and self.uniform >= 0:
+            if self.uniform >= self.steps:
+                self._refill(gens, self._rows)
+                self.uniform = 0
+            p = self.uniform
+            self._ptr = self._buf_ptr + p * self.n * self.k
+            self.pos += 1
+            self.uniform = p + 1
+            return
         pos = self.pos if idx is None else self.pos[idx]
         due = np.flatnonzero(pos >= self.steps)
         if due.size:
-            rows = due if idx is None else idx[due]
-            count = self.steps * self.k
-            for i in rows.tolist():
-                raw = gens[i].bit_generator.random_raw(self.raw_count)
-                words = np.ascontiguousarray(raw, dtype=np.uint64).view(np.uint32)[:count]
-                self.buf[i] = words.reshape(self.steps, self.k)
-            self.pos[rows] = 0
+            self._refill(gens, due if idx is None else idx[due])
         if idx is None:
-            self.cur[:] = self.buf[self._rows, self.pos]
+            self.cur[:] = self.buf[self.pos, self._rows]
             self.pos += 1
         else:
-            self.cur[idx] = self.buf[idx, self.pos[idx]]
+            self.cur[idx] = self.buf[self.pos[idx], idx]
             self.pos[idx] += 1
+            self.uniform = -1
+        self._ptr = self._cur_ptr
 
     def next_ptr(self, ffi: Any) -> Any:
         """The ``uint32_t *`` the World passes to the kernel (the words of :meth:`advance`)."""
