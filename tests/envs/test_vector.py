@@ -162,3 +162,13 @@ def test_a_task_with_another_reward_is_two_small_subclasses() -> None:
     single.reset(seed=0, options={"start": 0})
     _, r, *_ = single.step(1)
     assert r > 0.0 and r != 1.0  # Forward travel, not the paper's +1.
+
+
+def test_gymnasium_vector_wrappers_work_on_it() -> None:
+    envs = gym.make_vec("cfql/ObstacleAvoidance-v0", num_envs=4, max_episode_steps=20)
+    envs = gym.wrappers.vector.RecordEpisodeStatistics(envs)
+    envs.reset(seed=0)
+    for t in range(20):
+        _, _, _, trunc, info = envs.step(np.ones(4, dtype=np.int64))
+    assert t == 19 and trunc.all()
+    assert info["episode"]["l"].tolist() == [20] * 4
