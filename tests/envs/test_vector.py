@@ -168,7 +168,7 @@ def test_gymnasium_vector_wrappers_work_on_it() -> None:
     envs = gym.make_vec("cfql/ObstacleAvoidance-v0", num_envs=4, max_episode_steps=20)
     envs = gym.wrappers.vector.RecordEpisodeStatistics(envs)
     envs.reset(seed=0)
-    for t in range(20):
+    for _ in range(20):
         _, _, _, trunc, info = envs.step(np.ones(4, dtype=np.int64))
-    assert t == 19 and trunc.all()
+    assert trunc.all()
     assert info["episode"]["l"].tolist() == [20] * 4
