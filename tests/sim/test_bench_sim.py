@@ -24,7 +24,11 @@ def test_bench_sim_reports_every_figure(tmp_path: Path, capsys) -> None:
             "batch_robot_steps_per_s_ir_rays1", "batch_robot_steps_per_s_ir_rays3"]
     for k in keys:
         assert res[k] > 0, k
+    for key, d in res["spread"].items():
+        assert d["min"] <= d["median"] <= d["max"] and d["repeats"] == 1, key
+    assert set(res["spread"]) >= set(keys) - {"batch_robot_steps_per_cpu_s_ir_rays1",
+                                              "batch_robot_steps_per_cpu_s_ir_rays3"}
     text = capsys.readouterr().out
-    assert "3 IR ray(s)" in text and "step_sense" in text
+    assert "3 IR ray(s)" in text and "step_sense" in text and "spread over the repeats" in text
     zero, far, total = res["blind_contacts_ir_rays3"]
     assert 0 <= zero <= far <= 1 and total > 0
