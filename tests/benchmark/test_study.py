@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from cfql.benchmark.seek import SeekConfig, SeekTask, run_seek_task
+from cfql.benchmark.seek import SeekConfig, SeekTask
 from cfql.benchmark.study import BenchConfig, BenchTask, paired, ratio_test, run_bench_task
 from cfql.experiments.tasks import run_task
 

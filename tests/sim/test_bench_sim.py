@@ -16,7 +16,7 @@ def test_bench_sim_reports_every_figure(tmp_path: Path, capsys) -> None:
     out = tmp_path / "sim.json"
     assert mod.main(["--repeats", "1", "--single-steps", "30", "--batch", "64",
                      "--batch-steps", "3", "--irsim-steps", "3", "--rays", "1", "3",
-                     "--blind-steps", "60", "--json", str(out)]) == 0
+                     "--blind-steps", "60", "--min-time", "0", "--json", str(out)]) == 0
     res = json.loads(out.read_text())
     keys = ["single_steps_per_s", "single_steps_per_s_noiseless",
             "batch_robot_steps_per_s_threads1", "batch_robot_steps_per_s_noiseless_threads1",
@@ -24,7 +24,11 @@ def test_bench_sim_reports_every_figure(tmp_path: Path, capsys) -> None:
             "batch_robot_steps_per_s_ir_rays1", "batch_robot_steps_per_s_ir_rays3"]
     for k in keys:
         assert res[k] > 0, k
+    for key, d in res["spread"].items():
+        assert d["min"] <= d["median"] <= d["max"] and d["repeats"] == 1, key
+    assert set(res["spread"]) >= set(keys) - {"batch_robot_steps_per_cpu_s_ir_rays1",
+                                              "batch_robot_steps_per_cpu_s_ir_rays3"}
     text = capsys.readouterr().out
-    assert "3 IR ray(s)" in text and "step_sense" in text
+    assert "3 IR ray(s)" in text and "step_sense" in text and "spread over the repeats" in text
     zero, far, total = res["blind_contacts_ir_rays3"]
     assert 0 <= zero <= far <= 1 and total > 0

@@ -218,8 +218,10 @@ def analyse_seek(results: list[dict[str, Any]], cfg: SeekConfig) -> dict[str, An
                      "accumulated_per_seed": np.cumsum(arr, axis=1)[:, -1].tolist()}
     out["figure"] = curves
     t = out["tests"]["learned_vs_random"]
-    out["target"] = {"name": "seek, prior off: learned reaches the light more often than random",
-                     "value": out["policies"]["learned"]["overall"]["rate"],
-                     "random": out["policies"]["random"]["overall"]["rate"],
-                     "met": bool(t["ci95"][0] > 0), "detail": t}
+    out["target"] = {
+        "name": "seek, prior off: learned reaches the light more often than random (lower end "
+                "of the paired 95 % interval of the success rates)",
+        "value": t["ci95"][0], "op": ">", "threshold": 0.0, "met": bool(t["ci95"][0] > 0),
+        "detail": {**t, "learned": out["policies"]["learned"]["overall"]["rate"],
+                   "random": out["policies"]["random"]["overall"]["rate"]}}
     return out

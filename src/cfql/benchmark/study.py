@@ -343,23 +343,28 @@ def analyse(results: list[dict[str, Any]], cfg: BenchConfig) -> dict[str, Any]:
 
 
 def targets_of(b: dict[str, Any]) -> list[dict[str, Any]]:
-    """The benchmark's targets, each measured and marked met or missed."""
-    sc, t = b["scores"], b["tests"]
+    """The benchmark's targets, each judged on the lower end of a 95 % interval.
+
+    ``value`` is that lower end (of the paired difference, or of the CFQL / FQL ratio), so a
+    target is met only when the interval clears the threshold, not just the point estimate;
+    ``detail`` holds the rest.
+    """
+    t = b["tests"]
     rows = []
     for a in LEARNERS:
-        med = sc[a]["summary"]["median"]
-        beats = all(t["vs_baselines"][a][x]["ci95"][0] > 0 for x in ("spin", "forward",
-                                                                     "random"))
+        lows = {x: t["vs_baselines"][a][x]["ci95"][0] for x in ("spin", "forward", "random")}
+        worst = min(lows.values())
         rows.append({
-            "name": f"{a} above spin, forward and random (paired 95 % interval > 0)",
-            "value": med, "met": bool(beats),
-            "detail": {x: t["vs_baselines"][a][x]["ci95"] for x in ("spin", "forward",
-                                                                    "random")}})
-        ci = t["vs_untrained"][a]["ci95"]
-        rows.append({"name": f"{a} above its untrained policy (paired 95 % interval > 0)",
-                     "value": t["vs_untrained"][a]["mean_diff"], "met": bool(ci[0] > 0),
-                     "detail": {"ci95": ci, "p": t["vs_untrained"][a]["p"]}})
+            "name": f"{a} above spin, forward and random (lowest end of the paired 95 % "
+                    "intervals)", "value": worst, "op": ">", "threshold": 0.0,
+            "met": bool(worst > 0), "detail": {x: t["vs_baselines"][a][x] for x in lows}})
+        d = t["vs_untrained"][a]
+        rows.append({"name": f"{a} above its untrained policy (lower end of the paired 95 % "
+                             "interval)", "value": d["ci95"][0], "op": ">", "threshold": 0.0,
+                     "met": bool(d["ci95"][0] > 0), "detail": d})
     r = t["cfql_vs_095_fql"]
-    rows.append({"name": "CFQL >= 0.95 x FQL on the progress score", "value": r["ratio"],
+    low = r["ci95"][0] if r["ci95"] else None
+    rows.append({"name": "CFQL / FQL on the progress score (lower end of the paired 95 % "
+                         "interval)", "value": low, "op": ">=", "threshold": r["bound"],
                  "met": r["verdict"] == "shown", "detail": r})
     return rows
