@@ -3,7 +3,10 @@
 ``import cfql.envs`` registers:
 
 * ``cfql/ObstacleAvoidance-v0`` (:class:`ObstacleAvoidanceEnv`): the paper's
-  obstacle-avoidance task with its QL reward, 1000 steps per episode.
+  obstacle-avoidance task with its QL reward, 1000 steps per episode. A constant turn on the
+  spot maximises that reward.
+* ``cfql/ObstacleAvoidance-v1`` (:class:`ObstacleAvoidanceProgressEnv`): the same task with the
+  progress reward (forward travel, -1 per refused move), which no constant action maximises.
 * ``cfql/Navigation-v0`` (:class:`NavigationEnv`): reach the light, with the
   paper's search-target reward, 3000 steps at most.
 
@@ -25,12 +28,14 @@ from __future__ import annotations
 
 import gymnasium
 
-from cfql.envs.robot_envs import NavigationEnv, ObstacleAvoidanceEnv
+from cfql.envs.robot_envs import NavigationEnv, ObstacleAvoidanceEnv, ObstacleAvoidanceProgressEnv
 
-__all__ = ["NavigationEnv", "ObstacleAvoidanceEnv"]
+__all__ = ["NavigationEnv", "ObstacleAvoidanceEnv", "ObstacleAvoidanceProgressEnv"]
 
 _ENVS = {
     "cfql/ObstacleAvoidance-v0": ("ObstacleAvoidanceEnv", "ObstacleAvoidanceVectorEnv", 1000),
+    "cfql/ObstacleAvoidance-v1": ("ObstacleAvoidanceProgressEnv",
+                                  "ObstacleAvoidanceProgressVectorEnv", 1000),
     "cfql/Navigation-v0": ("NavigationEnv", "NavigationVectorEnv", 3000),
 }
 

@@ -237,6 +237,10 @@ class ObstacleAvoidanceEnv(_RobotEnv):
     ## Rewards
     The paper's QL/FQL obstacle-avoidance reward on the new readings: ``+1`` when both
     IR readings are <= 100, ``0`` when exactly one is, ``-1`` when both are > 100.
+    **A constant action maximises it**: turning on the spot (action 0 for ever) in free
+    space never meets an obstacle and scores the ceiling, 1000 in 1000 steps, from every
+    shipped start. Use ``cfql/ObstacleAvoidance-v1`` (the progress reward) to learn
+    avoidance; this version keeps the paper's reward exactly.
 
     ## Starting State
     One of the arena's start poses, drawn uniformly (or ``options={"start": k}``).
@@ -327,3 +331,46 @@ class NavigationEnv(_RobotEnv):
         at_light = bool(obs[2] > LIGHT_NEAR and obs[3] > LIGHT_NEAR)
         terminated = at_light and info["distance_m"] <= self.arena.goal_radius_m
         return obs, reward, terminated, False, info
+
+
+def progress_reward_batch(env: Any, obs: np.ndarray, collided: np.ndarray, before: np.ndarray,
+                          after: np.ndarray) -> np.ndarray:
+    """The progress reward (:mod:`cfql.benchmark.rewards`) of every robot: forward travel of
+    the body in units of the forward action's step, quantised to halves, -1 for a refused move."""
+    from cfql.benchmark.rewards import progress_level, progress_reward
+
+    p = env.params
+    step_m = env.forward_speed * p.speed_unit_rad_s * p.wheel_radius_m * p.dt_s
+    return progress_reward(progress_level(before, after, collided, step_m))
+
+
+class ObstacleAvoidanceProgressEnv(ObstacleAvoidanceEnv):
+    """Obstacle avoidance with the progress reward: ``cfql/ObstacleAvoidance-v1``.
+
+    ## Description
+    As ``cfql/ObstacleAvoidance-v0`` (same robot, sensors, observation and episode), with a
+    reward that no constant action maximises, the benchmark's (docs/benchmark.md).
+
+    ## Action Space
+    ``Discrete(3)``: turn left on the spot ``(-turn_speed, turn_speed)``, forward
+    ``(forward_speed, forward_speed)``, turn right ``(turn_speed, -turn_speed)``; the defaults
+    are the benchmark's, 80 speed units each (6.4 cm/s forward, 2.4 rad/s turning).
+
+    ## Rewards
+    With ``f`` the body's displacement along its heading in one step over the forward
+    action's step (``forward_speed * 0.1 rad/s * wheel radius * 32 ms``): ``-1`` when the move
+    was refused (a collision), otherwise ``clip(floor(2 f + 1/2), -2, 2) / 2``, i.e. ``+1``
+    forward, ``0`` turning on the spot, ``-1`` reversing. Turning for ever scores 0, driving
+    into a wall -1 per step; only avoiding obstacles while moving on approaches +1.
+
+    ## Arguments
+    ``gym.make("cfql/ObstacleAvoidance-v1", arena="reference", params=None,
+    forward_speed=80, turn_speed=80, render_mode=None)``, as v0.
+    """
+
+    reward_batch = staticmethod(progress_reward_batch)
+
+    def __init__(self, arena: str | os.PathLike[str] = "reference",
+                 params: SimParams | None = None, forward_speed: int = 80,
+                 turn_speed: int = 80, render_mode: str | None = None) -> None:
+        super().__init__(arena, params, forward_speed, turn_speed, render_mode)

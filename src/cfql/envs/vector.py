@@ -29,7 +29,13 @@ from gymnasium.utils import seeding
 from gymnasium.vector import AutoresetMode
 from gymnasium.vector.utils import batch_space
 
-from cfql.envs.robot_envs import LIGHT_NEAR, NavigationEnv, ObstacleAvoidanceEnv, _RobotEnv
+from cfql.envs.robot_envs import (
+    LIGHT_NEAR,
+    NavigationEnv,
+    ObstacleAvoidanceEnv,
+    ObstacleAvoidanceProgressEnv,
+    _RobotEnv,
+)
 from cfql.sim import SimParams, World
 from cfql.sim.world import _BLOCK_VALUES
 
@@ -136,6 +142,7 @@ class RobotVectorEnv(gym.vector.VectorEnv):
         self.template = self.env_class(arena, params, forward_speed, turn_speed, **task_kwargs)
         t = self.template
         self.arena, self.params = t.arena, t.params
+        self.forward_speed, self.turn_speed = t.forward_speed, t.turn_speed
         self.wheel_actions = t.wheel_actions
         self.collision_penalty = getattr(t, "collision_penalty", 0.0)
         self.max_episode_steps = int(max_episode_steps or self.default_max_episode_steps)
@@ -305,6 +312,18 @@ class ObstacleAvoidanceVectorEnv(RobotVectorEnv):
 
     env_class = ObstacleAvoidanceEnv
     default_max_episode_steps = 1000
+
+
+class ObstacleAvoidanceProgressVectorEnv(RobotVectorEnv):
+    """N copies of :class:`~cfql.envs.robot_envs.ObstacleAvoidanceProgressEnv` in one batch
+    (``gym.make_vec("cfql/ObstacleAvoidance-v1", num_envs=N)``)."""
+
+    env_class = ObstacleAvoidanceProgressEnv
+
+    def __init__(self, num_envs: int = 1, arena: str | os.PathLike[str] = "reference",
+                 params: SimParams | None = None, forward_speed: int = 80, turn_speed: int = 80,
+                 **kwargs: Any) -> None:
+        super().__init__(num_envs, arena, params, forward_speed, turn_speed, **kwargs)
 
 
 class NavigationVectorEnv(RobotVectorEnv):
