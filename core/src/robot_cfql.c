@@ -297,8 +297,3 @@ void cfql_robot_cfql_set_seeds(cfql_robot_cfql_params_t *p, uint32_t wander, uin
     p->avoid.seed = avoid;
     p->seek.seed = seek;
 }
-
-void *cfql_robot_cfql_params_avoid(cfql_robot_cfql_params_t *p) { return &p->avoid; }
-void *cfql_robot_cfql_params_seek(cfql_robot_cfql_params_t *p) { return &p->seek; }
-void *cfql_robot_cfql_q_avoid(cfql_robot_cfql_t *r) { return &r->avoid.q[0][0]; }
-void *cfql_robot_cfql_q_seek(cfql_robot_cfql_t *r) { return &r->seek.q[0][0]; }

@@ -26,8 +26,9 @@ an obstacle gets closer, light rises towards the light); wheels are speed units 
 Rewards of step ``t`` are computed from the sensors of step ``t``: they are the rewards of the
 action taken at step ``t - 1`` (the learners apply eq. (1) with them before acting again).
 
-Randomness: every robot has three seeded xorshift32 generators in C (wander turns, OA
-exploration, seek exploration), seeded from one ``seed`` per robot through
+Randomness: every robot has three seeded generators in C (wander turns, OA exploration, seek
+exploration; xorshift32 in the QL and FQL robots, xorshift16 for the CFQL robot's
+learners), seeded from one ``seed`` per robot through
 ``numpy.random.SeedSequence`` (or drawn from an injected ``numpy.random.Generator``).
 """
 
@@ -39,19 +40,15 @@ from typing import Any
 
 import numpy as np
 
+from cfql.rules import ACTIONS as _ACTIONS
+from cfql.rules import BEHAVIOURS, LEARNED_AVOID, LEARNED_SEEK, MODES
+from cfql.rules import STATES as _STATES
+
+__all__ = ["AGENTS", "BEHAVIOURS", "LEARNED_AVOID", "LEARNED_SEEK", "MODES", "Robot",
+           "RobotBatch", "StepResult", "component_seeds"]
+
 #: Agent names, in the order of the paper.
 AGENTS: tuple[str, ...] = ("ql", "fql", "cfql")
-#: Behaviour names indexed by the C ``cfql_behaviour_t`` values.
-BEHAVIOURS: tuple[str, ...] = ("wander", "seek", "stop", "avoid")
-#: Mode names and their C ``cfql_mode_t`` values.
-MODES: dict[str, int] = {"navigate": 0, "avoid": 1, "seek": 2}
-
-#: Bits of ``learned``: which learner applied an update in a step.
-LEARNED_AVOID = 1
-LEARNED_SEEK = 2
-
-_STATES = 9
-_ACTIONS = 3
 
 
 @dataclass(frozen=True)
@@ -60,14 +57,12 @@ class _Build:
 
     prefix: str  # C name prefix, e.g. "cfql_robot_ql".
     q_dtype: type  # dtype of both q tables.
-    avoid_params: str  # C type of the OA learner's parameter block.
-    seek_params: str  # C type of the seek learner's parameter block.
 
 
 _BUILDS: dict[str, _Build] = {
-    "ql": _Build("cfql_robot_ql", np.float32, "cfql_ql_params_t", "cfql_ql_params_t"),
-    "fql": _Build("cfql_robot_fql", np.float32, "cfql_fql_params_t", "cfql_ql_params_t"),
-    "cfql": _Build("cfql_robot_cfql", np.uint16, "cfql_cfql_params_t", "cfql_cql_params_t"),
+    "ql": _Build("cfql_robot_ql", np.float32),
+    "fql": _Build("cfql_robot_fql", np.float32),
+    "cfql": _Build("cfql_robot_cfql", np.uint16),
 }
 
 #: Robot-level parameter names (fields of ``cfql_robot_*_params_t``).
@@ -145,19 +140,10 @@ def _make_params(
     p.mode = _check_mode(mode)
     p.learning = 1 if learning else 0
     getattr(lib, f"{build.prefix}_set_seeds")(p, *component_seeds(seed))
-    learners: dict[str, Any] = {}
 
     def learner(which: str) -> Any:
-        if which not in learners:
-            ctype = build.avoid_params if which == "avoid" else build.seek_params
-            try:
-                ptr_type = ffi.typeof(f"{ctype} *")
-            except Exception:  # cffi raises its own error types for unknown names.
-                raise ValueError(
-                    f"learner parameters need the learner bindings ({ctype} is not declared)"
-                ) from None
-            learners[which] = ffi.cast(ptr_type, getattr(lib, f"{build.prefix}_params_{which}")(p))
-        return learners[which]
+        # The learner parameter blocks are typed struct fields (declared from the headers).
+        return getattr(p, which)
 
     for key, value in overrides.items():
         if key in _TOP_FIELDS:
@@ -260,8 +246,6 @@ class RobotBatch:
                     f"controller parameters rejected by {prefix}_init (code {rc}): {overrides}"
                 )
         self._step = getattr(lib, f"{prefix}_step_batch")
-        self._q_fn = {w: getattr(lib, f"{prefix}_q_{w}") for w in ("avoid", "seek")}
-        self._q_ctype = "float *" if self._build.q_dtype is np.float32 else "uint16_t *"
         size = ffi.sizeof(f"{prefix}_t")
         self._raw = np.frombuffer(ffi.buffer(self._robots), dtype=np.uint8).reshape(self.n, size)
         self._offsets = {
@@ -353,14 +337,11 @@ class RobotBatch:
         return self._build.q_dtype
 
     def _q_view(self, which: str, i: int) -> np.ndarray:
-        if which not in self._q_fn:
+        if which not in ("avoid", "seek"):
             raise ValueError(f"which must be 'avoid' or 'seek' (got {which!r})")
         if not 0 <= i < self.n:
             raise IndexError(f"robot index {i} out of range 0..{self.n - 1}")
-        ffi = self._ffi
-        ptr = ffi.cast(self._q_ctype, self._q_fn[which](ffi.addressof(self._robots, i)))
-        itemsize = np.dtype(self._build.q_dtype).itemsize
-        buf = ffi.buffer(ptr, _STATES * _ACTIONS * itemsize)
+        buf = self._ffi.buffer(getattr(self._robots[i], which).q)
         return np.frombuffer(buf, dtype=self._build.q_dtype).reshape(_STATES, _ACTIONS)
 
     def get_q(self, which: str, i: int = 0) -> np.ndarray:

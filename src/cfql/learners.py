@@ -29,23 +29,19 @@ from typing import Any
 
 import numpy as np
 
-from cfql import _core
+from cfql import _core, rules
 
 ffi = _core.ffi
 lib = _core.lib
 
-Q_SHIFT: int = int(lib.CFQL_Q_SHIFT)
+Q_SHIFT: int = rules.Q_SHIFT
 """Fixed point of the compact learners: reward 1 = ``2**Q_SHIFT``."""
 DEGREE_ONE: int = int(lib.CFQL_CFQL_DEGREE_ONE)
 """CFQL's full membership degree (1.0 as an integer)."""
-SPEED_LIMIT: int = int(lib.CFQL_SPEED_LIMIT)
+SPEED_LIMIT: int = rules.SPEED_LIMIT
 """Largest wheel-speed magnitude, speed units."""
 
-_STATUS = {
-    int(lib.CFQL_ERR_NULL): "a required pointer was NULL",
-    int(lib.CFQL_ERR_PARAM): "a parameter is outside its documented range",
-    int(lib.CFQL_ERR_RANGE): "an index is out of range",
-}
+_STATUS = {code: text for code, text in rules.STATUS.items() if code < 0}
 
 
 def _seed_u32(seed: int | np.random.Generator) -> int:

@@ -238,22 +238,4 @@ void cfql_robot_fql_set_seeds(cfql_robot_fql_params_t *p, uint32_t wander, uint3
 void cfql_robot_cfql_set_seeds(cfql_robot_cfql_params_t *p, uint32_t wander, uint32_t avoid,
                                uint32_t seek);
 
-/* ---- Binding helpers ---------------------------------------------------
- * Addresses of the learner parameter blocks and q tables as untyped
- * pointers, so the Python bindings can reach them without declaring the
- * learner structs twice. The q tables are CFQL_STATES x CFQL_ACTIONS arrays
- * of float (QL, FQL robots) or uint16_t (CFQL robot), row-major. */
-void *cfql_robot_ql_params_avoid(cfql_robot_ql_params_t *p);
-void *cfql_robot_ql_params_seek(cfql_robot_ql_params_t *p);
-void *cfql_robot_ql_q_avoid(cfql_robot_ql_t *r);
-void *cfql_robot_ql_q_seek(cfql_robot_ql_t *r);
-void *cfql_robot_fql_params_avoid(cfql_robot_fql_params_t *p);
-void *cfql_robot_fql_params_seek(cfql_robot_fql_params_t *p);
-void *cfql_robot_fql_q_avoid(cfql_robot_fql_t *r);
-void *cfql_robot_fql_q_seek(cfql_robot_fql_t *r);
-void *cfql_robot_cfql_params_avoid(cfql_robot_cfql_params_t *p);
-void *cfql_robot_cfql_params_seek(cfql_robot_cfql_params_t *p);
-void *cfql_robot_cfql_q_avoid(cfql_robot_cfql_t *r);
-void *cfql_robot_cfql_q_seek(cfql_robot_cfql_t *r);
-
 #endif /* CFQL_ROBOT_H */
