@@ -1,4 +1,4 @@
-"""Sensor faults: how each learner copes with noisier sensors and broken ones (issue 7).
+"""Sensor faults, the experiment: how each learner copes with noisier sensors and broken ones.
 
 For each learner (QL, FQL, CFQL) and each condition below, two batched experiments run over the
 same seeds, with the controller learning online exactly as in ``cfql navigate`` / ``cfql learn``:
@@ -24,7 +24,7 @@ stays truthful and only the controller's view is damaged):
 =====================  ==========================================================================
 
 Measures: navigation success rate and collisions per run; accumulated OA reward over the avoid
-run, on the QL/FQL scale (``-1/0/+1``, DESIGN.md §2) and computed from the **true** IR readings,
+run, on the QL/FQL scale (``-1/0/+1``) and computed from the **true** IR readings,
 so a controller that is blind to an obstacle is not credited for it; and collisions in that run.
 Rewards the controller *learns from* come from the damaged readings, as on a real robot.
 
@@ -44,12 +44,13 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass, replace
-from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from cfql.controller import BEHAVIOURS, RobotBatch
+from cfql import rules
+from cfql.controller import RobotBatch
+from cfql.experiments.faults.analysis import degradation
 from cfql.sim import SimParams, World, load_arena
 
 Table = tuple[tuple[float, float, float], ...]
@@ -72,7 +73,6 @@ LABELS = {
     "ir_left_stuck_max": "left IR stuck at 1023",
     "light_left_dead": "left light dead (0)",
 }
-_STOP = BEHAVIOURS.index("stop")
 #: Spawn key of the simulator noise streams of this experiment.
 _SPAWN = 7
 
@@ -149,17 +149,11 @@ def _noise_rng(cfg: FaultsConfig, condition: str, experiment: int) -> np.random.
     return np.random.default_rng(np.random.SeedSequence(cfg.base_seed, spawn_key=key))
 
 
-def _oa_reward_true(sensors: np.ndarray) -> np.ndarray:
-    """The paper's OA reward (+1 / 0 / -1, threshold 100) of the true IR readings, per robot."""
-    far = (sensors[:, 0] <= 100).astype(np.int64) + (sensors[:, 1] <= 100).astype(np.int64)
-    return far - 1
-
-
 def _check_outputs(agent: str, wheels: np.ndarray, behaviours: np.ndarray, limit: int) -> None:
     # "The controller keeps running": every step must give a legal command and behaviour.
     if wheels.shape[1] != 2 or np.abs(wheels.astype(np.int64)).max(initial=0) > limit:
         raise RuntimeError(f"{agent}: wheel command beyond +-{limit} under a sensor fault")
-    if behaviours.max(initial=0) >= len(BEHAVIOURS):
+    if behaviours.max(initial=0) >= len(rules.BEHAVIOURS):
         raise RuntimeError(f"{agent}: unknown behaviour index under a sensor fault")
 
 
@@ -180,8 +174,6 @@ def navigation(cfg: FaultsConfig, agent: str, condition: str) -> dict[str, Any]:
     seeds = np.repeat(np.arange(cfg.seeds), n_starts)
     robot = RobotBatch(agent, n, [int(s) for s in seeds], mode="navigate")
     damage = fault_transform(condition, params.adc_max)
-    lx, ly = arena.light_position_m
-    goal2 = arena.goal_radius_m**2
     done = np.zeros(n, dtype=bool)
     steps_to_goal = np.full(n, -1, dtype=np.int64)
     collisions_at_done = np.zeros(n, dtype=np.int64)
@@ -190,9 +182,7 @@ def navigation(cfg: FaultsConfig, agent: str, condition: str) -> dict[str, Any]:
         wheels, behaviours, _ = robot.step(damage(world.sense()))
         _check_outputs(agent, wheels, behaviours, params.speed_limit)
         executed += n
-        pose = world.poses
-        at_goal = (pose[:, 0] - lx) ** 2 + (pose[:, 1] - ly) ** 2 <= goal2
-        new = ~done & (behaviours == _STOP) & at_goal
+        new = ~done & rules.reached(arena, world.poses, behaviours)
         steps_to_goal[new] = t + 1
         collisions_at_done[new] = world.collisions[new]
         done |= new
@@ -233,7 +223,8 @@ def avoidance(cfg: FaultsConfig, agent: str, condition: str) -> dict[str, Any]:
     for _ in range(cfg.avoid_steps):
         world.step(wheels)
         sensors = world.sense()
-        accumulated += _oa_reward_true(sensors)
+        # The paper's OA reward (+1 / 0 / -1) of the true IR readings, per robot.
+        accumulated += rules.reward_avoid(sensors)
         wheels, behaviours, _ = robot.step(damage(sensors))
         _check_outputs(agent, wheels, behaviours, params.speed_limit)
         executed += n
@@ -252,48 +243,6 @@ def avoidance(cfg: FaultsConfig, agent: str, condition: str) -> dict[str, Any]:
         "collisions_mean": float(world.collisions.mean()),
         "controller_steps": int(executed),
     }
-
-
-def degradation(results: dict[str, dict[str, Any]]) -> dict[str, Any]:
-    """Per learner, the mean drop from ``noise_x1`` over the other conditions, and the winner."""
-    drops: dict[str, dict[str, float]] = {}
-    for agent, per in results.items():
-        ref = per["noise_x1"]
-        others = [c for c in CONDITIONS if c != "noise_x1" and c in per]
-        if not others:
-            continue
-        sr = [100.0 * (ref["navigation"]["success_rate"] - per[c]["navigation"]["success_rate"])
-              for c in others]
-        rw = [ref["avoid"]["accumulated"]["mean"] - per[c]["avoid"]["accumulated"]["mean"]
-              for c in others]
-        ref_sr = ref["navigation"]["success_rate"]
-        kept = [per[c]["navigation"]["success_rate"] for c in others]
-        drops[agent] = {
-            "success_rate_drop_pp": float(np.mean(sr)),
-            "success_rate_relative_drop": (
-                float(1.0 - np.mean(kept) / ref_sr) if ref_sr > 0 else None
-            ),
-            "accumulated_reward_drop": float(np.mean(rw)),
-        }
-    for agent in drops:
-        drops[agent]["reference_success_rate"] = float(
-            results[agent]["noise_x1"]["navigation"]["success_rate"]
-        )
-    eligible = [a for a in drops if drops[a]["reference_success_rate"] > 0]
-    if eligible:
-        rule = ("smallest relative success-rate drop among the learners that succeed under "
-                "default noise")
-        least: str | None = min(
-            eligible,
-            key=lambda a: (drops[a]["success_rate_relative_drop"],
-                           drops[a]["accumulated_reward_drop"]),
-        )
-    elif drops:
-        rule = "no learner succeeds under noise_x1: smallest mean OA reward drop"
-        least = min(drops, key=lambda a: drops[a]["accumulated_reward_drop"])
-    else:
-        rule, least = "no conditions besides noise_x1", None
-    return {"per_learner": drops, "degrades_least": least, "rule": rule}
 
 
 def run_faults(
@@ -331,104 +280,3 @@ def run_faults(
     }
 
 
-def faults_markdown(doc: dict[str, Any]) -> str:
-    """The ``faults.md`` table of a :func:`run_faults` result."""
-    cfg = doc["config"]
-    lines = [
-        "# Sensor faults",
-        "",
-        f"Arena `{cfg['arena']}`, {cfg['seeds']} seeds; navigation: {cfg['starts']} starts x "
-        f"{cfg['seeds']} seeds, at most {cfg['nav_steps']} steps; obstacle avoidance: "
-        f"{cfg['avoid_steps']} iterations per seed. Accumulated OA reward on the QL/FQL scale "
-        "(-1/0/+1) from the true IR readings; collisions per run."
-        + (" Quick run." if cfg["quick"] else ""),
-        "",
-        "| learner | condition | success rate | nav. collisions | OA reward median | "
-        "OA reward mean | OA collisions |",
-        "|---|---|---:|---:|---:|---:|---:|",
-    ]
-    for agent, per in doc["results"].items():
-        for condition, r in per.items():
-            nav, av = r["navigation"], r["avoid"]
-            lines.append(
-                f"| {agent.upper()} | {doc['conditions'][condition]} | "
-                f"{100 * nav['success_rate']:.1f} % | {nav['collisions_mean']:.2f} | "
-                f"{av['accumulated']['median']:.1f} | {av['accumulated']['mean']:.1f} | "
-                f"{av['collisions_mean']:.2f} |"
-            )
-    deg = doc["degradation"]
-    lines += [
-        "",
-        "Mean drop from the default-noise condition over the five other conditions:",
-        "",
-        "| learner | success rate, default noise | success rate drop (pp) | relative drop | "
-        "OA reward mean drop |",
-        "|---|---:|---:|---:|---:|",
-    ]
-    for agent, d in deg["per_learner"].items():
-        rel = d["success_rate_relative_drop"]
-        lines.append(
-            f"| {agent.upper()} | {100 * d['reference_success_rate']:.1f} % | "
-            f"{d['success_rate_drop_pp']:.1f} | {'-' if rel is None else f'{100 * rel:.0f} %'} | "
-            f"{d['accumulated_reward_drop']:.1f} |"
-        )
-    if deg["degrades_least"] is not None:
-        lines += ["", f"**{deg['degrades_least'].upper()} degrades least** ({deg['rule']})."]
-        rel = sorted(d["success_rate_relative_drop"] for d in deg["per_learner"].values()
-                     if d["success_rate_relative_drop"] is not None)
-        runs = next(iter(doc["results"].values()))["noise_x1"]["navigation"]["runs"]
-        if len(rel) >= 2:
-            # Binomial standard error of one success rate at p = 0.5, the widest case.
-            se = 100 * (0.25 / runs) ** 0.5
-            lines.append(
-                f"The two smallest relative drops differ by {100 * (rel[1] - rel[0]):.0f} points; "
-                f"with {runs} runs per condition one success rate has a standard error of up "
-                f"to {se:.1f} pp, so read small differences as ties."
-            )
-    return "\n".join(lines) + "\n"
-
-
-def faults_figure(doc: dict[str, Any], path: Path) -> None:
-    """Three bar panels per condition: success rate, collisions per navigation run, and the mean
-    accumulated OA reward with min-max whiskers over the seeds."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    agents = list(doc["results"])
-    conditions = list(doc["conditions"])
-    x = np.arange(len(conditions))
-    width = 0.8 / max(len(agents), 1)
-    fig, axes = plt.subplots(1, 3, figsize=(16, 4.4))
-    for i, agent in enumerate(agents):
-        per = doc["results"][agent]
-        dx = x + (i - (len(agents) - 1) / 2) * width
-        sr = [100 * per[c]["navigation"]["success_rate"] for c in conditions]
-        col = [per[c]["navigation"]["collisions_mean"] for c in conditions]
-        acc = [per[c]["avoid"]["accumulated"] for c in conditions]
-        mean = np.array([a["mean"] for a in acc])
-        err = np.array([[m - a["min"] for m, a in zip(mean, acc, strict=True)],
-                        [a["max"] - m for m, a in zip(mean, acc, strict=True)]])
-        axes[0].bar(dx, sr, width, label=agent.upper())
-        axes[1].bar(dx, col, width, label=agent.upper())
-        axes[2].bar(dx, mean, width, yerr=err, capsize=2, label=agent.upper())
-    axes[0].set_ylabel("navigation success rate (%)")
-    axes[0].set_ylim(0, 105)
-    axes[1].set_ylabel("collisions per navigation run")
-    axes[2].set_ylabel(
-        f"accumulated OA reward, {doc['config']['avoid_steps']} it. (mean, min-max)"
-    )
-    labels = [doc["conditions"][c] for c in conditions]
-    for ax in axes:
-        ax.set_xticks(x)
-        ax.set_xticklabels(labels, rotation=25, ha="right", fontsize=8)
-        ax.grid(axis="y", alpha=0.3)
-        ax.legend(fontsize=8)
-    fig.suptitle(
-        f"Sensor faults ({doc['config']['seeds']} seeds, arena {doc['config']['arena']})"
-    )
-    fig.tight_layout()
-    # No software/date metadata, so the PNG bytes are a pure function of the data.
-    fig.savefig(path, dpi=110, metadata={"Software": None})
-    plt.close(fig)
