@@ -9,7 +9,6 @@ from cfql.experiments.braitenberg import (
     braitenberg_avoid_run,
     braitenberg_navigate_run,
     braitenberg_wheels,
-    reward_avoid,
 )
 
 ARENA = "arenas/reference.toml"
@@ -41,10 +40,6 @@ def test_phototaxis_turns_toward_the_brighter_side_and_stops_at_the_light() -> N
     assert braitenberg_wheels(np.array([0, 200, 400, 400]))[2] == "avoid"
     # On the avoid task the light is ignored.
     assert braitenberg_wheels(np.array([0, 0, 400, 400]), phototaxis=False)[2] == "wander"
-
-
-def test_reward_thresholds() -> None:
-    assert [reward_avoid(100, 100), reward_avoid(101, 100), reward_avoid(101, 101)] == [1, 0, -1]
 
 
 def test_navigation_run_has_the_run_json_shape_and_reaches_the_light() -> None:

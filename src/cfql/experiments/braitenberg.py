@@ -26,6 +26,7 @@ from typing import Any
 
 import numpy as np
 
+from cfql import rules
 from cfql.experiments.runs import run_world
 
 #: Normalisation range of the IR readings (Webots e-puck example: 1024 / 2).
@@ -38,22 +39,14 @@ W_SAME = -0.22
 CRUISE = 50.0
 #: Gain mapping the weighted IR sum to speed units, so that the cruise speed is ``CRUISE``.
 GAIN = CRUISE / (W_CROSS + W_SAME)
-#: IR level above which an obstacle counts as sensed (avoid behaviour active).
-IR_ACTIVATION = 50
+#: IR level above which an obstacle counts as sensed (avoid behaviour active): the controller's.
+IR_ACTIVATION = rules.AVOID_LEVEL_DEFAULT
 #: Light level above which the light counts as sensed (seek behaviour active).
 LIGHT_SENSED = 10
 #: Both light readings above this mean "at the target" (paper Section 4.2).
-LIGHT_NEAR = 300
+LIGHT_NEAR = rules.LIGHT_NEAR_THRESHOLD
 #: Turning gain of phototaxis, in speed units per unit of normalised light difference.
 PHOTOTAXIS_GAIN = 40.0
-#: The paper's "far" threshold of the obstacle-avoidance reward.
-IR_FAR = 100
-
-
-def reward_avoid(ir_left: int, ir_right: int) -> int:
-    """The paper's QL/FQL obstacle-avoidance reward: +1 both IR <= 100, 0 one, -1 none."""
-    far = int(ir_left <= IR_FAR) + int(ir_right <= IR_FAR)
-    return far - 1
 
 
 def braitenberg_wheels(sensors: np.ndarray, phototaxis: bool = True) -> tuple[int, int, str]:
@@ -120,7 +113,6 @@ def braitenberg_navigate_run(arena_path: str, start: int, seed: int, max_steps: 
     params = world.params
     world.reset_to_start(start)
     dt = float(params.dt_s)
-    lx, ly = arena.light_position_m
     trajectory: list[list[Any]] = []
     sensors_log: list[list[int]] = []
     reached = False
@@ -131,7 +123,7 @@ def braitenberg_navigate_run(arena_path: str, start: int, seed: int, max_steps: 
         x, y, h = (float(v) for v in world.poses[0])
         trajectory.append([round(k * dt, 6), round(x, 6), round(y, 6), round(h, 6), behaviour])
         sensors_log.append([int(v) for v in s])
-        if behaviour == "stop" and math.hypot(x - lx, y - ly) <= float(arena.goal_radius_m):
+        if behaviour == "stop" and rules.at_goal(arena, (x, y)):
             reached = True
             break
         wheels[0] = (left, right)
@@ -174,7 +166,7 @@ def braitenberg_avoid_run(arena_path: str, steps: int, seed: int) -> dict:
         wheels[0] = (left, right)
         world.step(wheels)
         s = world.sense()[0]
-        rewards.append(reward_avoid(int(s[0]), int(s[1])))
+        rewards.append(int(rules.reward_avoid(s)))
     return {
         "agent": "braitenberg",
         "behaviour": "avoid",

@@ -19,6 +19,7 @@ from typing import Any
 
 import numpy as np
 
+from cfql import rules
 from cfql.controller import BEHAVIOURS, RobotBatch
 from cfql.policy import Policy
 from cfql.sim import SimParams, World, load_arena
@@ -153,8 +154,6 @@ def navigate_run(
         for which, table in policy.tables.items():
             robot.set_q(which, table, 0)
     dt = world.params.dt_s
-    lx, ly = arena.light_position_m
-    goal2 = arena.goal_radius_m**2
     trajectory: list[list[Any]] = []
     sensor_rows: list[list[int]] = []
     reached = False
@@ -179,7 +178,7 @@ def navigate_run(
             ]
         )
         sensor_rows.append([int(v) for v in sensors[0]])
-        if name == "stop" and (pose[0] - lx) ** 2 + (pose[1] - ly) ** 2 <= goal2:
+        if name == "stop" and rules.at_goal(arena, pose):
             reached = True
             break
         world.step(wheels)
