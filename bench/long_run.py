@@ -1,4 +1,4 @@
-"""Long run (issue 7): 10^6 control steps of batched navigation, with memory measured.
+"""Long run: 10^6 control steps of batched navigation, with memory measured.
 
 A batch of robots runs the full subsumption controller with online learning in the reference
 arena for ``--steps`` control steps (one step = sense, controller step, world step for every

@@ -71,7 +71,7 @@ def render(mcu: dict[str, Any], host: dict[str, Any], profile: dict[str, Any]) -
              ""]
     for name, title in (("atmega328p", "ATmega328P"), ("attiny85", "ATtiny85")):
         lines += [f"### {title} (16 MHz, simavr)", "", *_mcu_table(mcu[name]), ""]
-    lines += ["### Targets (issue 6)", "", "| target | measured | met |", "|---|---|---|"]
+    lines += ["### Targets", "", "| target | measured | met |", "|---|---|---|"]
     lines += [f"| {t['target']} | {t['measured']} | {'yes' if t['met'] else '**no**'} |"
               for t in mcu.get("targets", [])]
     lines += ["", "### Host speed, C (`gcc -O2`, same step code as the firmware)", "",

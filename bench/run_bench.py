@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Run every cfql benchmark and write ``bench/results/mcu.json`` and ``host.json`` (issue 6).
+"""Run every cfql benchmark and write ``bench/results/mcu.json`` and ``host.json``.
 
     python3 bench/run_bench.py [--mcu-only] [--trace FILE] [--out DIR]
 

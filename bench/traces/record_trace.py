@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Record the benchmark's sensor trace from a closed-loop simulator run (issue 6).
+"""Record the benchmark's sensor trace from a closed-loop simulator run.
 
     python3 bench/traces/record_trace.py [--steps 700] [--starts 0,1,2] [--seed 1]
                                          [--robot fql] [--arena reference]

@@ -12,7 +12,7 @@
  * Invariants (abort on violation):
  *  - init() returns 0 or a negative status and never reads past the struct;
  *  - the active behaviour is 0..3 and is the one the documented wiring
- *    selects (DESIGN.md section 2: obstacle sensed -> avoid; else both light
+ *    selects (obstacle sensed -> avoid; else both light
  *    > 300 -> stop; else light sensed -> seek; else wander; the AVOID and
  *    SEEK modes wire one layer to the motors);
  *  - wheel commands lie within +-CFQL_SPEED_LIMIT; stop gives (0, 0); the

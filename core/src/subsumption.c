@@ -5,7 +5,7 @@
  *          (wander is always active), and the robot mode.
  * Outputs: the winning behaviour, whose wheel pair drives the motors.
  *
- * Wiring, highest layer first (DESIGN.md section 2): AVOID suppresses the
+ * Wiring, highest layer first: AVOID suppresses the
  * outputs of STOP, SEEK and WANDER; STOP suppresses SEEK and WANDER; SEEK
  * suppresses WANDER. Every suppression node is written out below as one
  * test so the wiring can be read off the code.

@@ -250,7 +250,7 @@ static void test_learning_order(void)
 }
 
 /* A learner that loses arbitration keeps no remembered action, so no
- * update spans the gap (DESIGN: online learning inside the step). */
+ * update spans the gap (online learning inside the step). */
 static void test_no_gap(void)
 {
     static const struct {

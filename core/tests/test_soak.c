@@ -1,5 +1,5 @@
 /*
- * test_soak.c - saturation soak of the two integer learners (issue 7): 10^6
+ * test_soak.c - saturation soak of the two integer learners: 10^6
  * steps of CFQL and of compact QL under each adversarial reward stream
  * (always maximal, always minimal, alternating, and the out-of-design
  * maximum 255 that drives q-values into UINT16_MAX), with IR / input values

@@ -19,7 +19,7 @@ static int failures = 0;
         }                                                                  \
     } while (0)
 
-/* Independent statement of the priority order (DESIGN.md section 2). */
+/* Independent statement of the priority order. */
 static cfql_behaviour_t expected(unsigned avoid, unsigned stop, unsigned seek)
 {
     if (avoid) {

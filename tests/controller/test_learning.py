@@ -1,4 +1,4 @@
-"""Issue 4, "What it must show": online obstacle-avoidance learning beats a random policy.
+"""Online obstacle-avoidance learning beats a random policy.
 
 On the reference arena, over 5 seeds, each learner's accumulated OA reward (QL/FQL scale) over
 the second half of a 1000-iteration avoid run beats a uniformly random action policy (the QL

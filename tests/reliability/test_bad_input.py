@@ -1,4 +1,4 @@
-"""The bad-input catalogue (issue 7): every user-facing input, damaged, through the real CLI.
+"""The bad-input catalogue: every user-facing input, damaged, through the real CLI.
 
 Each case runs ``python -m cfql ...`` in a subprocess and requires: exit status 2; exactly one
 line on stderr, starting ``cfql: error:`` and naming the file and/or field (the case's needles);

@@ -1,4 +1,4 @@
-"""Determinism (issue 7): the same seed gives byte-identical outputs, through the real CLI.
+"""Determinism: the same seed gives byte-identical outputs, through the real CLI.
 
 ``learn`` (learn.json, policy.json), ``navigate`` (run.json, also from a policy file),
 ``reproduce`` (metrics.json with ``--jobs 1`` and ``--jobs 2``, i.e. in-process and in worker

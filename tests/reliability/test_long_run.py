@@ -1,4 +1,4 @@
-"""Long run (issue 7): 10^6 batched navigation steps with stable memory (``bench/long_run.py``)."""
+"""Long run: 10^6 batched navigation steps with stable memory (``bench/long_run.py``)."""
 
 from __future__ import annotations
 

@@ -16,7 +16,7 @@
 #include "cfql/common.h"
 #include "cfql/rewards.h"
 
-/* The behaviours, in increasing priority (DESIGN.md section 2). */
+/* The behaviours, in increasing priority. */
 typedef enum {
     CFQL_BEHAVIOUR_WANDER = 0,
     CFQL_BEHAVIOUR_SEEK = 1,

@@ -11,8 +11,8 @@ up the right one, turning the robot away. With nothing in range both wheels get
 
 Phototaxis (search target) steers toward the brighter light sensor with a gain on the normalised
 left-right difference; when both light readings exceed 300 (the paper's "at the target"
-threshold) the robot stops. The arbitration mirrors the learners' subsumption order (DESIGN.md
-§2): obstacle sensed → avoid; else both light > 300 → stop; else light sensed → seek; else
+threshold) the robot stops. The arbitration mirrors the learners' subsumption order:
+obstacle sensed → avoid; else both light > 300 → stop; else light sensed → seek; else
 wander (the Braitenberg cruise).
 
 Both runs return the same dict shapes as ``cfql.experiments.runs``: ``learn.json`` for the avoid

@@ -66,7 +66,7 @@ def learn_run(
         params: Simulator parameters (default :class:`SimParams`).
 
     Returns:
-        The ``learn.json`` content (DESIGN.md §4) plus ``"policy"``: the learned
+        The ``learn.json`` content plus ``"policy"``: the learned
         :class:`~cfql.policy.Policy` (``None`` for the random baseline).
     """
     if agent not in LEARN_AGENTS:
@@ -137,7 +137,7 @@ def navigate_run(
     ``max_steps`` control steps.
 
     Returns:
-        The ``run.json`` content (DESIGN.md §4): trajectory rows ``[t_s, x_m, y_m, heading_rad,
+        The ``run.json`` content: trajectory rows ``[t_s, x_m, y_m, heading_rad,
         behaviour]`` (the pose the controller saw and the behaviour it chose there), sensor rows
         ``[ir_left, ir_right, light_left, light_right]``, ``path_length_m``, ``turning_rad``.
     """
