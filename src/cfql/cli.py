@@ -14,6 +14,7 @@ import importlib
 import sys
 from collections.abc import Sequence
 
+from cfql._optional import DependencyNotInstalled
 from cfql.errors import InputError
 
 # Sub-command modules, in the order ``cfql --help`` lists them.
@@ -46,7 +47,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         args = build_parser().parse_args(argv)
         return int(args.func(args) or 0)
-    except InputError as exc:
+    except (InputError, DependencyNotInstalled) as exc:
         print(f"cfql: error: {exc}", file=sys.stderr)
         return 2
     except OSError as exc:

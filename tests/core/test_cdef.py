@@ -7,6 +7,7 @@ import importlib.util
 import json
 import os
 import re
+import shutil
 import subprocess
 import sys
 import textwrap
@@ -125,3 +126,37 @@ def test_a_core_built_with_another_threshold_moves_the_python_side(tmp_path: Pat
     ir_80_80 = (80 - 40) // 5 * 16 + (80 - 40) // 5
     assert got["python"][ir_80_80] == -1
     assert rules.reward_avoid([80, 80]) == 1
+
+
+_CPP = """
+#include "cfql/core.h"
+int main() {
+    cfql_robot_cfql_t r;
+    cfql_robot_cfql_params_t p = cfql_robot_cfql_default_params();
+    cfql_sensors_t s = {{0, 0}, {0, 0}};
+    cfql_wheels_t w;
+    if (cfql_robot_cfql_init(&r, &p) != CFQL_OK) return 1;
+    cfql_robot_cfql_step(&r, &s, &w);
+    return cfql_reward_avoid(0, 0) == 1 ? 0 : 2;
+}
+"""
+
+
+def test_the_public_headers_link_from_cplusplus(tmp_path: Path) -> None:
+    cxx = shutil.which(os.environ.get("CXX", "c++"))
+    if cxx is None:
+        pytest.skip("no C++ compiler")
+    cc = os.environ.get("CC", "cc")
+    objs = []
+    for src in sorted((ROOT / "core/src").glob("*.c")):
+        obj = tmp_path / (src.stem + ".o")
+        subprocess.run([cc, "-std=c99", "-c", str(src), "-I", str(ROOT / "core/include"),
+                        "-o", str(obj)], check=True)
+        objs.append(str(obj))
+    (tmp_path / "main.cpp").write_text(_CPP)
+    exe = tmp_path / "main"
+    res = subprocess.run([cxx, "-Wall", "-Wextra", "-Werror", "-I", str(ROOT / "core/include"),
+                          str(tmp_path / "main.cpp"), *objs, "-o", str(exe)],
+                         capture_output=True, text=True, check=False)
+    assert res.returncode == 0, res.stderr  # Undefined references without extern "C".
+    assert subprocess.run([str(exe)], check=False).returncode == 0

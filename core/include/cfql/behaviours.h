@@ -16,6 +16,10 @@
 #include "cfql/common.h"
 #include "cfql/rewards.h"
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 /* The behaviours, in increasing priority. */
 typedef enum {
     CFQL_BEHAVIOUR_WANDER = 0,
@@ -205,5 +209,9 @@ typedef struct {
 /* Fixed priority wiring: AVOID suppresses STOP, SEEK and WANDER; STOP
  * suppresses SEEK and WANDER; SEEK suppresses WANDER. Returns the winner. */
 cfql_behaviour_t cfql_subsumption_arbitrate(const cfql_activation_t *a);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif /* CFQL_BEHAVIOURS_H */

@@ -38,6 +38,10 @@
 
 #include "cfql/common.h"
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 #ifndef CFQL_CFQL_DEGREE_BITS
 /* Membership degrees are integers 0..2^CFQL_CFQL_DEGREE_BITS (1..6). 4 gives
  * steps of 1/16, finer than the IR noise over a 128-unit segment, and keeps
@@ -175,5 +179,9 @@ uint16_t cfql_cfql_rng_next(uint16_t *state);
  * or /): exploration (set = 7) and random tie-breaking. Shared with the
  * compact QL. */
 uint8_t cfql_cfql_rng_pick(uint16_t *state, uint8_t set);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif /* CFQL_CFQL_H */

@@ -11,6 +11,10 @@
 #include <stddef.h>
 #include <stdint.h>
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 /* Small helpers that must be inlined to keep a learning step fast on an
  * 8-bit MCU: at -Os gcc otherwise calls them, and a call with its register
  * saves costs more than the helper's body. Plain static inline elsewhere. */
@@ -96,5 +100,9 @@ static inline uint8_t cfql_rng_action(cfql_rng_t *rng)
         }
     }
 }
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif /* CFQL_COMMON_H */

@@ -13,4 +13,12 @@
 #include "cfql/cfql.h"
 #include "cfql/robot.h"
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+#ifdef __cplusplus
+}
+#endif
+
 #endif /* CFQL_CORE_H */

@@ -18,6 +18,10 @@
 #include "cfql/common.h"
 #include "cfql/cfql.h" /* CFQL_Q_SHIFT */
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 typedef struct {
     uint8_t alpha_shift;  /* Learning rate 2^-alpha_shift, 0..15 (default 2:
                              1/4, as float QL's default). */
@@ -56,5 +60,9 @@ void cfql_cql_learn(cfql_cql_t *s, uint8_t reward, uint16_t in0, uint16_t in1);
 /* The integer eq. (1) on an explicit transition. */
 void cfql_cql_update(cfql_cql_t *s, uint8_t state, uint8_t action, uint8_t reward,
                      uint8_t next_state);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif /* CFQL_CQL_H */

@@ -48,6 +48,10 @@
 
 #include "cfql/common.h"
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 #ifndef CFQL_FQL_SPEED_DEFAULT
 /* v of the default FQL actions, speed units. */
 #define CFQL_FQL_SPEED_DEFAULT 50
@@ -96,5 +100,9 @@ cfql_wheels_t cfql_fql_greedy(const cfql_fql_t *s, uint16_t ir0, uint16_t ir1);
 float cfql_fql_value(const cfql_fql_t *s, uint16_t ir0, uint16_t ir1);
 /* The update on the remembered act(), with reward r observed in x'. */
 void cfql_fql_learn(cfql_fql_t *s, float reward, uint16_t ir0, uint16_t ir1);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif /* CFQL_FQL_H */

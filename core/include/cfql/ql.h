@@ -14,6 +14,10 @@
 
 #include "cfql/common.h"
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 typedef struct {
     float alpha;    /* Learning rate, 0 < alpha <= 1. */
     float gamma;    /* Discount factor, 0 <= gamma < 1. */
@@ -57,5 +61,9 @@ void cfql_ql_learn(cfql_ql_t *s, float reward, uint16_t in0, uint16_t in1);
 /* Eq. (1) on an explicit transition. */
 void cfql_ql_update(cfql_ql_t *s, uint8_t state, uint8_t action, float reward,
                     uint8_t next_state);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif /* CFQL_QL_H */

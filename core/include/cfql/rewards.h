@@ -16,6 +16,10 @@
 
 #include "cfql/common.h"
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 #ifndef CFQL_IR_FAR_THRESHOLD
 /* An IR value <= this is "far" from obstacles (paper Section 4.2). */
 #define CFQL_IR_FAR_THRESHOLD 100u
@@ -37,5 +41,9 @@ int8_t cfql_reward_seek(uint16_t light_left, uint16_t light_right);
 
 /* Compact QL search-target reward: 0, 1 or 4 (= cfql_reward_seek() + 2). */
 uint8_t cfql_reward_seek_compact(uint16_t light_left, uint16_t light_right);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif /* CFQL_REWARDS_H */

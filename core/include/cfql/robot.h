@@ -27,6 +27,10 @@
 #include "cfql/fql.h"
 #include "cfql/cfql.h"
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 /* What drives the robot. */
 typedef enum {
     CFQL_MODE_NAVIGATE = 0, /* Full subsumption controller. */
@@ -237,5 +241,9 @@ void cfql_robot_fql_set_seeds(cfql_robot_fql_params_t *p, uint32_t wander, uint3
                               uint32_t seek);
 void cfql_robot_cfql_set_seeds(cfql_robot_cfql_params_t *p, uint32_t wander, uint32_t avoid,
                                uint32_t seek);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif /* CFQL_ROBOT_H */

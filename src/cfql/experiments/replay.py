@@ -13,9 +13,12 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
-from PIL import Image, ImageDraw
+from cfql._optional import require
 
-from cfql.experiments.planner import Circle, Scene
+require("PIL", "GIF replays")
+from PIL import Image, ImageDraw  # noqa: E402
+
+from cfql.experiments.planner import Circle, Scene  # noqa: E402
 
 _BEHAVIOUR_RGB = {
     "wander": (31, 119, 180),

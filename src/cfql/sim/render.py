@@ -61,9 +61,9 @@ def render_png(arena: Arena, trajectories: Sequence[Any] | None = None,
     Raises:
         InputError: Inconsistent trajectories/behaviours.
     """
-    import matplotlib
+    from cfql._optional import require
 
-    matplotlib.use("Agg")
+    require("matplotlib", "arena and trajectory pictures").use("Agg")
     from matplotlib.collections import LineCollection
     from matplotlib.figure import Figure
     from matplotlib.lines import Line2D

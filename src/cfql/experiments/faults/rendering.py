@@ -8,6 +8,8 @@ from typing import Any
 
 import numpy as np
 
+from cfql._optional import require
+
 
 def faults_markdown(doc: dict[str, Any]) -> str:
     """The ``faults.md`` table of a :func:`run_faults` result."""
@@ -69,9 +71,7 @@ def faults_markdown(doc: dict[str, Any]) -> str:
 def faults_figure(doc: dict[str, Any], path: Path) -> None:
     """Three bar panels per condition: success rate, collisions per navigation run, and the mean
     accumulated OA reward with min-max whiskers over the seeds."""
-    import matplotlib
-
-    matplotlib.use("Agg")
+    require("matplotlib", "the faults figure").use("Agg")
     import matplotlib.pyplot as plt
 
     agents = list(doc["results"])
