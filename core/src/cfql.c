@@ -24,6 +24,7 @@
  * with the lerp (a leaf function) as its only non-trivial callee.
  */
 #include "cfql/cfql.h"
+#include "cfql_fuzzify.h"
 
 /* v shares its state byte with the spin flag (bit 7), so it is <= 127. */
 #if CFQL_SPEED_LIMIT > 127
@@ -31,23 +32,6 @@
 #else
 #define CFQL_CFQL_SPEED_MAX CFQL_SPEED_LIMIT
 #endif
-
-#define CFQL_D CFQL_CFQL_DEGREE_BITS
-#define CFQL_ONE CFQL_CFQL_DEGREE_ONE
-
-/* The active cell of an input pair, normalised so that a degree is never
- * ONE: an input whose upper set has degree ONE is moved to the next
- * segment with degree 0. The cell's rules are then numbered j = 2a + b
- * from its first rule, a (b) = 1 for input 0's (1's) upper set, and rule j
- * fires unless a = 1 with t0 = 0 or b = 1 with t1 = 0: t0 = t1 = 0 is one
- * rule, one of them 0 two rules, none 0 four. */
-typedef struct {
-    uint8_t rule; /* Table 1 index of the cell's first rule, 3 seg0 + seg1. */
-    uint8_t off;  /* Flat q offset of the cell's first rule, 3 rule. */
-    uint8_t t0;   /* Degree of input 0's upper set, 0..ONE - 1. */
-    uint8_t t1;   /* Degree of input 1's upper set, 0..ONE - 1. */
-    uint8_t sh;   /* Slot of has_last (cfql/cfql.h) that holds rule j = 0. */
-} cfql_cell_t;
 
 cfql_cfql_params_t cfql_cfql_default_params(void)
 {
@@ -80,7 +64,7 @@ int cfql_cfql_init(cfql_cfql_t *s, const cfql_cfql_params_t *p)
     for (i = 0; i < (uint8_t)(CFQL_RULES * CFQL_ACTIONS); ++i) {
         q[i] = p->q_init;
     }
-    s->rng = cfql_cfql_rng_seed(p->seed);
+    s->rng = cfql_xorshift16_seed(p->seed);
     s->last_q = 0u;
     s->epsilon = p->epsilon;
     /* spin is 0 when CFQL_CFQL_SPIN is 0 (checked above). */
@@ -92,207 +76,30 @@ int cfql_cfql_init(cfql_cfql_t *s, const cfql_cfql_params_t *p)
     return CFQL_OK;
 }
 
-/* Fig. 7: the segment lengths are powers of two, so the degree is the
- * offset into the segment shifted right by a constant, exact at the chosen
- * resolution and without a division. */
+/* Fuzzification (Fig. 7) is in cfql_fuzzify.h, with its closed forms. */
 uint8_t cfql_cfql_position(uint16_t ir)
 {
-    if (ir < CFQL_CFQL_MF_MEDIUM) {
-        return (uint8_t)(ir >> (CFQL_CFQL_MF_MEDIUM_LOG2 - CFQL_D));
-    }
-    if (ir < CFQL_CFQL_MF_NEAR) {
-        return (uint8_t)(CFQL_ONE +
-                         ((uint16_t)(ir - CFQL_CFQL_MF_MEDIUM) >>
-                          (CFQL_CFQL_MF_NEAR_SPAN_LOG2 - CFQL_D)));
-    }
-    return (uint8_t)(CFQL_ONE + CFQL_ONE);
+    return cfql_fuzzify_position(ir);
 }
 
 void cfql_cfql_membership(uint16_t ir, uint8_t mu[3])
 {
-    uint8_t t = cfql_cfql_position(ir);
-    uint8_t seg = 0u;
-    if (t > CFQL_ONE) {
-        seg = 1u;
-        t = (uint8_t)(t - CFQL_ONE);
-    }
-    mu[0] = 0u;
-    mu[1] = 0u;
-    mu[2] = 0u;
-    /* Strong partition: the two active degrees sum to ONE. */
-    mu[seg] = (uint8_t)(CFQL_ONE - t);
-    mu[seg + 1u] = t;
+    cfql_fuzzify_membership(ir, mu);
 }
 
-/* The normalised cell of two positions. has_last numbers the rules from
- * the cell whose lower sets are far/medium (seg = pos > ONE, the contract
- * in cfql/cfql.h); a normalised input sits one set higher, so its rules
- * are 2 (input 0) or 1 (input 1) slots further. The one function every
- * operation starts with, a leaf on the MCU (no register saves). */
-CFQL_INLINE void cfql_cell(cfql_cell_t *c, uint8_t pos0, uint8_t pos1)
-{
-    uint8_t rule = 0u;
-    uint8_t sh = 0u;
-    uint8_t t0 = (uint8_t)(pos0 & (CFQL_ONE - 1u));
-    uint8_t t1 = (uint8_t)(pos1 & (CFQL_ONE - 1u));
-    /* Table 1's 3 seg0 + seg1 (seg = pos >> D is 0..2) by additions: a
-     * product would be a multiplication on the MCU. */
-    if (pos0 >= CFQL_ONE) {
-        rule = (pos0 >= (uint8_t)(CFQL_ONE + CFQL_ONE)) ? 6u : 3u;
-        if (t0 == 0u) {
-            sh = 2u;
-        }
-    }
-    if (pos1 >= CFQL_ONE) {
-        rule = (uint8_t)(rule + ((pos1 >= (uint8_t)(CFQL_ONE + CFQL_ONE)) ? 2u : 1u));
-        if (t1 == 0u) {
-            sh = (uint8_t)(sh + 1u);
-        }
-    }
-    c->rule = rule;
-    c->off = (uint8_t)(rule + rule + rule);
-    c->t0 = t0;
-    c->t1 = t1;
-    c->sh = sh;
-}
-
-/* One step of the shift-add below for a bit of t (bit != 0 when set):
- * floor((acc + bit d) / 2) = acc/2 + bit (d/2 + (acc and d both odd)). */
-CFQL_INLINE uint16_t cfql_scale_bit(uint16_t acc, uint16_t half, uint8_t odd, uint8_t bit)
-{
-    uint8_t carry = (uint8_t)((uint8_t)acc & odd);
-    acc = (uint16_t)(acc >> 1);
-    if (bit != 0u) {
-        acc = (uint16_t)(acc + half + carry);
-    }
-    return acc;
-}
-
-/* a + (b - a) t / ONE without a sign, for t in 0..ONE - 1: the lerp
- * between two rules. t = 0 (an input on a flat part of its sets, the
- * common case) costs no shift-add. The product floor(|b - a| t / ONE) is a
- * shift-add over the D bits of t, least significant first: acc =
- * floor((acc + bit d) / 2) at each step, which nests to the exact floor
- * without a 17-bit intermediate. One leaf function for every lerp of the
- * learner: on the MCU it needs no register saves, and one copy of the loop
- * keeps the flash small. */
+/* a + (b - a) t / ONE without a sign (cfql_lerp_u16()): the lerp between
+ * two rules. One leaf function for every lerp of the learner: on the MCU it
+ * needs no register saves, and one copy of the shift-add keeps the flash
+ * small. */
 static uint16_t cfql_lerp(uint16_t a, uint16_t b, uint8_t t)
 {
-    uint16_t d;
-    uint16_t acc = 0u;
-    uint16_t half;
-    uint8_t odd;
-    uint8_t up = (uint8_t)(b >= a);
-    if (t == 0u) {
-        return a;
-    }
-    d = up ? (uint16_t)(b - a) : (uint16_t)(a - b);
-    half = (uint16_t)(d >> 1);
-    odd = (uint8_t)(d & 1u);
-    /* Unrolled (the count is the constant D, and avr-gcc 5 has no unroll
-     * pragma): a loop counter and a run-time shift of t would cost as
-     * much as the shift-add itself. */
-    acc = cfql_scale_bit(acc, half, odd, (uint8_t)(t & 1u));
-#if CFQL_D > 1
-    acc = cfql_scale_bit(acc, half, odd, (uint8_t)(t & 2u));
-#endif
-#if CFQL_D > 2
-    acc = cfql_scale_bit(acc, half, odd, (uint8_t)(t & 4u));
-#endif
-#if CFQL_D > 3
-    acc = cfql_scale_bit(acc, half, odd, (uint8_t)(t & 8u));
-#endif
-#if CFQL_D > 4
-    acc = cfql_scale_bit(acc, half, odd, (uint8_t)(t & 16u));
-#endif
-#if CFQL_D > 5
-    acc = cfql_scale_bit(acc, half, odd, (uint8_t)(t & 32u));
-#endif
-    return up ? (uint16_t)(a + acc) : (uint16_t)(a - acc);
+    return cfql_lerp_u16(a, b, t, CFQL_D);
 }
 
-/* floor(x t / ONE) for an 8-bit x <= 127 and t in 0..ONE - 1: the
- * wheels' shares of v. Here acc + x never exceeds 8 bits, so each step of
- * the shift-add is simply acc = (acc + bit x) / 2, half the work of
- * cfql_lerp()'s 16-bit step, with the same (exact floor) result. */
+/* floor(x t / ONE) for x <= 127 (cfql_scale_u8()): the wheels' shares of v. */
 static uint8_t cfql_scale8(uint8_t x, uint8_t t)
 {
-    uint8_t acc = 0u;
-    if (t == 0u) {
-        return 0u;
-    }
-    acc = (uint8_t)((uint8_t)(((t & 1u) != 0u) ? x : 0u) >> 1);
-#if CFQL_D > 1
-    acc = (uint8_t)((uint8_t)(acc + (((t & 2u) != 0u) ? x : 0u)) >> 1);
-#endif
-#if CFQL_D > 2
-    acc = (uint8_t)((uint8_t)(acc + (((t & 4u) != 0u) ? x : 0u)) >> 1);
-#endif
-#if CFQL_D > 3
-    acc = (uint8_t)((uint8_t)(acc + (((t & 8u) != 0u) ? x : 0u)) >> 1);
-#endif
-#if CFQL_D > 4
-    acc = (uint8_t)((uint8_t)(acc + (((t & 16u) != 0u) ? x : 0u)) >> 1);
-#endif
-#if CFQL_D > 5
-    acc = (uint8_t)((uint8_t)(acc + (((t & 32u) != 0u) ? x : 0u)) >> 1);
-#endif
-    return acc;
-}
-
-/* One pass over a row: its first maximal action, and in *ties the set of
- * actions (bit k for action k) that reach the maximum. */
-CFQL_INLINE uint8_t cfql_best(const uint16_t *row, uint8_t *ties)
-{
-    uint8_t k = 0u;
-    uint8_t set = 1u;
-    if (row[1] > row[0]) {
-        k = 1u;
-        set = 2u;
-    } else if (row[1] == row[0]) {
-        set = 3u;
-    }
-    if (row[2] > row[k]) {
-        k = 2u;
-        set = 4u;
-    } else if (row[2] == row[k]) {
-        set = (uint8_t)(set | 4u);
-    }
-    *ties = set;
-    return k;
-}
-
-uint16_t cfql_cfql_rng_seed(uint32_t seed)
-{
-    uint16_t x = (uint16_t)(seed ^ (seed >> 16));
-    /* Zero is the one fixed point of xorshift. */
-    return (x == 0u) ? (uint16_t)0xACE1u : x;
-}
-
-uint16_t cfql_cfql_rng_next(uint16_t *state)
-{
-    /* 16-bit xorshift with the full-period triple (7, 9, 8): on an 8-bit
-     * MCU the 9 and 8 are byte moves plus one bit shift. */
-    uint16_t x = *state;
-    x ^= (uint16_t)(x << 7);
-    x ^= (uint16_t)(x >> 9);
-    x ^= (uint16_t)(x << 8);
-    *state = x;
-    return x;
-}
-
-uint8_t cfql_cfql_rng_pick(uint16_t *state, uint8_t set)
-{
-    /* Rejection sampling on the low two bits of fresh draws: every value
-     * 0..3 is equally likely, so the accepted ones are uniform over set.
-     * (Not the top bits: gcc extracts those on the ATmega328P with a
-     * mul-by-4 trick, which the integer-only check rightly rejects.) */
-    for (;;) {
-        uint8_t k = (uint8_t)(cfql_cfql_rng_next(state) & 3u);
-        if (((uint8_t)(set >> k) & 1u) != 0u) {
-            return k;
-        }
-    }
+    return cfql_scale_u8(x, t, CFQL_D);
 }
 
 /* The wheel pair of the blended non-negative action (Fig. 9), or with spin
@@ -331,9 +138,9 @@ CFQL_INLINE uint8_t cfql_choose(cfql_cfql_t *s, const uint16_t *row, const uint8
     if (choice != NULL) {
         return (*choice < 3u) ? *choice : 0u;
     }
-    k = cfql_best(row, &ties);
+    k = cfql_row_max_u16(row, &ties);
     if (explore) {
-        *r = (*spare == 0u) ? cfql_cfql_rng_next(&s->rng) : (uint16_t)(*r >> 8);
+        *r = (*spare == 0u) ? cfql_xorshift16_next(&s->rng) : (uint16_t)(*r >> 8);
         *spare = (uint8_t)(*spare ^ 1u);
 #if !CFQL_CFQL_RANDOM_TIES
         ties = 1u;
@@ -343,7 +150,7 @@ CFQL_INLINE uint8_t cfql_choose(cfql_cfql_t *s, const uint16_t *row, const uint8
         }
         /* More than one candidate: draw among them. */
         if ((ties & (uint8_t)(ties - 1u)) != 0u) {
-            k = cfql_cfql_rng_pick(&s->rng, ties);
+            k = cfql_xorshift16_pick(&s->rng, ties);
         }
     }
     return k;
@@ -387,7 +194,7 @@ CFQL_INLINE cfql_wheels_t cfql_act_body(cfql_cfql_t *s, uint8_t pos0, uint8_t po
         s->last_pos[0] = pos0;
         s->last_pos[1] = pos1;
     }
-    cfql_cell(&c, pos0, pos1);
+    cfql_fuzzify_cell(&c, pos0, pos1);
     row = &s->q[0][0] + c.off;
     /* choice walks the cell's rules in step with row. */
     if (choice != NULL) {
@@ -503,7 +310,7 @@ static cfql_wheels_t cfql_act_one(cfql_cfql_t *s, uint8_t pos0, uint8_t pos1)
     uint8_t packed;
     s->last_pos[0] = pos0;
     s->last_pos[1] = pos1;
-    cfql_cell(&c, pos0, pos1);
+    cfql_fuzzify_cell(&c, pos0, pos1);
     row = &s->q[0][0] + c.off;
     k = cfql_choose(s, row, NULL, (uint8_t)(s->epsilon != 0u), &r, &spare);
     s->last_q = row[k];
@@ -554,12 +361,12 @@ static uint16_t cfql_value_at(const cfql_cfql_t *s, uint8_t pos0, uint8_t pos1)
     uint16_t side0 = 0u;
     uint8_t ties;
     uint8_t a = 0u;
-    cfql_cell(&c, pos0, pos1);
+    cfql_fuzzify_cell(&c, pos0, pos1);
     row = &s->q[0][0] + c.off;
     for (;;) {
-        uint16_t v = row[cfql_best(row, &ties)];
+        uint16_t v = row[cfql_row_max_u16(row, &ties)];
         if (c.t1 != 0u) {
-            v = cfql_lerp(v, row[3u + cfql_best(row + 3, &ties)], c.t1);
+            v = cfql_lerp(v, row[3u + cfql_row_max_u16(row + 3, &ties)], c.t1);
         }
         if (a != 0u) {
             return cfql_lerp(side0, v, c.t0);
@@ -586,21 +393,7 @@ uint16_t cfql_cfql_last_q(const cfql_cfql_t *s)
 /* Saturating q += d (increase) or q -= d: never wraps. */
 static void cfql_saturate(uint16_t *q, uint16_t d, uint8_t increase)
 {
-    if (increase) {
-        uint16_t room = (uint16_t)(UINT16_MAX - *q);
-        *q = (d > room) ? (uint16_t)UINT16_MAX : (uint16_t)(*q + d);
-    } else {
-        *q = (*q < d) ? (uint16_t)0u : (uint16_t)(*q - d);
-    }
-}
-
-/* x >> n for a run-time n, as a loop of one-bit shifts. */
-static uint16_t cfql_shr(uint16_t x, uint8_t n)
-{
-    for (; n != 0u; --n) {
-        x = (uint16_t)(x >> 1);
-    }
-    return x;
+    *q = increase ? cfql_sat_add_u16(*q, d) : cfql_sat_sub_u16(*q, d);
 }
 
 /* learn() at the positions of x'. */
@@ -623,7 +416,7 @@ static void cfql_learn_at(cfql_cfql_t *s, uint8_t reward, uint8_t pos0, uint8_t 
     }
     /* gamma V(x') with gamma = 1 - 2^-gamma_shift is V - (V >> g). */
     target = cfql_value_at(s, pos0, pos1);
-    target = (uint16_t)(target - cfql_shr(target, (uint8_t)(s->shifts >> 4)));
+    target = (uint16_t)(target - cfql_shr_u16(target, (uint8_t)(s->shifts >> 4)));
     /* + r in fixed point; the target saturates at UINT16_MAX like every
      * q-value, so all of the update is 16-bit (rewards of the contract are
      * 0..2; larger ones only saturate sooner). */
@@ -638,12 +431,12 @@ static void cfql_learn_at(cfql_cfql_t *s, uint8_t reward, uint8_t pos0, uint8_t 
     /* The TD error e = target - Q(x, A) as (magnitude, sign), then beta. */
     increase = (uint8_t)(target >= s->last_q);
     magnitude = increase ? (uint16_t)(target - s->last_q) : (uint16_t)(s->last_q - target);
-    magnitude = cfql_shr(magnitude, (uint8_t)(s->shifts & 15u));
+    magnitude = cfql_shr_u16(magnitude, (uint8_t)(s->shifts & 15u));
     /* q[i][k_i] += beta e phi_i(x) over the cell of the remembered x: beta
      * |e| split into the shares beta |e| phi_i side by side as in
      * cfql_act_at() (they sum to beta |e| exactly). A share of 0 changes
      * nothing and is skipped. */
-    cfql_cell(&c, s->last_pos[0], s->last_pos[1]);
+    cfql_fuzzify_cell(&c, s->last_pos[0], s->last_pos[1]);
     /* has_last slots -> codes from the cell's rule j = 0. */
     for (a = c.sh; a != 0u; --a) {
         packed = (uint8_t)(packed >> 2);

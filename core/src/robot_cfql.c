@@ -34,52 +34,17 @@ void cfql_seek_prior_cql(cfql_cql_t *q, uint16_t bonus)
     }
 }
 
-/* A uniform action 0..2 from the 16-bit generator: its top two bits, the
- * value 3 rejected. Masks, not a shift by 14: avr-gcc implements that
- * shift with a mul instruction on the ATmega328P. */
-static uint8_t seek_random_action(uint16_t *rng)
-{
-    for (;;) {
-        uint16_t v = (uint16_t)(cfql_cfql_rng_next(rng) & 0xC000u);
-        if (v == 0x0000u) {
-            return 0u;
-        }
-        if (v == 0x4000u) {
-            return 1u;
-        }
-        if (v == 0x8000u) {
-            return 2u;
-        }
-    }
-}
-
 uint8_t cfql_seek_choose_cql(cfql_cql_t *q, uint16_t *rng, uint8_t epsilon,
                              uint8_t learning, const uint16_t in[2], uint16_t bias)
 {
     uint8_t state = cfql_cql_state(q, in[0], in[1]);
-    const uint16_t *row = &q->q[0][0];
+    /* The state's row by a byte offset built from additions (cfql/fixed.h):
+     * a variable row index becomes a multiplication in gcc's output. */
+    const uint16_t *row = cfql_row_u16(&q->q[0][0], state);
     uint8_t fav = (uint8_t)((in[1] <= 2u) ? (2u - in[1]) : 1u);
     uint8_t a = 0u;
-    /* The state's row by conditional additions of 6, 12, 24 and 48 bytes
-     * for the bits of state, in a byte offset as cql.c does: a variable row
-     * index, or element offsets the compiler scales, becomes a
-     * multiplication in gcc's output. */
-    uint8_t off = 0u;
-    if ((state & 1u) != 0u) {
-        off = (uint8_t)(off + 6u);
-    }
-    if ((state & 2u) != 0u) {
-        off = (uint8_t)(off + 12u);
-    }
-    if ((state & 4u) != 0u) {
-        off = (uint8_t)(off + 24u);
-    }
-    if ((state & 8u) != 0u) {
-        off = (uint8_t)(off + 48u);
-    }
-    row = (const uint16_t *)(const void *)((const uint8_t *)row + off);
-    if (learning && (uint8_t)cfql_cfql_rng_next(rng) < epsilon) {
-        a = seek_random_action(rng);
+    if (learning && (uint8_t)cfql_xorshift16_next(rng) < epsilon) {
+        a = cfql_xorshift16_pick3_high(rng);
     } else {
         /* The first maximum of q + bias (the bias on the favoured action
          * only) in 16 bits: a favoured sum that carries out of 16 bits
@@ -168,7 +133,7 @@ int cfql_robot_cfql_init(cfql_robot_cfql_t *r, const cfql_robot_cfql_params_t *p
     /* A flat table (0, the image of never reaching the light); the prior
      * acts in the choice (cfql_seek_choose_cql()). */
     cfql_seek_prior_cql(&r->seek, 0u);
-    r->seek_rng = cfql_cfql_rng_seed(r->p.seek.seed ^ 0x5EEDu);
+    r->seek_rng = cfql_xorshift16_seed(r->p.seek.seed ^ 0x5EEDu);
     r->steps = 0u;
     r->last_behaviour = (uint8_t)CFQL_BEHAVIOUR_WANDER;
     r->last_learned = 0u;

@@ -523,16 +523,16 @@ static void test_rng16(void)
     long period = 0;
     /* xorshift16 (7, 9, 8) has the full period 2^16 - 1 and never hits 0. */
     do {
-        cfql_cfql_rng_next(&x);
+        cfql_xorshift16_next(&x);
         ++period;
         if (x == 0u) {
             break;
         }
     } while (x != 1u && period < 70000);
     CHECK_EQ_INT(period, 65535);
-    CHECK(cfql_cfql_rng_seed(0u) != 0u);
-    CHECK(cfql_cfql_rng_seed(0x00010001u) != 0u);
-    CHECK_EQ_INT(cfql_cfql_rng_seed(0x12345678u), 0x1234u ^ 0x5678u);
+    CHECK(cfql_xorshift16_seed(0u) != 0u);
+    CHECK(cfql_xorshift16_seed(0x00010001u) != 0u);
+    CHECK_EQ_INT(cfql_xorshift16_seed(0x12345678u), 0x1234u ^ 0x5678u);
 }
 
 int main(void)

@@ -24,7 +24,7 @@
  * - The TD error is kept as (magnitude, sign); the update splits
  *   |e| >> alpha_shift into the 4 products |e| phi_i with the same
  *   shift-add, and every q-value saturates at 0 and UINT16_MAX.
- * - Exploration: a 16-bit xorshift (shifts 7, 9, 8; period 65535), two
+ * - Exploration: a 16-bit xorshift (cfql/fixed.h), two
  *   bytes per draw; byte j below epsilon makes rule j of the cell explore
  *   (a rule with phi_j = 0 may too: its choice has no weight). It
  *   is cheaper on an 8-bit MCU than xorshift32 and saves 2 bytes of state,
@@ -37,6 +37,7 @@
 #define CFQL_CFQL_H
 
 #include "cfql/common.h"
+#include "cfql/fixed.h"
 
 #ifdef __cplusplus
 extern "C" {
@@ -61,13 +62,6 @@ extern "C" {
 #define CFQL_CFQL_MF_NEAR_SPAN_LOG2 8
 #endif
 
-#ifndef CFQL_Q_SHIFT
-/* Fixed point of the compact learners' q-values: reward 1 = 2^CFQL_Q_SHIFT.
- * With the default 10 and gamma = 7/8, the largest return (4 / (1 - gamma)
- * for compact QL) is 32768, half of the uint16 range. Range 0..12. */
-#define CFQL_Q_SHIFT 10
-#endif
-
 #ifndef CFQL_CFQL_SPIN
 /* 1: the run-time "spin" parameter is available (see cfql_cfql_params_t);
  * 0: compiled out (about 80 bytes less flash) and init() rejects spin = 1. */
@@ -76,7 +70,7 @@ extern "C" {
 
 #ifndef CFQL_CFQL_RANDOM_TIES
 /* 1: with epsilon > 0, act() draws a greedy choice uniformly among tied
- * maximal q-values (cfql_cfql_rng_pick()); 0: the lowest index wins ties,
+ * maximal q-values (cfql_xorshift16_pick()); 0: the lowest index wins ties,
  * as in greedy(). Default 0: measured in tests/core/agreement.py (20 seeds
  * online, spin = 1), random ties cut CFQL's accumulated reward from 2884 to
  * 2315 (FQL: 2870), see docs/algorithms.md. */
@@ -90,9 +84,6 @@ extern "C" {
     (CFQL_CFQL_MF_NEAR_SPAN_LOG2 < CFQL_CFQL_DEGREE_BITS) || \
     (CFQL_CFQL_MF_MEDIUM_LOG2 > 14) || (CFQL_CFQL_MF_NEAR_SPAN_LOG2 > 14)
 #error "CFQL_CFQL_MF_*_LOG2 must be in CFQL_CFQL_DEGREE_BITS..14"
-#endif
-#if (CFQL_Q_SHIFT < 0) || (CFQL_Q_SHIFT > 12)
-#error "CFQL_Q_SHIFT must be in 0..12"
 #endif
 
 /* Full membership degree (1.0). */
@@ -158,7 +149,8 @@ void cfql_cfql_learn(cfql_cfql_t *s, uint8_t reward, uint16_t ir0, uint16_t ir1)
  * of the next action). The robot's step when its learner acts every step. */
 cfql_wheels_t cfql_cfql_step(cfql_cfql_t *s, uint8_t reward, uint16_t ir0, uint16_t ir1);
 
-/* Quantised position of one IR value on the membership axis, 0..2 *
+/* Fuzzification (its closed forms are in core/src/cfql_fuzzify.h).
+ * Quantised position of one IR value on the membership axis, 0..2 *
  * CFQL_CFQL_DEGREE_ONE: p <= DEGREE_ONE lies between far and medium with
  * degree(medium) = p; above it lies between medium and near with
  * degree(near) = p - DEGREE_ONE. */
@@ -170,15 +162,6 @@ void cfql_cfql_membership(uint16_t ir, uint8_t mu[3]);
 uint16_t cfql_cfql_value(const cfql_cfql_t *s, uint16_t ir0, uint16_t ir1);
 /* Q(x, A) of the remembered act() (0 if nothing is remembered). */
 uint16_t cfql_cfql_last_q(const cfql_cfql_t *s);
-/* The exploration PRNG: seeding (a 32-bit seed folded to a non-zero 16-bit
- * state) and one xorshift16 step, exposed for tests and oracles. */
-uint16_t cfql_cfql_rng_seed(uint32_t seed);
-uint16_t cfql_cfql_rng_next(uint16_t *state);
-/* A uniform draw from the non-empty set of actions set (bit k for action
- * k, k in 0..2) by rejection on the low two bits of xorshift16 draws (no %
- * or /): exploration (set = 7) and random tie-breaking. Shared with the
- * compact QL. */
-uint8_t cfql_cfql_rng_pick(uint16_t *state, uint8_t set);
 
 #ifdef __cplusplus
 }

@@ -6,7 +6,7 @@
  * search-target behaviour so that robot contains no float code.
  *
  * Discretisation as cfql/ql.h. q-values are fixed point (reward 1 =
- * 2^CFQL_Q_SHIFT, see cfql/cfql.h) and start at q_init; with rewards
+ * 2^CFQL_Q_SHIFT, cfql/fixed.h) and start at q_init; with rewards
  * shifted by +2 (0/1/4), q_init = 2 * 2^CFQL_Q_SHIFT / (1 - gamma) makes this
  * learner the affine image of float QL started at 0. The update is eq. (1)
  * with the TD error as (magnitude, sign): q += sign * (|e| >> alpha_shift),
@@ -16,7 +16,7 @@
 #define CFQL_CQL_H
 
 #include "cfql/common.h"
-#include "cfql/cfql.h" /* CFQL_Q_SHIFT */
+#include "cfql/fixed.h"
 
 #ifdef __cplusplus
 extern "C" {
@@ -35,7 +35,7 @@ typedef struct {
 
 typedef struct {
     uint16_t rng;                          /* Exploration PRNG: xorshift16 of
-                                              cfql/cfql.h, never 0. */
+                                              cfql/fixed.h, never 0. */
     uint16_t q[CFQL_STATES][CFQL_ACTIONS]; /* Fixed-point q-values. */
     uint16_t low;
     uint16_t high;
@@ -52,7 +52,7 @@ uint8_t cfql_cql_state(const cfql_cql_t *s, uint16_t in0, uint16_t in1);
 uint8_t cfql_cql_greedy(const cfql_cql_t *s, uint8_t state);
 /* Epsilon-greedy action of the state of (in0, in1); remembers (s, a).
  * With epsilon > 0, ties between maximal q-values are broken uniformly at
- * random (cfql_cfql_rng_pick()); with epsilon = 0 it equals greedy(), whose
+ * random (cfql_xorshift16_pick()); with epsilon = 0 it equals greedy(), whose
  * ties go to the lowest index. */
 uint8_t cfql_cql_act(cfql_cql_t *s, uint16_t in0, uint16_t in1);
 /* Integer eq. (1) on the remembered (s, a); reward is non-negative. */

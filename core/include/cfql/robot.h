@@ -215,7 +215,7 @@ typedef struct {
     cfql_cql_t seek;
     cfql_escape_t escape;
     uint16_t seek_rng;         /* Exploration of the search target's policy
-                                  (xorshift16, cfql_cfql_rng_next()). */
+                                  (cfql_xorshift16_next()). */
     uint32_t steps;
     uint8_t last_behaviour;
     uint8_t last_learned;

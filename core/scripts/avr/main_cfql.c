@@ -14,7 +14,7 @@ int main(void)
     cfql_cfql_params_t p = cfql_cfql_default_params();
     uint8_t mu[3];
     uint8_t choice[CFQL_RULES] = {0, 1, 2, 0, 1, 2, 0, 1, 2};
-    uint16_t rng = cfql_cfql_rng_seed(avr_in[2]);
+    uint16_t rng = cfql_xorshift16_seed(avr_in[2]);
     p.seed = avr_in[3];
     if (cfql_cfql_init(&learner, &p) != CFQL_OK) {
         return 1;
@@ -32,6 +32,6 @@ int main(void)
         cfql_cfql_membership(ir0, mu);
         avr_out[2] = (int16_t)(w.left + mu[0] + mu[1] + mu[2] + cfql_cfql_position(ir1));
         avr_out[3] = (int16_t)(cfql_cfql_value(&learner, ir0, ir1) + cfql_cfql_last_q(&learner) +
-                               cfql_cfql_rng_next(&rng));
+                               cfql_xorshift16_next(&rng));
     }
 }
