@@ -69,16 +69,19 @@ static uint8_t expected_behaviour(uint8_t mode, const cfql_sensors_t *s, uint16_
     return CFQL_BEHAVIOUR_WANDER;
 }
 
-/* The behaviour the wiring selects, composed with the stuck watch
- * (robot.h, cfql_robot_unstick()), which is run on a copy of the robot's
- * wander state from before the step: while its unstick pivot runs it
- * suppresses every driving behaviour in navigation and seek modes, never stop.
- * The watch's own rules are unit-tested in core/tests. */
+/* The behaviour the wiring selects, composed with the stuck watch, which
+ * is run on a copy of the robot's wander state from before the step: while
+ * its unstick pivot runs it suppresses every driving behaviour in
+ * navigation and seek modes, never stop, and it is idle in avoid mode
+ * (cfql_subsumption_step() in robot.h). The watch's own rules are
+ * unit-tested in core/tests. */
 static uint8_t wired_behaviour(uint8_t mode, const cfql_sensors_t *s, uint16_t avoid_level,
                                const cfql_seek_params_t *seek, cfql_wander_t watch)
 {
-    cfql_behaviour_t b = (cfql_behaviour_t)expected_behaviour(mode, s, avoid_level, seek);
-    return (uint8_t)cfql_robot_unstick(&watch, mode, s, b);
+    uint8_t b = expected_behaviour(mode, s, avoid_level, seek);
+    uint8_t drives = (uint8_t)(mode != CFQL_MODE_AVOID && b != CFQL_BEHAVIOUR_STOP);
+    cfql_wander_watch(&watch, s, drives);
+    return (drives && watch.unstick != 0u) ? (uint8_t)CFQL_BEHAVIOUR_WANDER : b;
 }
 
 static void check_common(uint8_t b, uint8_t want, cfql_wheels_t w, const cfql_sensors_t *s,

@@ -160,99 +160,56 @@ static cfql_wheels_t seek_wheels(const int16_t actions[CFQL_ACTIONS][2], uint8_t
     return w;
 }
 
+/* ---- The shared step's hooks (robot_step.h) ---------------------------- */
+
+/* The corrected non-negative designs (rewards.h) the learners use, and
+ * the paper scale for reports. */
+static void robot_rewards(cfql_robot_cfql_t *r, const cfql_sensors_t *s)
+{
+    r->last_reward_avoid = (int8_t)cfql_reward_avoid_compact(s->ir[0], s->ir[1]);
+    r->last_reward_avoid_paper = (int8_t)(r->last_reward_avoid - 1);
+    r->last_reward_seek = (int8_t)cfql_reward_seek_compact(s->light[0], s->light[1]);
+    r->last_reward_seek_paper = cfql_reward_seek(s->light[0], s->light[1]);
+}
+
+static void robot_learn_avoid(cfql_robot_cfql_t *r, const cfql_sensors_t *s)
+{
+    cfql_cfql_learn(&r->avoid, (uint8_t)r->last_reward_avoid, s->ir[0], s->ir[1]);
+}
+
+static void robot_learn_seek(cfql_robot_cfql_t *r, const uint16_t seek_in[2])
+{
+    cfql_cql_learn(&r->seek, (uint8_t)r->last_reward_seek, seek_in[0], seek_in[1]);
+}
+
+static void robot_act_avoid(cfql_robot_cfql_t *r, const cfql_sensors_t *s, cfql_wheels_t *out)
+{
+    *out = r->p.learning ? cfql_cfql_act(&r->avoid, s->ir[0], s->ir[1])
+                         : cfql_cfql_greedy(&r->avoid, s->ir[0], s->ir[1]);
+}
+
+static void robot_act_seek(cfql_robot_cfql_t *r, const uint16_t seek_in[2], cfql_wheels_t *out)
+{
+    uint8_t a = cfql_seek_choose_cql(&r->seek, &r->seek_rng, r->p.seek.epsilon, r->p.learning,
+                                     seek_in, r->p.seek_prior);
+    *out = seek_wheels(r->p.seek_actions, a);
+}
+
+#define CFQL_ROBOT_T cfql_robot_cfql_t
+#define CFQL_ROBOT_STEP cfql_robot_cfql_step
+#include "robot_step.h"
+
 uint8_t cfql_robot_cfql_step(cfql_robot_cfql_t *r, const cfql_sensors_t *s,
                              cfql_wheels_t *out)
 {
-    uint16_t seek_in[2];
-    uint8_t a, ra, rs;
-    cfql_behaviour_t b;
-    if (r == NULL || s == NULL || out == NULL) {
-        return 0xFFu;
-    }
-    /* (1) Rewards of the previous action, observed in x_t: the corrected
-     * non-negative designs (rewards.h), and the paper scale for reports. */
-    ra = cfql_reward_avoid_compact(s->ir[0], s->ir[1]);
-    rs = cfql_reward_seek_compact(s->light[0], s->light[1]);
-    r->last_reward_avoid = (int8_t)ra;
-    r->last_reward_avoid_paper = (int8_t)(r->last_reward_avoid - 1);
-    r->last_reward_seek = (int8_t)rs;
-    r->last_reward_seek_paper = cfql_reward_seek(s->light[0], s->light[1]);
-    r->last_learned = 0u;
-    cfql_seek_encode(s, &r->p.seek_enc, seek_in);
-    if (r->avoid.has_last) {
-        cfql_cfql_learn(&r->avoid, ra, s->ir[0], s->ir[1]);
-        r->avoid.has_last = 0u;
-        r->last_learned |= CFQL_LEARNED_AVOID;
-    }
-    if (r->seek.has_last) {
-        cfql_cql_learn(&r->seek, rs, seek_in[0], seek_in[1]);
-        r->seek.has_last = 0u;
-        r->last_learned |= CFQL_LEARNED_SEEK;
-    }
-    /* (2) Arbitration. */
-    b = cfql_robot_select(r->p.mode, s, r->p.avoid_level, &r->p.seek_enc);
-    b = cfql_robot_unstick(&r->wander, r->p.mode, s, b);
-    /* (3) The winner acts on x_t. */
-    switch (b) {
-    case CFQL_BEHAVIOUR_AVOID:
-        /* A pinned robot pivots out first; the learner acts otherwise. */
-        if (cfql_escape_step(&r->escape, &r->p.escape, s, out)) {
-            break;
-        }
-        *out = r->p.learning ? cfql_cfql_act(&r->avoid, s->ir[0], s->ir[1])
-                             : cfql_cfql_greedy(&r->avoid, s->ir[0], s->ir[1]);
-        break;
-    case CFQL_BEHAVIOUR_SEEK:
-        a = cfql_seek_choose_cql(&r->seek, &r->seek_rng, r->p.seek.epsilon, r->p.learning,
-                                 seek_in, r->p.seek_prior);
-        *out = seek_wheels(r->p.seek_actions, a);
-        break;
-    case CFQL_BEHAVIOUR_STOP:
-        *out = cfql_stop_output();
-        break;
-    default:
-        *out = cfql_wander_step(&r->wander);
-        break;
-    }
-    if (b != CFQL_BEHAVIOUR_AVOID) {
-        cfql_escape_reset(&r->escape);
-    }
-    r->steps++;
-    r->last_behaviour = (uint8_t)b;
-    return (uint8_t)b;
+    return robot_step(r, s, out);
 }
 
 void cfql_robot_cfql_step_batch(cfql_robot_cfql_t *robots, size_t n,
                                 const uint16_t *sensors, int16_t *wheels,
                                 uint8_t *behaviours, int8_t *rewards_paper)
 {
-    cfql_sensors_t s;
-    cfql_wheels_t w;
-    cfql_robot_cfql_t *r = robots;
-    /* Pointer walks and a count-down instead of robots[i] and i < n:
-     * indexing an array of structs, or forming its end pointer, multiplies
-     * by sizeof on targets without a multiplier. */
-    for (; n > 0u; n--) {
-        uint8_t b;
-        s.ir[0] = sensors[0];
-        s.ir[1] = sensors[1];
-        s.light[0] = sensors[2];
-        s.light[1] = sensors[3];
-        b = cfql_robot_cfql_step(r, &s, &w);
-        wheels[0] = w.left;
-        wheels[1] = w.right;
-        if (behaviours != NULL) {
-            *behaviours++ = b;
-        }
-        if (rewards_paper != NULL) {
-            *rewards_paper++ = (r->p.mode == (uint8_t)CFQL_MODE_SEEK)
-                                   ? r->last_reward_seek_paper
-                                   : r->last_reward_avoid_paper;
-        }
-        sensors += 4;
-        wheels += 2;
-        r++;
-    }
+    robot_step_batch(robots, n, sensors, wheels, behaviours, rewards_paper);
 }
 
 void cfql_robot_cfql_set_seeds(cfql_robot_cfql_params_t *p, uint32_t wander, uint32_t avoid,

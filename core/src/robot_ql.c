@@ -153,96 +153,56 @@ static uint8_t ql_choose(cfql_ql_t *q, uint8_t learning, uint16_t in0, uint16_t 
     return cfql_ql_greedy(q, cfql_ql_state(q, in0, in1));
 }
 
-uint8_t cfql_robot_ql_step(cfql_robot_ql_t *r, const cfql_sensors_t *s,
-                           cfql_wheels_t *out)
+/* ---- The shared step's hooks (robot_step.h) ---------------------------- */
+
+/* QL's own scale is the paper scale (Section 4.1). */
+static void robot_rewards(cfql_robot_ql_t *r, const cfql_sensors_t *s)
 {
-    uint16_t seek_in[2];
-    uint8_t a;
-    cfql_behaviour_t b;
-    if (r == NULL || s == NULL || out == NULL) {
-        return 0xFFu;
-    }
-    /* (1) Rewards of the previous action, observed in x_t (Section 4.1). */
     r->last_reward_avoid = cfql_reward_avoid(s->ir[0], s->ir[1]);
     r->last_reward_avoid_paper = r->last_reward_avoid;
     r->last_reward_seek = cfql_reward_seek(s->light[0], s->light[1]);
     r->last_reward_seek_paper = r->last_reward_seek;
-    r->last_learned = 0u;
-    cfql_seek_encode(s, &r->p.seek_enc, seek_in);
-    /* Eq. (1) for each learner that acted at t-1; clearing has_last makes
-     * sure a learner that loses arbitration never bridges the gap. */
-    if (r->avoid.has_last) {
-        cfql_ql_learn(&r->avoid, (float)r->last_reward_avoid, s->ir[0], s->ir[1]);
-        r->avoid.has_last = 0u;
-        r->last_learned |= CFQL_LEARNED_AVOID;
-    }
-    if (r->seek.has_last) {
-        cfql_ql_learn(&r->seek, (float)r->last_reward_seek, seek_in[0], seek_in[1]);
-        r->seek.has_last = 0u;
-        r->last_learned |= CFQL_LEARNED_SEEK;
-    }
-    /* (2) Arbitration. */
-    b = cfql_robot_select(r->p.mode, s, r->p.avoid_level, &r->p.seek_enc);
-    b = cfql_robot_unstick(&r->wander, r->p.mode, s, b);
-    /* (3) The winner acts on x_t. */
-    switch (b) {
-    case CFQL_BEHAVIOUR_AVOID:
-        /* A pinned robot pivots out first; the learner acts otherwise. */
-        if (cfql_escape_step(&r->escape, &r->p.escape, s, out)) {
-            break;
-        }
-        a = ql_choose(&r->avoid, r->p.learning, s->ir[0], s->ir[1]);
-        out->left = r->p.avoid_actions[a][0];
-        out->right = r->p.avoid_actions[a][1];
-        break;
-    case CFQL_BEHAVIOUR_SEEK:
-        a = cfql_seek_choose_ql(&r->seek, &r->seek_rng, r->seek_epsilon_u32, r->p.learning,
-                                seek_in, r->p.seek_prior);
-        out->left = r->p.seek_actions[a][0];
-        out->right = r->p.seek_actions[a][1];
-        break;
-    case CFQL_BEHAVIOUR_STOP:
-        *out = cfql_stop_output();
-        break;
-    default:
-        *out = cfql_wander_step(&r->wander);
-        break;
-    }
-    if (b != CFQL_BEHAVIOUR_AVOID) {
-        cfql_escape_reset(&r->escape);
-    }
-    r->steps++;
-    r->last_behaviour = (uint8_t)b;
-    return (uint8_t)b;
+}
+
+static void robot_learn_avoid(cfql_robot_ql_t *r, const cfql_sensors_t *s)
+{
+    cfql_ql_learn(&r->avoid, (float)r->last_reward_avoid, s->ir[0], s->ir[1]);
+}
+
+static void robot_learn_seek(cfql_robot_ql_t *r, const uint16_t seek_in[2])
+{
+    cfql_ql_learn(&r->seek, (float)r->last_reward_seek, seek_in[0], seek_in[1]);
+}
+
+static void robot_act_avoid(cfql_robot_ql_t *r, const cfql_sensors_t *s, cfql_wheels_t *out)
+{
+    uint8_t a = ql_choose(&r->avoid, r->p.learning, s->ir[0], s->ir[1]);
+    out->left = r->p.avoid_actions[a][0];
+    out->right = r->p.avoid_actions[a][1];
+}
+
+static void robot_act_seek(cfql_robot_ql_t *r, const uint16_t seek_in[2], cfql_wheels_t *out)
+{
+    uint8_t a = cfql_seek_choose_ql(&r->seek, &r->seek_rng, r->seek_epsilon_u32, r->p.learning,
+                                    seek_in, r->p.seek_prior);
+    out->left = r->p.seek_actions[a][0];
+    out->right = r->p.seek_actions[a][1];
+}
+
+#define CFQL_ROBOT_T cfql_robot_ql_t
+#define CFQL_ROBOT_STEP cfql_robot_ql_step
+#include "robot_step.h"
+
+uint8_t cfql_robot_ql_step(cfql_robot_ql_t *r, const cfql_sensors_t *s, cfql_wheels_t *out)
+{
+    return robot_step(r, s, out);
 }
 
 void cfql_robot_ql_step_batch(cfql_robot_ql_t *robots, size_t n,
                               const uint16_t *sensors, int16_t *wheels,
                               uint8_t *behaviours, int8_t *rewards_paper)
 {
-    size_t i;
-    cfql_sensors_t s;
-    cfql_wheels_t w;
-    for (i = 0u; i < n; i++) {
-        uint8_t b;
-        s.ir[0] = sensors[0];
-        s.ir[1] = sensors[1];
-        s.light[0] = sensors[2];
-        s.light[1] = sensors[3];
-        b = cfql_robot_ql_step(&robots[i], &s, &w);
-        wheels[0] = w.left;
-        wheels[1] = w.right;
-        if (behaviours != NULL) {
-            behaviours[i] = b;
-        }
-        if (rewards_paper != NULL) {
-            rewards_paper[i] = (robots[i].p.mode == (uint8_t)CFQL_MODE_SEEK)
-                                   ? robots[i].last_reward_seek_paper
-                                   : robots[i].last_reward_avoid_paper;
-        }
-        sensors += 4;
-        wheels += 2;
-    }
+    robot_step_batch(robots, n, sensors, wheels, behaviours, rewards_paper);
 }
 
 void cfql_robot_ql_set_seeds(cfql_robot_ql_params_t *p, uint32_t wander, uint32_t avoid,

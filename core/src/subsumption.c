@@ -1,70 +1,79 @@
 /*
- * Subsumption arbiter (Brooks 1986; paper Section 2, Fig. 1).
+ * Subsumption wiring (Brooks 1986; paper Section 2, Fig. 1): every node of
+ * the controller in one function, highest layer first.
  *
- * Inputs:  the activation flags of the avoid, stop and search target layers
- *          (wander is always active), and the robot mode.
- * Outputs: the winning behaviour, whose wheel pair drives the motors.
+ * Inputs:  the sensors, the robot mode, wander's state (with its stuck
+ *          watch), the escape reflex's state and the layers' parameters.
+ * Outputs: the winning behaviour; its wheel pair, unless the winner is a
+ *          learning layer whose learner must act (CFQL_SUBSUMPTION_LEARNER).
  *
- * Wiring, highest layer first: AVOID suppresses the
- * outputs of STOP, SEEK and WANDER; STOP suppresses SEEK and WANDER; SEEK
- * suppresses WANDER. Every suppression node is written out below as one
- * test so the wiring can be read off the code.
+ * Nodes, in priority order:
+ *   U  unstick: while wander's unstick pivot runs it suppresses every
+ *      driving layer below (never stop);
+ *   A  obstacle avoidance (either IR above avoid_level): its escape reflex
+ *      first, then its learner; suppresses stop, seek and wander;
+ *   S  stop (both light values near): suppresses seek and wander;
+ *   T  search target (either light value above seek->level): its learner;
+ *      suppresses wander;
+ *   W  wander: always active.
+ * In CFQL_MODE_AVOID only A is wired (escape reflex, then learner) and the
+ * stuck watch is idle; in CFQL_MODE_SEEK only U and T (the paper's
+ * per-behaviour learning experiments, Figs. 11-14).
  */
 #include "cfql/robot.h"
 
-cfql_behaviour_t cfql_subsumption_arbitrate(const cfql_activation_t *a)
-{
-    /* Suppression node S1: obstacle avoidance over everything below. */
-    if (a->avoid) {
-        return CFQL_BEHAVIOUR_AVOID;
-    }
-    /* Suppression node S2: stop (light very near) over seek and wander. */
-    if (a->stop) {
-        return CFQL_BEHAVIOUR_STOP;
-    }
-    /* Suppression node S3: search target (light sensed) over wander. */
-    if (a->seek) {
-        return CFQL_BEHAVIOUR_SEEK;
-    }
-    return CFQL_BEHAVIOUR_WANDER;
-}
-
-cfql_behaviour_t cfql_robot_select(uint8_t mode, const cfql_sensors_t *s,
-                                   uint16_t avoid_level,
-                                   const cfql_seek_params_t *seek)
-{
-    cfql_activation_t a;
-    /* The learning modes wire one layer straight to the motors (the paper's
-     * per-behaviour learning experiments, Figs. 11-14). */
-    if (mode == (uint8_t)CFQL_MODE_AVOID) {
-        return CFQL_BEHAVIOUR_AVOID;
-    }
-    if (mode == (uint8_t)CFQL_MODE_SEEK) {
-        return CFQL_BEHAVIOUR_SEEK;
-    }
-    a.avoid = cfql_avoid_active(s, avoid_level);
-    a.stop = cfql_stop_active(s);
-    a.seek = cfql_seek_active(s, seek);
-    return cfql_subsumption_arbitrate(&a);
-}
-
-/* Why a watch above the arbiter: the robot's two IR rays miss obstacles
- * touched at 60-90 degrees from the heading (wall ends, posts), and the
- * learned OA policy can push into one it sees on one side only, where every
- * action earns the same reward; in both cases the layers below keep
- * commanding a move the world refuses, for thousands of steps. Light
+/* Why the watch sits above everything: the robot's two IR rays miss
+ * obstacles touched at 60-90 degrees from the heading (wall ends, posts),
+ * and the learned OA policy can push into one it sees on one side only,
+ * where every action earns the same reward; in both cases the layers below
+ * keep commanding a move the world refuses, for thousands of steps. Light
  * readings that do not change while the robot drives are the one sign of
  * that the controller can sense (docs/controller.md, "Stuck watch"). */
-cfql_behaviour_t cfql_robot_unstick(cfql_wander_t *w, uint8_t mode, const cfql_sensors_t *s,
-                                    cfql_behaviour_t b)
+uint8_t cfql_subsumption_step(cfql_wander_t *w, cfql_escape_t *e,
+                              const cfql_escape_params_t *escape, uint8_t mode,
+                              uint16_t avoid_level, const cfql_seek_params_t *seek,
+                              const cfql_sensors_t *s, cfql_wheels_t *out)
 {
-    /* Not in avoid mode: there the OA layer drives at every step and its
-     * escape reflex handles a pinned robot. */
-    uint8_t drives = (uint8_t)((mode != (uint8_t)CFQL_MODE_AVOID) &&
-                               (b != CFQL_BEHAVIOUR_STOP));
-    cfql_wander_watch(w, s, drives);
-    if (drives && w->unstick != 0u) {
-        return CFQL_BEHAVIOUR_WANDER;
+    uint8_t avoid;
+    uint8_t stop = 0u;
+    uint8_t drives;
+    /* Activations; the learning modes wire one layer to the motors. */
+    if (mode == (uint8_t)CFQL_MODE_AVOID) {
+        avoid = 1u;
+    } else if (mode == (uint8_t)CFQL_MODE_SEEK) {
+        avoid = 0u;
+    } else {
+        avoid = cfql_avoid_active(s, avoid_level);
+        stop = (uint8_t)(!avoid && cfql_stop_active(s));
     }
-    return b;
+    /* Node U: the watch counts the steps that drive (not stop; not avoid
+     * mode, where the escape reflex frees a pinned robot). */
+    drives = (uint8_t)((mode != (uint8_t)CFQL_MODE_AVOID) && !stop);
+    cfql_wander_watch(w, s, drives);
+    if (drives && (w->unstick != 0u)) {
+        cfql_escape_reset(e);
+        *out = cfql_wander_step(w);
+        return (uint8_t)CFQL_BEHAVIOUR_WANDER;
+    }
+    /* Node A: a pinned robot pivots out first; the learner acts otherwise. */
+    if (avoid) {
+        if (cfql_escape_step(e, escape, s, out)) {
+            return (uint8_t)CFQL_BEHAVIOUR_AVOID;
+        }
+        return (uint8_t)(CFQL_BEHAVIOUR_AVOID | CFQL_SUBSUMPTION_LEARNER);
+    }
+    /* The reflex forgets its counters whenever avoid loses. */
+    cfql_escape_reset(e);
+    /* Node S: motors off. */
+    if (stop) {
+        *out = cfql_stop_output();
+        return (uint8_t)CFQL_BEHAVIOUR_STOP;
+    }
+    /* Node T: the search target's learner. */
+    if ((mode == (uint8_t)CFQL_MODE_SEEK) || cfql_seek_active(s, seek)) {
+        return (uint8_t)(CFQL_BEHAVIOUR_SEEK | CFQL_SUBSUMPTION_LEARNER);
+    }
+    /* Node W. */
+    *out = cfql_wander_step(w);
+    return (uint8_t)CFQL_BEHAVIOUR_WANDER;
 }

@@ -71,7 +71,7 @@ cfql_wheels_t cfql_wander_step(cfql_wander_t *w);
 /* The stuck watch of wander, called at every control step before the
  * winner acts: `drives` = 1 when the robot drives this step (in navigation
  * mode: wander, search target or obstacle avoidance, see
- * cfql_robot_unstick()). The robot's two IR rays miss obstacles touched at
+ * cfql_subsumption_step()). The robot's two IR rays miss obstacles touched at
  * 60-90 degrees (wall ends, posts), so the layers can push into one for
  * thousands of steps. A robot whose summed light readings, sampled at the
  * ends of windows of stuck_steps driving steps, stayed within stuck_band
@@ -197,18 +197,8 @@ void cfql_seek_actions(int16_t actions[CFQL_ACTIONS][2], int16_t inner, int16_t 
 /* CFQL_ERR_PARAM when any speed of the pairs exceeds CFQL_SPEED_LIMIT. */
 int cfql_check_wheel_pairs(const int16_t actions[CFQL_ACTIONS][2]);
 
-/* ---- Subsumption arbiter ---------------------------------------------- */
-
-/* Activation flags of the four layers. */
-typedef struct {
-    uint8_t avoid;
-    uint8_t stop;
-    uint8_t seek;
-} cfql_activation_t;
-
-/* Fixed priority wiring: AVOID suppresses STOP, SEEK and WANDER; STOP
- * suppresses SEEK and WANDER; SEEK suppresses WANDER. Returns the winner. */
-cfql_behaviour_t cfql_subsumption_arbitrate(const cfql_activation_t *a);
+/* The subsumption wiring of these behaviours is cfql_subsumption_step()
+ * in cfql/robot.h. */
 
 #ifdef __cplusplus
 }

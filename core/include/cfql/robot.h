@@ -42,23 +42,24 @@ typedef enum {
 #define CFQL_LEARNED_AVOID 1u
 #define CFQL_LEARNED_SEEK 2u
 
-/* Mode-aware arbitration: AVOID / SEEK modes return their behaviour at
- * every step; NAVIGATE runs the subsumption arbiter on the activation rules
- * of cfql/behaviours.h. */
-cfql_behaviour_t cfql_robot_select(uint8_t mode, const cfql_sensors_t *s,
-                                   uint16_t avoid_level,
-                                   const cfql_seek_params_t *seek);
+/* Flag of cfql_subsumption_step()'s result: the winning layer (avoid or
+ * seek) asks its learner for the wheels. */
+#define CFQL_SUBSUMPTION_LEARNER 0x80u
 
-/* The stuck watch (cfql_wander_watch()): in CFQL_MODE_NAVIGATE and
- * CFQL_MODE_SEEK every driving step (wander, search target, obstacle
- * avoidance) feeds the watch, and while wander's unstick pivot runs it
- * suppresses them (the winner becomes wander); stop is never overridden.
- * Seek mode has no obstacle avoidance, so without the watch its robot
- * presses into the first obstacle on the light's bearing for the whole
- * run. CFQL_MODE_AVOID returns b unchanged and keeps the watch idle: there
- * the escape reflex frees a pinned robot and the OA layer drives always. */
-cfql_behaviour_t cfql_robot_unstick(cfql_wander_t *w, uint8_t mode, const cfql_sensors_t *s,
-                                    cfql_behaviour_t b);
+/* The whole subsumption wiring in one function (core/src/subsumption.c
+ * lists its nodes): unstick, then obstacle avoidance (escape reflex, then
+ * learner), then stop, then search target, then wander. It feeds wander's
+ * stuck watch (cfql_wander_watch()), steps the escape reflex and the
+ * behaviours that need no learner, and returns the winner
+ * (cfql_behaviour_t): with *out set when the winner drove, or with
+ * CFQL_SUBSUMPTION_LEARNER added when the avoid or seek learner must set
+ * *out. In CFQL_MODE_AVOID only obstacle avoidance is wired (the watch
+ * stays idle, the escape reflex frees a pinned robot); in CFQL_MODE_SEEK
+ * only the watch and the search target. */
+uint8_t cfql_subsumption_step(cfql_wander_t *w, cfql_escape_t *e,
+                              const cfql_escape_params_t *escape, uint8_t mode,
+                              uint16_t avoid_level, const cfql_seek_params_t *seek,
+                              const cfql_sensors_t *s, cfql_wheels_t *out);
 
 /* The phototactic prior of the search target (docs/controller.md): the
  * action turning towards the brighter side (direction level 0 -> turn right,
