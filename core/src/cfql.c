@@ -169,7 +169,20 @@ CFQL_INLINE uint8_t cfql_choose(cfql_cfql_t *s, const uint16_t *row, const uint8
  *   (0, v) and to the right wheel unless it turns right (v, 0) (Fig. 9).
  * With commit, remembers x, the choices (has_last, cfql/cfql.h) and
  * Q(x, A) for learn(). One function with the lerp as its only non-trivial
- * callee: every call and register save costs cycles on the MCU. */
+ * callee: every call and register save costs cycles on the MCU.
+ *
+ * Loop invariant, at the top of the inner loop for rule j = 2a + b:
+ * - row points at rule j's q row, the flat offset c.off + 9a + 3b (so the
+ *   walk is +3 to b = 1, -3 back after it, +9 to a = 1), and choice, when
+ *   given, at rule j's entry c.rule + 3a + b in step with it;
+ * - unit = 4^j, the has_last slot of rule j, and packed holds k + 1 for
+ *   every rule before j and 1 (k = 0) for the others;
+ * - part = floor(v phi_j) as the shift-add splits give it (side a's share
+ *   split by t1), and left / right hold the shares of the rules before j;
+ * - q_b0 (b = 1) is rule 2a's chosen q-value, q_side0 (a = 1) side 0's
+ *   lerped Q.
+ * A side with t1 = 0 (or the second side with t0 = 0) is skipped, since
+ * its rules have phi = 0. */
 CFQL_INLINE cfql_wheels_t cfql_act_body(cfql_cfql_t *s, uint8_t pos0, uint8_t pos1,
                                         const uint8_t *choice, uint8_t commit)
 {
