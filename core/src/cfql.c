@@ -181,8 +181,8 @@ CFQL_INLINE uint8_t cfql_choose(cfql_cfql_t *s, const uint16_t *row, const uint8
  *   split by t1), and left / right hold the shares of the rules before j;
  * - q_b0 (b = 1) is rule 2a's chosen q-value, q_side0 (a = 1) side 0's
  *   lerped Q.
- * A side with t1 = 0 (or the second side with t0 = 0) is skipped, since
- * its rules have phi = 0. */
+ * Rule 2a + 1 is skipped when t1 = 0, and side a = 1 when t0 = 0: their
+ * phi is 0. */
 CFQL_INLINE cfql_wheels_t cfql_act_body(cfql_cfql_t *s, uint8_t pos0, uint8_t pos1,
                                         const uint8_t *choice, uint8_t commit)
 {
