@@ -17,29 +17,29 @@ secs="${1:-20}"
 build="${2:-$root/build/fuzz}/selftest"
 mkdir -p "$build"
 
-# harness | source | literal text | replacement | what the bug is
+# harness | file under core/ | literal text | replacement | what the bug is
 mutants=(
-  "fuzz_cql|cql.c|(magnitude > (uint32_t)(UINT16_MAX - *q))|(0)|compact QL increase wraps past UINT16_MAX"
-  "fuzz_cfql|cfql.c|*q = (d > room) ? (uint16_t)UINT16_MAX : (uint16_t)(*q + d);|*q = (uint16_t)(*q + d); (void)room;|CFQL increase wraps past UINT16_MAX"
-  "fuzz_fql|fql.c|(p->actions[k][i] > CFQL_SPEED_LIMIT)|(0)|FQL init accepts wheel speeds above the limit"
-  "fuzz_ql|ql.c|p->alpha <= 1.0f|p->alpha <= 2.0f|QL init accepts alpha > 1"
+  "fuzz_cql|include/cfql/fixed.h|(d > (uint32_t)(UINT16_MAX - a))|(0)|compact QL increase wraps past UINT16_MAX"
+  "fuzz_cfql|include/cfql/fixed.h|return (d > room) ? (uint16_t)UINT16_MAX : (uint16_t)(a + d);|(void)room; return (uint16_t)(a + d);|CFQL increase wraps past UINT16_MAX"
+  "fuzz_fql|src/fql.c|(p->actions[k][i] > CFQL_SPEED_LIMIT)|(0)|FQL init accepts wheel speeds above the limit"
+  "fuzz_ql|src/ql.c|p->alpha <= 1.0f|p->alpha <= 2.0f|QL init accepts alpha > 1"
 )
 
 applied=0
 failed=0
 for m in "${mutants[@]}"; do
     IFS='|' read -r harness src pattern replacement what <<<"$m"
-    dir="$build/$harness-$src"
-    rm -rf "$dir" && mkdir -p "$dir/src" "$dir/corpus"
-    cp "$core"/src/*.c "$dir/src/"
-    if ! grep -qF -- "$pattern" "$dir/src/$src"; then
-        echo "selftest: SKIP $what (pattern gone from core/src/$src)"
+    dir="$build/$harness-$(basename "$src")"
+    rm -rf "$dir" && mkdir -p "$dir/corpus"
+    cp -r "$core/src" "$core/include" "$dir/"
+    if ! grep -qF -- "$pattern" "$dir/$src"; then
+        echo "selftest: SKIP $what (pattern gone from core/$src)"
         continue
     fi
     applied=$((applied + 1))
-    PAT="$pattern" REP="$replacement" perl -0pi -e 's/\Q$ENV{PAT}\E/$ENV{REP}/' "$dir/src/$src"
+    PAT="$pattern" REP="$replacement" perl -0pi -e 's/\Q$ENV{PAT}\E/$ENV{REP}/' "$dir/$src"
     clang -std=c99 -g -O1 -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all \
-        -I"$core/include" "$here/$harness.c" "$dir"/src/*.c -o "$dir/fuzz" -lm
+        -I"$dir/include" "$here/$harness.c" "$dir"/src/*.c -o "$dir/fuzz" -lm
     cp "$here/corpus/$harness"/* "$dir/corpus/" 2>/dev/null || true
     if "$dir/fuzz" -max_total_time="$secs" -artifact_prefix="$dir/" "$dir/corpus" >"$dir/log" 2>&1; then
         echo "selftest: MISSED $what ($harness ran $secs s without a finding)" >&2
