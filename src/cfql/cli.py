@@ -23,6 +23,7 @@ from collections.abc import Sequence
 from typing import Any
 
 from cfql import __version__
+from cfql._optional import DependencyNotInstalled
 from cfql.errors import InputError
 
 # Sub-command modules, in the order ``cfql --help`` lists them.
@@ -111,7 +112,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             _autocomplete(parser)
         args = parser.parse_args(argv)
         return int(args.func(args) or 0)
-    except InputError as exc:
+    except (InputError, DependencyNotInstalled) as exc:
         print(f"cfql: error: {exc}", file=sys.stderr)
         return 2
     except BrokenPipeError:

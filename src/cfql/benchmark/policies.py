@@ -49,10 +49,9 @@ class BatchPolicy(Protocol):
 
 def ql_thresholds() -> tuple[int, int]:
     """(far, near) IR thresholds of the QL robot's 9 states (from the core's defaults)."""
-    from cfql._core import ffi, lib
+    from cfql._core import lib
 
-    p = ffi.new("cfql_robot_ql_params_t *", lib.cfql_robot_ql_default_params())
-    avoid = ffi.cast("cfql_ql_params_t *", lib.cfql_robot_ql_params_avoid(p))  # TODO-MERGE
+    avoid = lib.cfql_robot_ql_default_params().avoid
     return int(avoid.low), int(avoid.high)
 
 

@@ -33,22 +33,17 @@ import numpy as np
 REWARDS = ("paper", "progress")
 
 
-def ir_far_threshold() -> int:
-    """IR value at or below which a reading is "far" (the core's ``CFQL_IR_FAR_THRESHOLD``)."""
-    from cfql._core import lib
-
-    return int(lib.CFQL_IR_FAR_THRESHOLD)
-
-
 def paper_reward(sensors: np.ndarray) -> np.ndarray:
-    """The paper's obstacle-avoidance reward of each robot, ``(n,)`` int8 in ``{-1, 0, 1}``.
+    """The paper's obstacle-avoidance reward of each robot, ``(n,)`` in ``{-1, 0, 1}``
+    (:func:`cfql.rules.reward_avoid`).
 
     Args:
         sensors: ``(n, 4)`` readings ``[ir_left, ir_right, light_left, light_right]`` seen
             after the action (the reward of the action that led there).
     """
-    far = np.asarray(sensors)[:, :2] <= ir_far_threshold()
-    return (far.sum(axis=1) - 1).astype(np.int8)
+    from cfql import rules
+
+    return rules.reward_avoid(sensors)
 
 
 def fig9_actions() -> np.ndarray:

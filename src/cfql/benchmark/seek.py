@@ -93,10 +93,10 @@ def light_in_view_poses(arena: Any, n: int, rng: np.random.Generator,
 
 
 def _at_target(sensors: np.ndarray) -> np.ndarray:
-    from cfql._core import lib
+    """Both light readings above the core's near threshold (the paper's "at the target")."""
+    from cfql import rules
 
-    near = int(lib.CFQL_LIGHT_NEAR_THRESHOLD)
-    return (sensors[:, 2] > near) & (sensors[:, 3] > near)
+    return rules.light_near(sensors)
 
 
 def _episode(arena: Any, table: np.ndarray | None, pose: np.ndarray, steps: int, seed: int,

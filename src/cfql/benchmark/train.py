@@ -20,7 +20,6 @@ affine image of FQL started at 0 under the same reward (``q_init = (level of rew
 
 from __future__ import annotations
 
-import math
 from collections.abc import Callable, Sequence
 from typing import Any
 
@@ -28,7 +27,7 @@ import numpy as np
 
 from cfql.benchmark.evaluate import random_poses
 from cfql.benchmark.policies import LEARNERS, make_learner
-from cfql.benchmark.rewards import REWARDS, action_pairs, forward_step_m, ir_far_threshold
+from cfql.benchmark.rewards import REWARDS, action_pairs, forward_step_m, progress_level
 
 #: Control steps per training episode (one random start pose each).
 EPISODE_STEPS = 500
@@ -56,18 +55,17 @@ def new_learner(agent: str, reward: str, seed: int, actions: str = "fig8") -> An
     return make_learner(agent, seed, actions)
 
 
-def _reward(agent: str, reward: str, before: Sequence[float], after: Sequence[float],
-            collided: bool, sensors: Sequence[int], step_m: float, far: int) -> float | int:
-    """The learner's own reward of one step (scalar: the loop runs one robot)."""
+def _reward(agent: str, reward: str, before: np.ndarray, after: np.ndarray, collided: bool,
+            sensors: np.ndarray, step_m: float) -> float | int:
+    """The learner's own reward of one step of one robot (the rules of
+    :mod:`cfql.benchmark.rewards` and :mod:`cfql.rules`, on arrays of one row)."""
+    from cfql import rules
+
     if reward == "paper":
-        paper = (sensors[0] <= far) + (sensors[1] <= far) - 1
-        return paper + 1 if agent == "cfql" else float(paper)
-    if collided:
-        level = 0
-    else:
-        along = ((after[0] - before[0]) * math.cos(before[2])
-                 + (after[1] - before[1]) * math.sin(before[2]))
-        level = min(4, max(0, math.floor(2.0 * along / step_m + 0.5) + 2))
+        if agent == "cfql":
+            return int(rules.reward_avoid_compact(sensors)[0])
+        return float(rules.reward_avoid(sensors)[0])
+    level = int(progress_level(before, after, np.array([collided]), step_m)[0])
     return level if agent == "cfql" else level / 2.0 - 1.0
 
 
@@ -103,7 +101,7 @@ def train(agent: str, arena: Any, steps: int, seed: int, reward: str = "progress
     learner = new_learner(agent, reward, int(learner_seed), actions)
     pose_rng, sim_rng = np.random.default_rng(pose_seq), np.random.default_rng(sim_seq)
     world = World(arena, n_robots=1, params=params or SimParams(), rng=sim_rng)
-    step_m, far, pairs = forward_step_m(world.params), ir_far_threshold(), action_pairs(actions)
+    step_m, pairs = forward_step_m(world.params), action_pairs(actions)
     marks = sorted(set(int(c) for c in checkpoints))
     results: list[Any] = []
     if marks and marks[0] == 0 and on_checkpoint is not None:
@@ -114,15 +112,15 @@ def train(agent: str, arena: Any, steps: int, seed: int, reward: str = "progress
         if t % episode_steps == 0:
             world.reset(random_poses(world, 1, pose_rng))
             learner.forget()
-            sensors = world.sense()[0].tolist()
-            pose = world.poses[0].tolist()
-        out = learner.act(sensors[0], sensors[1])
+            sensors = world.sense()
+            pose = world.poses
+        out = learner.act(int(sensors[0, 0]), int(sensors[0, 1]))
         wheels = pairs[out] if agent == "ql" else out
         collided = bool(world.step(np.asarray(wheels, dtype=np.int16).reshape(1, 2))[0])
-        after = world.poses[0].tolist()
-        sensors = world.sense()[0].tolist()
-        r = _reward(agent, reward, pose, after, collided, sensors, step_m, far)
-        learner.learn(r, sensors[0], sensors[1])
+        after = world.poses
+        sensors = world.sense()
+        r = _reward(agent, reward, pose, after, collided, sensors, step_m)
+        learner.learn(r, int(sensors[0, 0]), int(sensors[0, 1]))
         rewards.append(float(r) - 1.0 if agent == "cfql" and reward == "paper" else
                        (r / 2.0 - 1.0 if agent == "cfql" else float(r)))
         collisions += collided

@@ -13,25 +13,34 @@ import os
 from collections.abc import Callable
 from typing import Any, ClassVar
 
-import gymnasium as gym
 import numpy as np
-from gymnasium import spaces
 
+from cfql import rules
+from cfql._optional import require
 from cfql.sim import SimParams, World, load_arena, resolve_arena
 
-#: The paper's thresholds: IR <= 100 is "far", light > 300 is "near" (Sec. 4).
-IR_FAR = 100
-LIGHT_NEAR = 300
+gym = require("gymnasium", "the Gymnasium environments")
+spaces = require("gymnasium.spaces", "the Gymnasium environments")
+
+#: The paper's thresholds, from the core: IR <= this is "far", light > this is "near".
+IR_FAR = rules.IR_FAR_THRESHOLD
+LIGHT_NEAR = rules.LIGHT_NEAR_THRESHOLD
 
 
 def avoid_reward(obs: np.ndarray) -> float:
-    """The paper's QL obstacle-avoidance reward: +1 both IR <= 100, 0 one, -1 none."""
+    """The paper's QL obstacle-avoidance reward: +1 both IR <= 100, 0 one, -1 none.
+
+    The scalar fast path of :func:`cfql.rules.reward_avoid` (the tests check they agree).
+    """
     far = int(obs[0] <= IR_FAR) + int(obs[1] <= IR_FAR)
     return float(far - 1)
 
 
 def seek_reward(obs: np.ndarray) -> float:
-    """The paper's QL search-target reward: +2 both light > 300, -1 one, -2 none."""
+    """The paper's QL search-target reward: +2 both light > 300, -1 one, -2 none.
+
+    The scalar fast path of :func:`cfql.rules.reward_seek` (the tests check they agree).
+    """
     near = int(obs[2] > LIGHT_NEAR) + int(obs[3] > LIGHT_NEAR)
     return (-2.0, -1.0, 2.0)[near]
 
@@ -44,18 +53,15 @@ BatchReward = Callable[[Any, np.ndarray, np.ndarray, np.ndarray, np.ndarray], np
 
 def avoid_reward_batch(env: Any, obs: np.ndarray, collided: np.ndarray, before: np.ndarray,
                        after: np.ndarray) -> np.ndarray:
-    """:func:`avoid_reward` of every row of ``obs``."""
-    return ((obs[:, 0] <= IR_FAR).astype(np.float64) + (obs[:, 1] <= IR_FAR)) - 1.0
-
-
-_SEEK_TABLE = np.array([-2.0, -1.0, 2.0])
+    """:func:`cfql.rules.reward_avoid` of every row of ``obs``."""
+    return rules.reward_avoid(obs).astype(np.float64)
 
 
 def navigation_reward_batch(env: Any, obs: np.ndarray, collided: np.ndarray,
                             before: np.ndarray, after: np.ndarray) -> np.ndarray:
-    """:func:`seek_reward` of every row, minus ``env.collision_penalty`` where it collided."""
-    near = (obs[:, 2] > LIGHT_NEAR).astype(np.int64) + (obs[:, 3] > LIGHT_NEAR)
-    return _SEEK_TABLE[near] - env.collision_penalty * collided
+    """:func:`cfql.rules.reward_seek` of every row, minus ``env.collision_penalty`` where it
+    collided."""
+    return rules.reward_seek(obs) - env.collision_penalty * collided
 
 
 class _RobotEnv(gym.Env):
@@ -328,8 +334,7 @@ class NavigationEnv(_RobotEnv):
         obs, collided = self._advance(action)
         info = self._info(collided)
         reward = self._reward(obs, collided)
-        at_light = bool(obs[2] > LIGHT_NEAR and obs[3] > LIGHT_NEAR)
-        terminated = at_light and info["distance_m"] <= self.arena.goal_radius_m
+        terminated = bool(rules.light_near(obs)) and bool(rules.at_goal(self.arena, self._pose))
         return obs, reward, terminated, False, info
 
 

@@ -29,8 +29,8 @@ from gymnasium.utils import seeding
 from gymnasium.vector import AutoresetMode
 from gymnasium.vector.utils import batch_space
 
+from cfql import rules
 from cfql.envs.robot_envs import (
-    LIGHT_NEAR,
     NavigationEnv,
     ObstacleAvoidanceEnv,
     ObstacleAvoidanceProgressEnv,
@@ -334,11 +334,7 @@ class NavigationVectorEnv(RobotVectorEnv):
     default_max_episode_steps = 3000
 
     def _terminated(self, obs: np.ndarray, pose: np.ndarray) -> np.ndarray:
-        lx, ly = self.arena.light_position_m
-        dx, dy = pose[:, 0] - lx, pose[:, 1] - ly
-        dist = np.sqrt(dx * dx + dy * dy)  # The single env's formula, operation for operation.
-        at_light = (obs[:, 2] > LIGHT_NEAR) & (obs[:, 3] > LIGHT_NEAR)
-        return at_light & (dist <= self.arena.goal_radius_m)
+        return rules.light_near(obs) & rules.at_goal(self.arena, pose)
 
     def _infos(self, collided: np.ndarray) -> dict[str, Any]:
         infos = super()._infos(collided)
