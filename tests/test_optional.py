@@ -46,8 +46,7 @@ def test_a_missing_extra_says_how_to_install_it(module: str, importer: str, extr
 def test_the_cli_reports_a_missing_extra_in_one_line(tmp_path: Path) -> None:
     res = _without("matplotlib", f"""
         from cfql.cli import main
-        sys.exit(main(["navigate", "--agent", "cfql", "--arena", "reference", "--start", "0",
-                       "--seed", "1", "--max-steps", "5", "--out", {str(tmp_path / "o")!r}]))
+        sys.exit(main(["arena", "show", "reference", "--out", {str(tmp_path / "o.png")!r}]))
     """)
     assert res.returncode == 2
     lines = res.stderr.strip().splitlines()

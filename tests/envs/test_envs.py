@@ -14,7 +14,7 @@ import cfql.envs  # noqa: F401  (registers the environments)
 from cfql.envs.robot_envs import avoid_reward, seek_reward
 from cfql.sim import SimParams
 
-IDS = ["cfql/ObstacleAvoidance-v0", "cfql/Navigation-v0"]
+IDS = ["cfql/ObstacleAvoidance-v0", "cfql/ObstacleAvoidance-v1", "cfql/Navigation-v0"]
 
 
 def test_all_cfql_envs_are_covered() -> None:
@@ -26,6 +26,8 @@ def test_all_cfql_envs_are_covered() -> None:
 def test_check_env_without_warnings(env_id: str) -> None:
     with warnings.catch_warnings():
         warnings.simplefilter("error")
+        # Gymnasium points v0's users at v1; v0 is kept on purpose (the paper's reward).
+        warnings.filterwarnings("ignore", message=".*is out of date.*")
         env = gym.make(env_id)
         check_env(env.unwrapped, skip_render_check=False)
         rgb = gym.make(env_id, render_mode="rgb_array")
