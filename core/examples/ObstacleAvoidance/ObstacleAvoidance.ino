@@ -11,6 +11,8 @@
  * The logic lives in obstacle_avoidance.c so CI can compile the very same
  * code with avr-gcc without Arduino (core/scripts/avr_check.py).
  */
+#include <cfql.h>
+
 #include "obstacle_avoidance.h"
 
 static const uint8_t IR_PIN[2] = {A0, A1};

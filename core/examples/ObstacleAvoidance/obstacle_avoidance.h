@@ -12,7 +12,7 @@
 #ifndef OBSTACLE_AVOIDANCE_H
 #define OBSTACLE_AVOIDANCE_H
 
-#include "cfql/cfql.h"
+#include "cfql.h"
 #include "cfql/rewards.h"
 
 #ifdef __cplusplus

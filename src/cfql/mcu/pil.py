@@ -1,0 +1,306 @@
+"""Processor in the loop: the Navigation sketch, built for a real MCU, drives the simulated robot.
+
+``cfql navigate --mcu atmega328p`` (or ``attiny85``) compiles ``core/examples/Navigation`` with the
+Arduino IDE's build engine for that MCU (with ``CFQL_PIL``, which replaces only the sketch's wait
+for the next 32 ms period by one write to ``GPIOR0``), loads the image into libsimavr, and closes
+the loop with the simulator, one control step per period:
+
+1. the simulator's four readings become voltages on the ADC inputs of the sketch's pin map, so the
+   sketch's ``analogRead()`` returns them exactly;
+2. the emulated MCU runs the sketch's ``loop()`` until it ends its period;
+3. the wheel commands are read back from the motor pins: duty cycle from the Timer0 compare
+   registers (or the pin level after ``analogWrite(pin, 0)``), direction from the H-bridge pins;
+   the active behaviour, which no pin shows, is read from the sketch's ``nav_robot.behaviour``;
+4. the simulator moves the robot.
+
+The three PRNG seeds reach the sketch in its EEPROM record (``"CFQL"`` + three little-endian
+uint32), the same seeds :class:`cfql.controller.RobotBatch` derives from the run seed, so a
+processor-in-the-loop run can be compared with the host run bit for bit; every step is also
+checked against a host controller fed the same readings (``mcu.host_equal``).
+
+Only the CFQL robot runs on the MCU: it is integer only, so the MCU and the host compute the same
+bits; the QL and FQL robots use float, which the MCU computes differently.
+
+Builds are cached under ``$CFQL_CACHE_DIR`` (default ``~/.cache/cfql``), keyed by the hash of
+every input (sources, board, clock, tool versions).
+"""
+
+from __future__ import annotations
+
+import ctypes
+import hashlib
+import json
+import math
+import os
+import shutil
+import struct
+import subprocess
+import tempfile
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from cfql.mcu import arduino, library
+
+#: One control period of the sketch and the simulator, seconds.
+PERIOD_S = 0.032
+_HARNESS_C = Path(__file__).with_name("pil_harness.c")
+_BEHAVIOURS = ("wander", "seek", "stop", "avoid")
+
+
+@dataclass(frozen=True)
+class Target:
+    """How one MCU is built: its board, default clock, and extra build properties."""
+
+    fqbn: str
+    clock_hz: int
+    prefs: tuple[tuple[str, str], ...] = ()
+
+
+#: ``--mcu`` choices. The stock Arduino core's only ATtiny85 board is the Gemma (8 MHz); a bare
+#: chip programmed over ISP has all 8 KB of flash, which the whole robot needs.
+TARGETS: dict[str, Target] = {
+    "atmega328p": Target("arduino:avr:uno", 16_000_000),
+    "attiny85": Target("arduino:avr:gemma", 8_000_000, (("upload.maximum_size", "8192"),)),
+}
+MCU_CHOICES = ("host", *TARGETS)
+
+
+class PilError(RuntimeError):
+    """The tools are missing, a build failed, or the firmware misbehaved (one-line message)."""
+
+
+def cache_root() -> Path:
+    """``$CFQL_CACHE_DIR``, else ``$XDG_CACHE_HOME/cfql``, else ``~/.cache/cfql``."""
+    if os.environ.get("CFQL_CACHE_DIR"):
+        return Path(os.environ["CFQL_CACHE_DIR"])
+    base = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
+    return Path(base) / "cfql"
+
+
+def _tool_version(cmd: list[str]) -> str:
+    try:
+        out = subprocess.run(cmd, capture_output=True, text=True, check=False)
+    except OSError:
+        return "missing"
+    return (out.stdout + out.stderr).strip()
+
+
+def _cached_build(kind: str, key: str, build: Any) -> Path:
+    """``cache/kind/key/``, made by ``build(tmp_dir)`` in a temporary folder and renamed."""
+    final = cache_root() / kind / key
+    if (final / "done").is_file():
+        return final
+    final.parent.mkdir(parents=True, exist_ok=True)
+    tmp = Path(tempfile.mkdtemp(prefix=f".{key[:12]}.", dir=final.parent))
+    try:
+        build(tmp)
+        (tmp / "done").write_text("ok\n")
+        shutil.rmtree(final, ignore_errors=True)
+        tmp.rename(final)
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)
+    return final
+
+
+def harness_library() -> Path:
+    """The compiled harness (a shared library on libsimavr), built once per source hash."""
+    src = _HARNESS_C.read_bytes()
+    key = hashlib.sha256(src + _tool_version(["gcc", "--version"]).encode()).hexdigest()[:32]
+    cflags = subprocess.run(["pkg-config", "--cflags", "simavr"], capture_output=True, text=True)
+    inc = cflags.stdout.split() if cflags.returncode == 0 else ["-I/usr/include/simavr"]
+
+    def build(tmp: Path) -> None:
+        cmd = ["gcc", "-std=gnu99", "-O2", "-Wall", "-Wextra", "-Werror", "-shared", "-fPIC", *inc,
+               str(_HARNESS_C), "-o", str(tmp / "libcfql_pil.so"), "-lsimavr", "-lelf"]
+        try:
+            proc = subprocess.run(cmd, capture_output=True, text=True)
+        except OSError as exc:
+            raise PilError(f"cannot run gcc to build the simavr harness: {exc}") from None
+        if proc.returncode != 0:
+            last = (proc.stderr.strip().splitlines() or ["?"])[-1]
+            raise PilError(f"{_HARNESS_C}: build failed (needs libsimavr-dev, libelf-dev): {last}")
+
+    return _cached_build("pil-harness", key, build) / "libcfql_pil.so"
+
+
+@dataclass(frozen=True)
+class Firmware:
+    """A Navigation sketch built for one MCU and clock (see :func:`build_firmware`)."""
+
+    mcu: str
+    clock_hz: int
+    elf: Path
+    fqbn: str
+    flash_bytes: int
+    ram_bytes: int
+
+
+def _tree_digest(files: dict[str, Path]) -> str:
+    h = hashlib.sha256()
+    for rel in sorted(files):
+        h.update(rel.encode() + b"\0" + files[rel].read_bytes() + b"\0")
+    return h.hexdigest()
+
+
+def build_firmware(mcu: str, clock_hz: int | None = None, sketch: Path | None = None) -> Firmware:
+    """Build ``sketch`` (default: the library's own Navigation example) for ``mcu`` with
+    ``CFQL_PIL``, from the library as a user installs it (a sketchbook ``libraries/cfql``).
+
+    Raises:
+        PilError: Unknown MCU, missing tools, or the sketch does not build or fit.
+    """
+    if mcu not in TARGETS:
+        raise PilError(f"no MCU target {mcu!r} (choose from {', '.join(TARGETS)})")
+    target = TARGETS[mcu]
+    clock = int(clock_hz or target.clock_hz)
+    missing = arduino.available()
+    if missing:
+        raise PilError(missing)
+    try:
+        lib_files = library.library_files()
+    except library.LibraryError as exc:
+        raise PilError(str(exc)) from None
+    sketch_files = (
+        {} if sketch is None
+        else {p.relative_to(sketch).as_posix(): p for p in sorted(sketch.rglob("*")) if p.is_file()}
+    )
+    prefs = {**dict(target.prefs), "build.f_cpu": f"{clock}L"}
+    ident = json.dumps([mcu, target.fqbn, prefs, _tool_version(["arduino-builder", "-version"]),
+                        _tool_version(["avr-gcc", "--version"])])
+    key = hashlib.sha256(
+        (ident + _tree_digest(lib_files) + _tree_digest(sketch_files)).encode()
+    ).hexdigest()[:32]
+
+    def build(tmp: Path) -> None:
+        libs = tmp / "libraries"
+        try:
+            folder, _ = library.assemble(libs)
+        except library.LibraryError as exc:
+            raise PilError(str(exc)) from None
+        for z in libs.glob("*.zip"):
+            z.unlink()
+        src = folder / "examples" / "Navigation"
+        if sketch is not None:
+            src = tmp / "sketch" / "Navigation"
+            shutil.copytree(sketch, src)
+        try:
+            b = arduino.compile_sketch(src, target.fqbn, libs, tmp / "build", prefs, ("CFQL_PIL",))
+        except arduino.ArduinoBuildError as exc:
+            raise PilError(str(exc)) from None
+        shutil.copyfile(b.elf, tmp / "firmware.elf")
+        meta = {"fqbn": b.fqbn, "flash_bytes": b.flash_bytes, "ram_bytes": b.ram_bytes}
+        (tmp / "firmware.json").write_text(json.dumps(meta, indent=1) + "\n")
+        shutil.rmtree(tmp / "build", ignore_errors=True)
+        shutil.rmtree(libs, ignore_errors=True)
+        shutil.rmtree(tmp / "sketch", ignore_errors=True)
+
+    where = _cached_build("pil-firmware", key, build)
+    meta = json.loads((where / "firmware.json").read_text())
+    return Firmware(mcu, clock, where / "firmware.elf", meta["fqbn"], meta["flash_bytes"],
+                    meta["ram_bytes"])
+
+
+def _load_harness() -> ctypes.CDLL:
+    dll = ctypes.CDLL(str(harness_library()))
+    dll.pil_open.restype = ctypes.c_void_p
+    dll.pil_open.argtypes = [ctypes.c_char_p, ctypes.c_char_p, ctypes.c_uint32, ctypes.c_char_p,
+                             ctypes.c_uint32]
+    dll.pil_error.restype = ctypes.c_char_p
+    dll.pil_error.argtypes = [ctypes.c_void_p]
+    dll.pil_close.argtypes = [ctypes.c_void_p]
+    dll.pil_step.restype = ctypes.c_int
+    dll.pil_step.argtypes = [ctypes.c_void_p, ctypes.POINTER(ctypes.c_uint16),
+                             ctypes.POINTER(ctypes.c_int16), ctypes.POINTER(ctypes.c_uint8),
+                             ctypes.POINTER(ctypes.c_uint64), ctypes.c_uint64]
+    dll.pil_stack_peak.restype = ctypes.c_long
+    dll.pil_stack_peak.argtypes = [ctypes.c_void_p]
+    return dll
+
+
+def eeprom_record(seeds: tuple[int, int, int]) -> bytes:
+    """The sketch's seed record: ``b"CFQL"`` + (wander, avoid, seek) as little-endian uint32."""
+    return b"CFQL" + struct.pack("<3I", *seeds)
+
+
+class McuRobot:
+    """The firmware in an emulated MCU, stepped one control period at a time.
+
+    Args:
+        firmware: A :func:`build_firmware` image.
+        seeds: The (wander, avoid, seek) PRNG seeds written to the EEPROM record.
+    """
+
+    def __init__(self, firmware: Firmware, seeds: tuple[int, int, int]) -> None:
+        self._dll = _load_harness()
+        self.firmware = firmware
+        ee = eeprom_record(seeds)
+        self._h = self._dll.pil_open(str(firmware.elf).encode(), firmware.mcu.encode(),
+                                     firmware.clock_hz, ee, len(ee))
+        if not self._h:
+            raise PilError("the simavr harness is out of memory")
+        err = self._dll.pil_error(self._h).decode()
+        if err:
+            self.close()
+            raise PilError(f"{firmware.elf}: {err}")
+        self._sensors = (ctypes.c_uint16 * 4)()
+        self._wheels = (ctypes.c_int16 * 2)()
+        self._behaviour = ctypes.c_uint8()
+        self._cycles = ctypes.c_uint64()
+        period_cycles = int(round(PERIOD_S * firmware.clock_hz))
+        # A step may overrun its period, but not by 20 periods: that is a hung firmware.
+        self._max_cycles = max(20 * period_cycles, 2_000_000)
+
+    def step(self, sensors: np.ndarray) -> tuple[tuple[int, int], int, int]:
+        """One period: ``sensors`` (4 readings) in; ``((left, right), behaviour, cycles)`` out."""
+        self._sensors[:] = [int(v) for v in sensors]
+        rc = self._dll.pil_step(self._h, self._sensors, self._wheels,
+                                ctypes.byref(self._behaviour), ctypes.byref(self._cycles),
+                                self._max_cycles)
+        if rc != 0:
+            raise PilError(f"{self.firmware.elf}: {self._dll.pil_error(self._h).decode()}")
+        return ((int(self._wheels[0]), int(self._wheels[1])), int(self._behaviour.value),
+                int(self._cycles.value))
+
+    def stack_peak_bytes(self) -> int:
+        """The deepest the stack has reached so far, bytes."""
+        return int(self._dll.pil_stack_peak(self._h))
+
+    def close(self) -> None:
+        """Free the emulated MCU."""
+        if self._h:
+            self._dll.pil_close(self._h)
+            self._h = None
+
+    def __enter__(self) -> McuRobot:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+
+def _wrap(a: float) -> float:
+    return (a + math.pi) % (2.0 * math.pi) - math.pi
+
+
+def mcu_summary(firmware: Firmware, cycles: list[int], stack_peak: int) -> dict[str, Any]:
+    """The ``run.json`` ``mcu`` block. ``cycles`` of the first step hold reset and ``setup()``,
+    so the step statistics use steps 1.. (step 0 alone when the run has one step)."""
+    steady = cycles[1:] or cycles
+    median = float(np.median(steady))
+    period_cycles = PERIOD_S * firmware.clock_hz
+    return {
+        "name": firmware.mcu,
+        "board": firmware.fqbn,
+        "clock_hz": firmware.clock_hz,
+        "period_s": PERIOD_S,
+        "cycles": {"median": median, "max": int(max(steady))},
+        "setup_cycles": int(cycles[0]),
+        "busy_share": round(median / period_cycles, 6),
+        "busy_share_max": round(max(steady) / period_cycles, 6),
+        "flash_bytes": firmware.flash_bytes,
+        "ram_bytes": firmware.ram_bytes,
+        "peak_stack_bytes": stack_peak,
+    }
