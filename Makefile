@@ -5,7 +5,7 @@
 PYTHON ?= python3
 export PYTHON
 
-.PHONY: setup reproduce test bench
+.PHONY: setup reproduce test bench arduino
 
 setup:
 	bash scripts/setup.sh
@@ -21,3 +21,7 @@ bench: setup
 	$(PYTHON) bench/run_bench.py
 	$(PYTHON) bench/bench_sim.py
 	$(PYTHON) bench/bench_loop.py
+
+# The Arduino library (from core/, no second copy in git): build/arduino/cfql/ and its ZIP.
+arduino:
+	PYTHONPATH=src $(PYTHON) -m cfql.mcu.library --out build/arduino
