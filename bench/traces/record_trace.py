@@ -1,20 +1,23 @@
 #!/usr/bin/env python3
-"""Record the benchmark's sensor trace from a closed-loop simulator run (issue 6).
+"""Record the benchmark's sensor trace from a closed-loop simulator run.
 
-    python3 bench/traces/record_trace.py [--steps 700] [--starts 0,1,2] [--seed 1]
-                                         [--robot fql] [--arena reference]
-                                         [--out bench/traces/reference.csv]
+    python3 bench/traces/record_trace.py [--steps 3000] [--starts 0,1,2] [--seed 5]
+                                         [--robot cfql] [--stop-steps 100]
+                                         [--arena reference] [--out bench/traces/reference.csv]
 
-A whole robot controller of ``core/`` (default: the FQL robot, the paper's best learner,
-with its default parameters, compiled for the host through ``robot_shim.c``) drives one
-robot in the simulator (``cfql.sim.World``, default Webots-like noise, randomness from
-``numpy.random.default_rng(seed)``), for ``--steps`` steps from each of the arena's
-``--starts`` in turn (a fresh controller and a fresh world each, so the trace holds open
-driving, wall contact and the goal). Each row holds the readings x_t the controller saw at
-step t (``ir0, ir1, light0, light1``: the inputs of every benchmarked step; the IR pair is
-also the obstacle-avoidance reward input), the QL/FQL-scale avoid reward of x_t, and the
-controller's answer (wheels, winning behaviour, start index) for reference; the benchmark
-reads only the first five columns. The file is written atomically.
+A whole robot controller of ``core/`` (default: the CFQL robot with its default parameters,
+compiled for the host through ``robot_shim.c``) drives one robot in the simulator
+(``cfql.sim.World``, default Webots-like noise, randomness from ``numpy.random.default_rng(seed)``)
+from each of the arena's ``--starts`` in turn, with a fresh controller and a fresh world each,
+for ``--steps`` steps or until the stop behaviour has run ``--stop-steps`` steps (0: no such
+end; a stopped robot's readings no longer change). The defaults record the committed trace: the
+CFQL robot reaches the light from every start, so the trace holds open driving, wall contact,
+the approach to the light and the stop, every behaviour (docs/benchmarks.md gives the share of
+each). Each row holds the readings x_t the controller saw at step t (``ir0, ir1, light0,
+light1``: the inputs of every benchmarked step; the IR pair is also the obstacle-avoidance
+reward input), the QL/FQL-scale avoid reward of x_t, and the controller's answer (wheels,
+winning behaviour, start index) for reference; the benchmark reads only the first five
+columns. The file is written atomically.
 """
 
 from __future__ import annotations
@@ -62,8 +65,10 @@ def avoid_reward(ir0: int, ir1: int) -> int:
 ROBOTS = {"ql": 0, "fql": 1, "cfql": 2}
 
 
-def record(steps: int, seed: int, arena: str, starts: list[int], robot_name: str) -> list[str]:
-    """Run the closed loop for ``steps`` steps from each start; the CSV lines (header first)."""
+def record(steps: int, seed: int, arena: str, starts: list[int], robot_name: str,
+           stop_steps: int = 0) -> list[str]:
+    """Run the closed loop for ``steps`` steps from each start (or until the stop behaviour has
+    run ``stop_steps`` steps, when > 0); the CSV lines (header first)."""
     try:
         import cfql.sim  # noqa: F401, PLC0415
     except ImportError:
@@ -84,13 +89,17 @@ def record(steps: int, seed: int, arena: str, starts: list[int], robot_name: str
             robot = ctypes.create_string_buffer(dll.shim_robot_size(kind))
             if dll.shim_robot_init(kind, robot) != 0:
                 raise RuntimeError(f"the {robot_name} robot rejects its default parameters")
+            stopped = 0
             for _ in range(steps):
+                if stop_steps and stopped >= stop_steps:
+                    break
                 x = world.sense()[0]
                 sensors[:] = [int(v) for v in x]
                 behaviour = dll.shim_robot_step(kind, robot, sensors, wheels)
                 lines.append(f"{len(lines) - 1},{x[0]},{x[1]},{x[2]},{x[3]},"
                              f"{avoid_reward(int(x[0]), int(x[1]))},{wheels[0]},{wheels[1]},"
                              f"{behaviour},{start}")
+                stopped += int(behaviour == BEHAVIOURS.index("stop"))
                 world.step(np.array([[wheels[0], wheels[1]]], dtype=np.int16))
     return lines
 
@@ -98,12 +107,15 @@ def record(steps: int, seed: int, arena: str, starts: list[int], robot_name: str
 def main(argv: list[str] | None = None) -> int:
     """Command-line entry point; returns the exit status."""
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--steps", type=int, default=700, help="control steps per start (>= 1)")
+    ap.add_argument("--steps", type=int, default=3000,
+                    help="largest number of control steps per start (>= 1)")
     ap.add_argument("--starts", default="0,1,2", help="comma-separated start indices")
-    ap.add_argument("--seed", type=int, default=1, help="simulator noise seed")
+    ap.add_argument("--seed", type=int, default=5, help="simulator noise seed")
     ap.add_argument("--arena", default="reference", help="arena name or TOML path")
-    ap.add_argument("--robot", choices=sorted(ROBOTS), default="fql",
+    ap.add_argument("--robot", choices=sorted(ROBOTS), default="cfql",
                     help="the controller that drives the recorded run")
+    ap.add_argument("--stop-steps", type=int, default=100,
+                    help="end a start once the stop behaviour has run this many steps (0: never)")
     ap.add_argument("--out", type=Path, default=HERE / "reference.csv")
     args = ap.parse_args(argv)
     try:
@@ -116,7 +128,10 @@ def main(argv: list[str] | None = None) -> int:
         print(f"record_trace: --steps x starts must be in 1..65535 (got {args.steps})",
               file=sys.stderr)
         return 2
-    lines = record(args.steps, args.seed, args.arena, starts, args.robot)
+    if args.stop_steps < 0:
+        print(f"record_trace: --stop-steps must be >= 0 (got {args.stop_steps})", file=sys.stderr)
+        return 2
+    lines = record(args.steps, args.seed, args.arena, starts, args.robot, args.stop_steps)
     from cfql.fileio import atomic_write_bytes  # noqa: PLC0415
 
     atomic_write_bytes(args.out, ("\n".join(lines) + "\n").encode())

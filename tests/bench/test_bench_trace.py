@@ -53,3 +53,14 @@ def test_recorder_rejects_bad_starts(tmp_path: Path) -> None:
     assert proc.returncode == 2
     assert "--starts must be integers" in proc.stderr
     assert not (tmp_path / "x.csv").exists()
+
+
+def test_committed_trace_exercises_every_behaviour() -> None:
+    """The recording robot wanders, avoids, seeks and stops at the light in the trace, so the
+    benchmark times every branch of the controller (shares: docs/benchmarks.md)."""
+    data = np.loadtxt(TRACE, delimiter=",", skiprows=1, dtype=np.int64)
+    share = np.bincount(data[:, 8], minlength=4) / len(data)  # wander, seek, stop, avoid
+    assert (share > 0.05).all(), share
+    # Stop means both light readings above 300: the approach to the light is in the trace.
+    assert ((data[:, 3] > 300) & (data[:, 4] > 300)).mean() > 0.05
+    assert sorted(set(data[:, 9])) == [0, 1, 2]

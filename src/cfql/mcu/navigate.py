@@ -49,7 +49,9 @@ def navigate_mcu(
 
     Returns:
         The ``run.json`` content of :func:`~cfql.experiments.runs.navigate_run` for agent
-        ``cfql``, plus ``wheels`` (the MCU's command at every step) and the ``mcu`` block.
+        ``cfql``, plus ``wheels`` (the MCU's command at every step), ``mcu_cycles_per_step``
+        (the MCU cycles of every step, the first one holding reset and ``setup()``) and the
+        ``mcu`` block.
     """
     if max_steps < 1:
         raise ValueError(f"max_steps must be >= 1 (got {max_steps})")
@@ -112,5 +114,6 @@ def navigate_mcu(
         "trajectory": trajectory,
         "sensors": sensor_rows,
         "wheels": wheel_rows,
+        "mcu_cycles_per_step": cycles,
         "mcu": summary,
     }
