@@ -119,6 +119,9 @@ def test_cli_writes_the_mcu_block(tmp_path: Path) -> None:
         (["--agent", "fql", "--mcu", "atmega328p"], "--mcu atmega328p"),
         (["--agent", "cfql", "--mcu", "esp32"], "--mcu"),
         (["--agent", "cfql", "--mcu", "attiny85", "--mcu-clock-hz", "0"], "--mcu-clock-hz"),
+        (["--agent", "cfql", "--mcu", "attiny85", "--mcu-clock-hz", "100"], "100 Hz"),
+        (["--agent", "cfql", "--mcu-clock-hz", "8000000"], "--mcu-clock-hz"),
+        (["--agent", "cfql", "--mcu", "atmega328p", "--policy", "nope.json"], "--policy"),
     ],
 )
 def test_cli_rejects_bad_mcu_options(extra: list[str], needle: str, tmp_path: Path) -> None:

@@ -60,12 +60,14 @@ def run(args: argparse.Namespace) -> int:
             f"--start {args.start}: out of range ({arena_path} has {len(arena.starts)} starts, "
             f"indices 0..{len(arena.starts) - 1})"
         )
+    if args.mcu == "host" and args.mcu_clock_hz is not None:
+        raise InputError("--mcu-clock-hz: needs --mcu atmega328p or --mcu attiny85")
+    if args.mcu != "host" and (args.agent != "cfql" or args.policy is not None):
+        raise InputError(f"--mcu {args.mcu}: only the integer-only CFQL robot runs as firmware, "
+                         "learning from scratch (use --agent cfql, without --policy)")
     policy = None
     if args.policy is not None:
         policy = load_policy(input_file(args.policy, "--policy"), agent=args.agent)
-    if args.mcu != "host" and (args.agent != "cfql" or policy is not None):
-        raise InputError(f"--mcu {args.mcu}: only the integer-only CFQL robot runs as firmware, "
-                         "learning from scratch (use --agent cfql, without --policy)")
     out = output_dir(args.out)
     if args.mcu != "host":
         result = _navigate_mcu(args, str(arena_path))

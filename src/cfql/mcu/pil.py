@@ -28,6 +28,7 @@ every input (sources, board, clock, tool versions).
 from __future__ import annotations
 
 import ctypes
+import functools
 import hashlib
 import json
 import math
@@ -66,6 +67,9 @@ TARGETS: dict[str, Target] = {
     "attiny85": Target("arduino:avr:gemma", 8_000_000, (("upload.maximum_size", "8192"),)),
 }
 MCU_CHOICES = ("host", *TARGETS)
+#: Clocks the Arduino AVR core's timing code supports (it divides F_CPU by 1 MHz), and the
+#: fastest the ATmega328P and ATtiny85 are rated for, Hz.
+CLOCK_RANGE_HZ = (1_000_000, 20_000_000)
 
 
 class PilError(RuntimeError):
@@ -98,8 +102,14 @@ def _cached_build(kind: str, key: str, build: Any) -> Path:
     try:
         build(tmp)
         (tmp / "done").write_text("ok\n")
-        shutil.rmtree(final, ignore_errors=True)
-        tmp.rename(final)
+        try:
+            tmp.rename(final)
+        except OSError:
+            # Another process finished the same build first (same key, same bytes): keep its
+            # copy; a folder without "done" is a crashed build's leftover, replaced here.
+            if not (final / "done").is_file():
+                shutil.rmtree(final, ignore_errors=True)
+                tmp.rename(final)
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
     return final
@@ -156,6 +166,8 @@ def build_firmware(mcu: str, clock_hz: int | None = None, sketch: Path | None = 
         raise PilError(f"no MCU target {mcu!r} (choose from {', '.join(TARGETS)})")
     target = TARGETS[mcu]
     clock = int(clock_hz or target.clock_hz)
+    if not CLOCK_RANGE_HZ[0] <= clock <= CLOCK_RANGE_HZ[1]:
+        raise PilError(f"clock {clock} Hz: must be in {CLOCK_RANGE_HZ[0]}..{CLOCK_RANGE_HZ[1]}")
     missing = arduino.available()
     if missing:
         raise PilError(missing)
@@ -203,6 +215,7 @@ def build_firmware(mcu: str, clock_hz: int | None = None, sketch: Path | None = 
                     meta["ram_bytes"])
 
 
+@functools.lru_cache(maxsize=1)
 def _load_harness() -> ctypes.CDLL:
     dll = ctypes.CDLL(str(harness_library()))
     dll.pil_open.restype = ctypes.c_void_p
