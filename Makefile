@@ -21,6 +21,7 @@ bench: setup
 	$(PYTHON) bench/run_bench.py
 	$(PYTHON) bench/bench_sim.py
 	$(PYTHON) bench/bench_loop.py
+	$(PYTHON) bench/pil_bench.py
 
 # The Arduino library (from core/, no second copy in git): build/arduino/cfql/ and its ZIP.
 arduino:

@@ -54,11 +54,17 @@ def test_a_sketch_that_does_not_fit_fails(sketchbook_libraries: Path, tmp_path: 
         arduino.compile_sketch(sketch, "arduino:avr:gemma", sketchbook_libraries, tmp_path / "b")
 
 
-def test_navigation_fits_a_bare_attiny85(sketchbook_libraries: Path, tmp_path: Path) -> None:
+def test_navigation_fits_a_bare_attiny85(
+    sketchbook_libraries: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
     sketch = sketchbook_libraries / "cfql" / "examples" / "Navigation"
     b = arduino.compile_sketch(sketch, "arduino:avr:gemma", sketchbook_libraries, tmp_path / "b",
                                {"upload.maximum_size": "8192"})
+    with capsys.disabled():
+        print(f"\n  Navigation for a bare ATtiny85 (arduino:avr:gemma, 8 KB): flash "
+              f"{b.flash_bytes} of {b.flash_max} B, RAM {b.ram_bytes} B")
     assert 5310 < b.flash_bytes <= 8192
+    assert b.ram_bytes < 512
 
 
 def test_library_properties_follow_the_specification(assembled: tuple[Path, Path]) -> None:

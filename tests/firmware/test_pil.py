@@ -154,3 +154,28 @@ def test_reference_starts_reach_the_light_as_on_the_host(mcu: str, start: int) -
     assert run["reached"] is True
     assert_equals_host(run, start, 0, 4000)
     assert {row[4] for row in run["trajectory"]} >= {"avoid", "seek", "stop"}
+
+
+@pytest.mark.parametrize("mcu", MCUS)
+def test_random_readings_match_the_host_controller(mcu: str) -> None:
+    """Readings over the whole 10-bit range (0 and 1023 included) reach the firmware exactly:
+    fed the same random readings, the MCU and the host controller command the same wheels and
+    choose the same behaviour at every step."""
+    from cfql.controller import component_seeds
+    from cfql.mcu.pil import McuRobot, build_firmware
+
+    rng = np.random.default_rng(7)
+    readings = rng.integers(0, 1024, size=(1500, 4), dtype=np.uint16)
+    readings[::50] = 1023
+    readings[1::50] = 0
+    readings[200:700, :2] = rng.integers(0, 90, size=(500, 2))  # No obstacle: seek and stop run.
+    readings[400:700, 2:] = rng.integers(280, 400, size=(300, 2))
+    host = RobotBatch("cfql", 1, [11], mode="navigate")
+    seen = set()
+    with McuRobot(build_firmware(mcu), component_seeds(11)) as robot:
+        for t, row in enumerate(readings):
+            wheels, behaviour, _ = robot.step(row)
+            hw, hb, _ = host.step(row[None, :])
+            assert (wheels, behaviour) == ((int(hw[0, 0]), int(hw[0, 1])), int(hb[0])), t
+            seen.add(behaviour)
+    assert seen == {0, 1, 2, 3}
