@@ -119,8 +119,12 @@ def harness_library() -> Path:
     """The compiled harness (a shared library on libsimavr), built once per source hash."""
     src = _HARNESS_C.read_bytes()
     key = hashlib.sha256(src + _tool_version(["gcc", "--version"]).encode()).hexdigest()[:32]
-    cflags = subprocess.run(["pkg-config", "--cflags", "simavr"], capture_output=True, text=True)
-    inc = cflags.stdout.split() if cflags.returncode == 0 else ["-I/usr/include/simavr"]
+    inc = ["-I/usr/include/simavr"]
+    if shutil.which("pkg-config"):
+        cflags = subprocess.run(["pkg-config", "--cflags", "simavr"], capture_output=True,
+                                text=True)
+        if cflags.returncode == 0 and cflags.stdout.strip():
+            inc = cflags.stdout.split()
 
     def build(tmp: Path) -> None:
         cmd = ["gcc", "-std=gnu99", "-O2", "-Wall", "-Wextra", "-Werror", "-shared", "-fPIC", *inc,
@@ -217,7 +221,11 @@ def build_firmware(mcu: str, clock_hz: int | None = None, sketch: Path | None = 
 
 @functools.lru_cache(maxsize=1)
 def _load_harness() -> ctypes.CDLL:
-    dll = ctypes.CDLL(str(harness_library()))
+    path = harness_library()
+    try:
+        dll = ctypes.CDLL(str(path))
+    except OSError as exc:
+        raise PilError(f"{path}: cannot load the simavr harness ({exc})") from None
     dll.pil_open.restype = ctypes.c_void_p
     dll.pil_open.argtypes = [ctypes.c_char_p, ctypes.c_char_p, ctypes.c_uint32, ctypes.c_char_p,
                              ctypes.c_uint32]
