@@ -3,6 +3,7 @@ library installed into a fresh sketchbook from its ZIP, and fits its board."""
 
 from __future__ import annotations
 
+import json
 import re
 import tomllib
 import zipfile
@@ -42,8 +43,14 @@ def test_example_compiles_and_fits(
     assert 0 < b.flash_bytes <= b.flash_max
     if b.ram_max is not None:
         assert 0 < b.ram_bytes <= b.ram_max
-    # The library really was linked in: the learner's code is in the image.
-    assert "cfql" in b.log or b.flash_bytes > 2000
+    # The IDE's library discovery resolved `#include <cfql.h>` to the sketchbook's library and
+    # compiled the core from it.
+    build = tmp_path / "build"
+    found = json.loads((build / "includes.cache").read_text())
+    assert {"Include": "cfql.h", "Includepath": str(sketchbook_libraries / "cfql" / "src")} in [
+        {"Include": e["Include"], "Includepath": e["Includepath"]} for e in found]
+    objects = {p.name for p in (build / "libraries" / "cfql").rglob("*.o")}
+    assert {"robot_cfql.c.o", "cfql.c.o"} <= objects
 
 
 def test_a_sketch_that_does_not_fit_fails(sketchbook_libraries: Path, tmp_path: Path) -> None:
