@@ -8,6 +8,10 @@ plus ``trajectories.png`` with all paths. Formats: docs/formats.md, ``cfql schem
 
 With no options, CFQL navigates the shipped ``reference`` arena from all three starts with
 seed 0, into ``runs/navigate-cfql-reference-seed0``.
+
+``--mcu atmega328p`` or ``--mcu attiny85`` runs the controller as firmware: the Navigation sketch,
+built with arduino-builder for that MCU, in libsimavr, closed loop with the simulator (agent cfql
+only; ``run.json`` gains the ``mcu`` block, docs/firmware.md).
 """
 
 from __future__ import annotations
@@ -32,6 +36,9 @@ from cfql.fileio import atomic_write_bytes, atomic_write_json, staged_dir
 #: Default step budget: the one ``cfql reproduce`` gives each navigation run.
 DEFAULT_MAX_STEPS = 10000
 
+#: ``--mcu`` choices (cfql.mcu.pil.MCU_CHOICES, repeated to keep ``--help`` import-light).
+MCU_CHOICES = ("host", "atmega328p", "attiny85")
+
 
 def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("navigate", help="navigate to the light from the arena's starts",
@@ -48,6 +55,11 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="start from a policy file saved by `cfql learn`")
     p.add_argument("--out", metavar="DIR",
                    help="output folder (default: runs/navigate-AGENT-ARENA-seedS[-startK])")
+    p.add_argument("--mcu", choices=MCU_CHOICES, default="host",
+                   help="where the controller runs: host (default) or the firmware on an "
+                   "emulated MCU (processor in the loop, agent cfql)")
+    p.add_argument("--mcu-clock-hz", type=positive_int, metavar="HZ",
+                   help="MCU clock, Hz (default 16 MHz atmega328p, 8 MHz attiny85)")
     p.set_defaults(func=run)
 
 
@@ -70,6 +82,11 @@ def run(args: argparse.Namespace) -> int:
             f"--start {args.start}: out of range ({arena_path} has {len(arena.starts)} starts, "
             f"indices 0..{len(arena.starts) - 1})"
         )
+    if args.mcu == "host" and args.mcu_clock_hz is not None:
+        raise InputError("--mcu-clock-hz: needs --mcu atmega328p or --mcu attiny85")
+    if args.mcu != "host" and (args.agent != "cfql" or args.policy is not None):
+        raise InputError(f"--mcu {args.mcu}: only the integer-only CFQL robot runs as firmware, "
+                         "learning from scratch (use --agent cfql, without --policy)")
     policy = None
     if args.policy is not None:
         policy = load_policy(input_file(args.policy, "--policy"), agent=args.agent)
@@ -81,8 +98,11 @@ def run(args: argparse.Namespace) -> int:
     paths, names, lines = [], [], []
     with staged_dir(out) as stage:
         for k in starts:
-            result = navigate_run(str(arena_path), args.agent, k, args.seed, args.max_steps,
-                                  policy)
+            if args.mcu != "host":
+                result = _navigate_mcu(args, str(arena_path), k)
+            else:
+                result = navigate_run(str(arena_path), args.agent, k, args.seed,
+                                      args.max_steps, policy)
             folder = stage if args.start is not None else stage / f"start{k}"
             folder.mkdir(exist_ok=True)
             atomic_write_json(folder / "run.json", result)
@@ -94,8 +114,26 @@ def run(args: argparse.Namespace) -> int:
             lines.append(f"navigate: {args.agent} start {k}: reached={result['reached']} "
                          f"steps={result['steps']} path={result['path_length_m']:.3f} m "
                          f"-> {out / rel}")
+            if "mcu" in result:
+                m = result["mcu"]
+                lines.append(f"navigate: {m['name']} at {m['clock_hz']} Hz: cycles/step median "
+                             f"{m['cycles']['median']:.0f} max {m['cycles']['max']}, busy "
+                             f"{100 * m['busy_share']:.2f} % of {1000 * m['period_s']:.0f} ms, "
+                             f"equals host: {m['host_equal']}")
         if args.start is None:
             atomic_write_bytes(stage / "trajectories.png", raster.png(
                 paths, names, f"{args.agent.upper()} from every start (seed {args.seed})"))
     print("\n".join(lines))
     return 0
+
+
+def _navigate_mcu(args: argparse.Namespace, arena_path: str, start: int) -> dict:
+    """The processor-in-the-loop run; a missing tool or failed build is one line, exit 2."""
+    from cfql.mcu.navigate import navigate_mcu
+    from cfql.mcu.pil import PilError
+
+    try:
+        return navigate_mcu(arena_path, start, args.seed, args.max_steps, args.mcu,
+                            args.mcu_clock_hz)
+    except PilError as exc:
+        raise InputError(f"--mcu {args.mcu}: {exc}") from None
