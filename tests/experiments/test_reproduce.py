@@ -26,14 +26,14 @@ def _expected_files() -> list[str]:
              23: "cfql_avoid_rewards", 24: "cfql_avoid_accumulated"}
     for first, agent in ((15, "ql"), (20, "fql"), (25, "cfql")):
         for s in range(3):
-            paper[first + s] = f"{agent}_trajectory_start{s + 1}"
+            paper[first + s] = f"{agent}_trajectory_start{s}"
     stems = [f"fig{n}_{v}" for n, v in sorted(paper.items())]
     stems += ["cmp_avoid_accumulated", "cmp_navigation_bars", "bench_learning_curves",
               "bench_scores", "seek_shipped_start_rewards", "seek_shipped_start_accumulated"]
-    stems += [f"cmp_trajectories_start{s}" for s in (1, 2, 3)]
+    stems += [f"cmp_trajectories_start{s}" for s in (0, 1, 2)]
     for stem in stems:
         names += [f"figures/{stem}.png", f"figures/{stem}.svg"]
-    names += [f"figures/replay_{a}_start1.gif" for a in ("ql", "fql", "cfql")]
+    names += [f"figures/replay_{a}_start0.gif" for a in ("ql", "fql", "cfql")]
     return names
 
 

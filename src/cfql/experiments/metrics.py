@@ -82,7 +82,7 @@ def _nav_summary(runs: list[dict[str, Any]], optimum: dict[int, float | None]) -
     per_start = {}
     for start, rs in sorted(by_start.items()):
         srs = success_rate([bool(r["result"]["reached"]) for r in rs])
-        per_start[f"start{start + 1}"] = {
+        per_start[f"start{start}"] = {
             "success_rate": srs["rate"],
             "success_rate_ci95": srs["ci95"],
             "path_length_m_median": float(np.median([r["result"]["path_length_m"] for r in rs])),
@@ -188,7 +188,7 @@ def build_metrics(
     for r in g.get(("plan", "planner", ""), []):
         s = r["task"]["start"]
         optimum[s] = r["result"]["length_m"]
-        plans[f"start{s + 1}"] = r["result"]
+        plans[f"start{s}"] = r["result"]
     agents: dict[str, Any] = {}
     for a in AVOID_AGENTS:
         entry: dict[str, Any] = {}

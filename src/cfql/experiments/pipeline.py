@@ -131,7 +131,7 @@ def make_figures(
     ag = metrics["agents"]
     data: dict[str, Any] = {}
     captions: dict[str, str] = {}
-    opt = {s: metrics["optimum"][f"start{s + 1}"]["waypoints"] for s in range(len(starts))}
+    opt = {s: metrics["optimum"][f"start{s}"]["waypoints"] for s in range(len(starts))}
 
     def learn_run(agent: str, behaviour: str) -> tuple[dict[str, Any], int]:
         idx = ag[agent][behaviour]["median_seed_index"]
@@ -172,9 +172,9 @@ def make_figures(
             f"iterations, median-seed run (seed index {idx})."
         )
         for s in range(len(starts)):
-            idx_s = ag[agent]["navigation"]["per_start"][f"start{s + 1}"]["median_seed_index"]
+            idx_s = ag[agent]["navigation"]["per_start"][f"start{s}"]["median_seed_index"]
             nav = _pick(g[("navigate", agent, "")], idx_s, s)["result"]
-            name = f"fig{f_traj + s}_{agent}_trajectory_start{s + 1}"
+            name = f"fig{f_traj + s}_{agent}_trajectory_start{s}"
             outcome = "reached" if nav["reached"] else "NOT reached"
             data[name] = F.trajectory_figure(
                 fig_dir,
@@ -182,12 +182,12 @@ def make_figures(
                 scene,
                 starts,
                 nav,
-                f"{lab} navigation from start {s + 1}: {outcome}, {nav['steps']} steps, "
+                f"{lab} navigation from start {s}: {outcome}, {nav['steps']} steps, "
                 f"{nav['path_length_m']:.2f} m\n(seed index {idx_s}, the median seed by steps)",
                 opt[s],
             )
             captions[name] = (
-                f"Paper Fig. {f_traj + s}: {lab} trajectory from start {s + 1}, "
+                f"Paper Fig. {f_traj + s}: {lab} trajectory from start {s}, "
                 f"median-seed run by steps (seed index {idx_s}); trail coloured by "
                 f"the active behaviour; dotted: shortest path."
             )
@@ -235,20 +235,20 @@ def make_figures(
     for s in range(len(starts)):
         runs = {}
         for a in NAV_AGENTS:
-            idx_s = ag[a]["navigation"]["per_start"][f"start{s + 1}"]["median_seed_index"]
+            idx_s = ag[a]["navigation"]["per_start"][f"start{s}"]["median_seed_index"]
             runs[a] = _pick(g[("navigate", a, "")], idx_s, s)["result"]
-        name = f"cmp_trajectories_start{s + 1}"
+        name = f"cmp_trajectories_start{s}"
         data[name] = F.overlay_figure(
             fig_dir,
             name,
             scene,
             starts,
             runs,
-            f"All agents from start {s + 1} (median-seed runs)",
+            f"All agents from start {s} (median-seed runs)",
             opt[s],
         )
         captions[name] = (
-            f"Trajectories of every agent from start {s + 1}, each its median-seed "
+            f"Trajectories of every agent from start {s}, each its median-seed "
             f"run by steps; dotted: shortest collision-free path."
         )
     data["cmp_navigation_bars"] = F.bars_figure(
@@ -309,19 +309,19 @@ def make_replays(
     scene = scene_from_arena(arena)
     out = {}
     for a in LEARNERS:
-        per = metrics["agents"][a]["navigation"]["per_start"][f"start{REPLAY_START + 1}"]
+        per = metrics["agents"][a]["navigation"]["per_start"][f"start{REPLAY_START}"]
         idx = per["median_seed_index"]
         run = _pick(g[("navigate", a, "")], idx, REPLAY_START)["result"]
-        name = f"replay_{a}_start{REPLAY_START + 1}.gif"
+        name = f"replay_{a}_start{REPLAY_START}.gif"
         write_gif(
             fig_dir / name,
             scene,
             run,
             robot_radius_m,
-            f"{F.AGENT_LABELS[a]} from start {REPLAY_START + 1}, seed index {idx}",
+            f"{F.AGENT_LABELS[a]} from start {REPLAY_START}, seed index {idx}",
         )
         out[name] = (
-            f"{F.AGENT_LABELS[a]} navigating from start {REPLAY_START + 1} "
+            f"{F.AGENT_LABELS[a]} navigating from start {REPLAY_START} "
             f"(median-seed run, seed index {idx})."
         )
     return out
