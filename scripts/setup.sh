@@ -1,13 +1,14 @@
 #!/usr/bin/env bash
 # Installs everything cfql needs on a fresh Debian machine: the AVR toolchain and simavr (for the
 # integer-only proof and the MCU benchmarks), the Arduino IDE's build engine and AVR core (to build
-# the Arduino sketches as the IDE does), clang (libFuzzer), cmake, and the Python package with its
+# the Arduino sketches as the IDE does), Chromium (the report is checked in a real browser), clang
+# (libFuzzer), cmake, and the Python package with its
 # test extras. Safe to run again: it skips what is already there.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
 DEBS="gcc-avr avr-libc binutils-avr simavr libsimavr-dev libelf-dev clang cmake make pkg-config
-      arduino-builder arduino-core-avr"
+      arduino-builder arduino-core-avr chromium"
 missing=""
 for pkg in $DEBS; do
     dpkg -s "$pkg" >/dev/null 2>&1 || missing="$missing $pkg"

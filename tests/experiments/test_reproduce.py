@@ -195,3 +195,41 @@ def test_unreachable_goal_is_rejected_before_any_run(tmp_path: Path) -> None:
     # Arena loading or, failing that, the planner rejects it; either way one line naming both.
     assert len(lines) == 1 and "walled.toml" in lines[0] and "starts[0]" in lines[0]
     assert not (tmp_path / "out").exists()
+
+
+def _chromium() -> str | None:
+    import shutil
+
+    return shutil.which("chromium") or shutil.which("chromium-browser")
+
+
+@pytest.mark.skipif(_chromium() is None, reason="needs Debian's chromium (scripts/setup.sh)")
+def test_report_renders_in_a_real_browser(tiny_run: Path, tmp_path: Path) -> None:
+    """report.html in headless Chromium: no console errors, every image decodes, not blank."""
+    from PIL import Image
+
+    page = tmp_path / "report.html"
+    probe = ("<script>window.addEventListener('load', () => { const im = [...document.images];"
+             " const bad = im.filter(i => !(i.complete && i.naturalWidth > 0)).length;"
+             " document.title = 'IMAGES ' + im.length + ' BAD ' + bad; });</script></body>")
+    page.write_text((tiny_run / "report.html").read_text().replace("</body>", probe))
+    flags = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
+             "--disable-background-networking", "--disable-component-update", "--disable-sync",
+             f"--user-data-dir={tmp_path / 'profile'}", "--enable-logging=stderr", "--v=0",
+             "--virtual-time-budget=5000"]
+    dom = subprocess.run([_chromium(), *flags, "--dump-dom", page.as_uri()],
+                         capture_output=True, text=True, timeout=120)
+    assert dom.returncode == 0, dom.stderr[-2000:]
+    title = dom.stdout.split("<title>", 1)[1].split("</title>", 1)[0]
+    n_images = int(title.split()[1])
+    assert title.endswith("BAD 0") and n_images == 29, title
+    console = [ln for ln in dom.stderr.splitlines() if "CONSOLE" in ln]
+    assert not [ln for ln in console if "ERROR" in ln or "Uncaught" in ln], console
+    shot = tmp_path / "shot.png"
+    r = subprocess.run([_chromium(), *flags, "--window-size=1200,1600",
+                        f"--screenshot={shot}", (tiny_run / "report.html").as_uri()],
+                       capture_output=True, text=True, timeout=120)
+    assert r.returncode == 0 and shot.is_file(), r.stderr[-2000:]
+    pixels = Image.open(shot).convert("L")
+    lo, hi = pixels.getextrema()
+    assert hi - lo > 100  # Text and figures, not a blank page.
