@@ -7,7 +7,7 @@ or ``python3 -m cfql.mcu.library --out build/arduino``)::
       library.properties  keywords.txt  README.md  LICENSE
       src/cfql.h          the top-level header the IDE discovers the library by
       src/cfql/*.h        the module headers (core/include/cfql/)
-      src/*.c             the core (core/src/)
+      src/*.c, src/*.h    the core (core/src/, its private headers included)
       examples/NAME/      every sketch of core/examples/
 
 ``cfql-VERSION.zip`` holds that folder, as *Sketch -> Include Library -> Add .ZIP Library*
@@ -70,7 +70,7 @@ def library_files(root: Path = ROOT) -> dict[str, Path]:
     }
     for h in sorted((core / "include" / "cfql").glob("*.h")):
         files[f"src/cfql/{h.name}"] = h
-    for c in sorted((core / "src").glob("*.c")):
+    for c in sorted((core / "src").glob("*.[ch]")):
         files[f"src/{c.name}"] = c
     for f in sorted((core / "examples").rglob("*")):
         if f.is_file():
