@@ -7,13 +7,16 @@ over the robots that visited (s, a) in a step. Prints the learned greedy policy 
 reward per step beside a uniformly random and an always-forward policy, all measured on fresh
 episodes, and how often the learned policy drives forward.
 
-With ``cfql/ObstacleAvoidance-v0`` (the paper's reward: +1 whenever both IR sensors read far)
-the learner finds what the paper's reward pays most for: turning on the spot, which never meets
-an obstacle. Pass the id of an env with a reward that credits forward travel to learn to avoid.
+The default env, ``cfql/ObstacleAvoidance-v1``, pays the progress reward (forward travel, -1 per
+refused move): the learner drives forward in free space and turns away from obstacles, and beats
+the constant turn (``spin``), random actions and driving straight on. With
+``--env cfql/ObstacleAvoidance-v0`` (the paper's reward: +1 whenever both IR sensors read far)
+it finds what that reward pays most for instead: turning on the spot, which never meets an
+obstacle.
 
 Usage::
 
-    python examples/train_obstacle_avoidance.py [--env cfql/ObstacleAvoidance-v0]
+    python examples/train_obstacle_avoidance.py [--env cfql/ObstacleAvoidance-v1]
         [--arena cluttered] [--num-envs 1024] [--steps 1000] [--seed 0]
 """
 
@@ -80,7 +83,7 @@ def evaluate(env_id: str, arena: str, policy: Callable[[np.ndarray], np.ndarray]
 
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--env", default="cfql/ObstacleAvoidance-v0")
+    ap.add_argument("--env", default="cfql/ObstacleAvoidance-v1")
     ap.add_argument("--arena", default="cluttered")
     ap.add_argument("--num-envs", type=int, default=1024)
     ap.add_argument("--steps", type=int, default=1000)
@@ -90,6 +93,7 @@ def main(argv: list[str] | None = None) -> int:
     rng = np.random.default_rng(args.seed + 1)
     policies = {
         "learned": lambda o: q[state_of(o)].argmax(axis=1),
+        "spin": lambda o: np.zeros(len(o), dtype=np.int64),
         "random": lambda o: rng.integers(0, 3, len(o)),
         "forward": lambda o: np.ones(len(o), dtype=np.int64),
     }
