@@ -32,12 +32,18 @@ from typing import Any
 import numpy as np
 
 from cfql.errors import InputError
-from cfql.fileio import atomic_write_bytes
+from cfql.fileio import atomic_write_bytes, read_regular_file
 
 FORMAT = "cfql-policy"
 VERSION = 1
 AGENTS = ("ql", "fql", "cfql")
 SHAPE = (9, 3)
+#: Largest policy file read, bytes (a policy is about 2 KB; ``meta`` is free-form but small).
+MAX_FILE_BYTES = 1 << 20
+#: Deepest nesting of JSON arrays and objects (a policy needs 4; ``meta`` may add a little).
+MAX_DEPTH = 16
+#: Most digits of a JSON integer: a table value is at most 65535, a seed below 2**64.
+MAX_INT_DIGITS = 40
 # The dtype of each behaviour's table for each agent.
 DTYPES: dict[str, dict[str, str]] = {
     "ql": {"avoid": "float32", "seek": "float32"},
@@ -59,6 +65,12 @@ class Policy:
     agent: str
     tables: dict[str, np.ndarray]
     meta: dict[str, Any] = field(default_factory=dict)
+
+
+def _short(value: Any, limit: int = 40) -> str:
+    """``repr(value)`` cut to ``limit`` characters, so a bad value stays one short line."""
+    text = repr(value)
+    return text if len(text) <= limit else text[: limit - 3] + "..."
 
 
 def _checksum(doc: dict[str, Any]) -> str:
@@ -107,22 +119,83 @@ def _decode_table(src: str, name: str, agent: str, entry: Any) -> np.ndarray:
     want = DTYPES[agent][name]
     if entry["dtype"] != want:
         raise InputError(
-            f"{where}.dtype must be {want!r} for agent {agent!r} (got {entry['dtype']!r})"
+            f"{where}.dtype must be {want!r} for agent {agent!r} (got {_short(entry['dtype'])})"
         )
     if entry["shape"] != list(SHAPE):
-        raise InputError(f"{where}.shape must be {list(SHAPE)} (got {entry['shape']!r})")
+        raise InputError(f"{where}.shape must be {list(SHAPE)} (got {_short(entry['shape'])})")
     values = entry["values"]
     if not isinstance(values, list) or len(values) != SHAPE[0] * SHAPE[1]:
         raise InputError(f"{where}.values must be a list of {SHAPE[0] * SHAPE[1]} numbers")
     for i, v in enumerate(values):
         if isinstance(v, bool) or not isinstance(v, int | float):
-            raise InputError(f"{where}.values[{i}] must be a number (got {v!r})")
+            raise InputError(f"{where}.values[{i}] must be a number (got {_short(v)})")
         if want == "float32":
             if not math.isfinite(v) or abs(v) > float(np.finfo(np.float32).max):
                 raise InputError(f"{where}.values[{i}] must be a finite float32 (got {v!r})")
         elif not isinstance(v, int) or not 0 <= v <= 0xFFFF:
             raise InputError(f"{where}.values[{i}] must be an integer in 0..65535 (got {v!r})")
     return np.array(values, dtype=want).reshape(SHAPE)
+
+
+class _StrictJSON(ValueError):
+    """A JSON document that parses, but that cfql refuses to read."""
+
+
+def _no_duplicates(pairs: list[tuple[str, Any]]) -> dict[str, Any]:
+    out: dict[str, Any] = {}
+    for k, v in pairs:
+        if k in out:
+            raise _StrictJSON(f"key {_short(k)} appears twice in one object")
+        out[k] = v
+    return out
+
+
+def _no_constant(name: str) -> Any:
+    raise _StrictJSON(f"{name} is not a JSON number")
+
+
+def _bounded_int(text: str) -> int:
+    if len(text.lstrip("-")) > MAX_INT_DIGITS:
+        raise _StrictJSON(f"an integer of {len(text)} digits is out of range")
+    return int(text)
+
+
+def _finite_float(text: str) -> float:
+    v = float(text)
+    if not math.isfinite(v):
+        raise _StrictJSON(f"the number {text[:20]} is out of range")
+    return v
+
+
+def _depth_ok(doc: Any) -> bool:
+    stack = [(doc, 1)]
+    while stack:
+        value, d = stack.pop()
+        if isinstance(value, dict | list):
+            if d > MAX_DEPTH:
+                return False
+            stack.extend((v, d + 1) for v in (value.values() if isinstance(value, dict) else value))
+    return True
+
+
+def parse_strict_json(raw: bytes, src: str) -> Any:
+    """Parse ``raw`` as JSON, refusing duplicate keys, NaN and Infinity, numbers out of range
+    and nesting deeper than :data:`MAX_DEPTH`, so every JSON reader sees the same document."""
+    try:
+        doc = json.loads(raw.decode("utf-8"), object_pairs_hook=_no_duplicates,
+                         parse_constant=_no_constant, parse_int=_bounded_int,
+                         parse_float=_finite_float)
+    except _StrictJSON as exc:
+        raise InputError(f"{src}: not a cfql policy file ({exc})") from None
+    except RecursionError:
+        raise InputError(f"{src}: not a cfql policy file (arrays and objects nest deeper "
+                         f"than the limit of {MAX_DEPTH})") from None
+    except (UnicodeDecodeError, json.JSONDecodeError):
+        raise InputError(f"{src}: not a cfql policy file (not valid JSON; truncated?)") from None
+    if not _depth_ok(doc):
+        raise InputError(f"{src}: not a cfql policy file (arrays and objects nest deeper than "
+                         f"the limit of {MAX_DEPTH})")
+    return doc
 
 
 def load_policy(path: str | Path, agent: str | None = None) -> Policy:
@@ -136,18 +209,14 @@ def load_policy(path: str | Path, agent: str | None = None) -> Policy:
         InputError: unreadable, truncated, corrupted (checksum), foreign or mismatched file.
     """
     src = str(path)
-    try:
-        raw = Path(path).read_bytes()
-    except OSError as exc:
-        raise InputError(f"{src}: cannot read policy file ({exc.strerror or exc})") from None
-    try:
-        doc = json.loads(raw.decode("utf-8"))
-    except (UnicodeDecodeError, json.JSONDecodeError):
-        raise InputError(f"{src}: not a cfql policy file (not valid JSON; truncated?)") from None
+    raw = read_regular_file(src, MAX_FILE_BYTES, "policy file")
+    doc = parse_strict_json(raw, src)
     if not isinstance(doc, dict) or doc.get("format") != FORMAT:
         raise InputError(f"{src}: format must be {FORMAT!r} (not a cfql policy file)")
-    if doc.get("version") != VERSION:
-        raise InputError(f"{src}: version must be {VERSION} (got {doc.get('version')!r})")
+    version = doc.get("version")
+    if type(version) is not int or version != VERSION:
+        raise InputError(f"{src}: version must be the integer {VERSION} "
+                         f"(got {json.dumps(version)[:40]})")
     expected = {"format", "version", "agent", "tables", "meta", "sha256"}
     if set(doc) != expected:
         extra = sorted(set(doc) ^ expected)
@@ -156,7 +225,9 @@ def load_policy(path: str | Path, agent: str | None = None) -> Policy:
         raise InputError(f"{src}: sha256 does not match the content (corrupted or edited file)")
     file_agent = doc["agent"]
     if file_agent not in AGENTS:
-        raise InputError(f"{src}: agent must be one of {', '.join(AGENTS)} (got {file_agent!r})")
+        raise InputError(
+            f"{src}: agent must be one of {', '.join(AGENTS)} (got {_short(file_agent)})"
+        )
     if agent is not None and file_agent != agent:
         raise InputError(f"{src}: agent is {file_agent!r} but this run needs a {agent!r} policy")
     tables = doc["tables"]

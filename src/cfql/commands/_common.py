@@ -4,61 +4,112 @@ from __future__ import annotations
 
 import argparse
 import os
+import re
+import stat
 from pathlib import Path
 
 from cfql.errors import InputError
 
 AGENTS = ("ql", "fql", "cfql")
 
+#: Largest value any integer option takes (steps, seeds, indices); bigger is refused at once.
+MAX_INT = 10**9
+#: ``--seeds`` of ``reproduce``: each seed adds a full set of runs held in memory.
+MAX_SEEDS = 1000
+#: ``--jobs``: worker processes beyond the machine's cores only slow a run down, so ``--jobs``
+#: is refused above this and capped at the number of cores (see :func:`effective_jobs`).
+MAX_JOBS = 256
+#: ``navigate --max-steps`` and the learning budgets: a run of 10**8 steps takes hours already.
+MAX_STEPS = 100_000_000
+
+_INT = re.compile(r"-?[0-9]+")
+
+
+def _ascii_int(text: str) -> int:
+    """An integer written in ASCII digits only (no spaces, ``_``, ``+`` or other scripts)."""
+    if not _INT.fullmatch(text) or len(text) > 20:
+        raise argparse.ArgumentTypeError(f"must be an integer in ASCII digits (got {text!r})")
+    return int(text)
+
+
+def _bounded(lo: int, hi: int):  # noqa: ANN202 - an argparse type factory
+    def parse(text: str) -> int:
+        value = _ascii_int(text)
+        if value < lo:
+            raise argparse.ArgumentTypeError(f"must be >= {lo} (got {value})")
+        if value > hi:
+            raise argparse.ArgumentTypeError(f"must be <= {hi} (got {value})")
+        return value
+
+    return parse
+
 
 def positive_int(text: str) -> int:
-    """An integer >= 1 (argparse type)."""
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"must be an integer (got {text!r})") from None
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"must be >= 1 (got {value})")
-    return value
+    """An integer in 1..MAX_INT (argparse type)."""
+    return _bounded(1, MAX_INT)(text)
 
 
 def non_negative_int(text: str) -> int:
-    """An integer >= 0 (argparse type)."""
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"must be an integer (got {text!r})") from None
-    if value < 0:
-        raise argparse.ArgumentTypeError(f"must be >= 0 (got {value})")
-    return value
+    """An integer in 0..MAX_INT (argparse type)."""
+    return _bounded(0, MAX_INT)(text)
 
 
 def seed_int(text: str) -> int:
     """A seed: an integer in 0..2**32-1 (argparse type)."""
-    value = non_negative_int(text)
+    value = _ascii_int(text)
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"must be >= 0 (got {value})")
     if value > 0xFFFFFFFF:
         raise argparse.ArgumentTypeError(f"must be < 2**32 (got {value})")
     return value
 
 
+#: ``--seeds`` (1..MAX_SEEDS), ``--jobs`` (1..MAX_JOBS) and step budgets (1..MAX_STEPS).
+seeds_int = _bounded(1, MAX_SEEDS)
+jobs_int = _bounded(1, MAX_JOBS)
+steps_int = _bounded(1, MAX_STEPS)
+
+
+def effective_jobs(jobs: int | None) -> int | None:
+    """``--jobs`` capped at the cores this process may use (results do not depend on it)."""
+    if jobs is None:
+        return None
+    try:
+        cores = len(os.sched_getaffinity(0))
+    except (AttributeError, OSError):
+        cores = os.cpu_count() or 1
+    return max(1, min(jobs, cores))
+
+
 def output_dir(path: str, option: str = "--out") -> Path:
-    """Check that ``path`` is a folder we can create or write into, without creating it."""
+    """Check, without creating anything, that ``path`` can become an output folder.
+
+    Outputs are staged beside ``path`` and renamed into it, so the nearest existing parent
+    must be writable, and so must ``path`` itself if it exists.
+    """
     out = Path(path)
-    if out.exists() and not out.is_dir():
+    if out.is_symlink() or (out.exists() and not out.is_dir()):
         raise InputError(f"{option} {path}: exists and is not a folder")
-    probe = out
+    if out.exists() and not os.access(out, os.W_OK | os.X_OK):
+        raise InputError(f"{option} {path}: folder is not writable")
+    probe = out.parent
     while not probe.exists():
         probe = probe.parent
     if not probe.is_dir() or not os.access(probe, os.W_OK | os.X_OK):
-        raise InputError(f"{option} {path}: folder is not writable")
+        raise InputError(f"{option} {path}: its parent folder {probe} is not writable (the "
+                         "results are built beside it)")
     return out
 
 
 def input_file(path: str, option: str) -> Path:
-    """Check that ``path`` is a readable file."""
+    """Check that ``path`` is a readable regular file (never a FIFO, a device or a folder)."""
     p = Path(path)
-    if not p.is_file():
-        raise InputError(f"{option} {path}: no such file")
+    try:
+        st = p.stat()
+    except OSError:
+        raise InputError(f"{option} {path}: no such file") from None
+    if not stat.S_ISREG(st.st_mode):
+        raise InputError(f"{option} {path}: not a regular file")
     if not os.access(p, os.R_OK):
         raise InputError(f"{option} {path}: file is not readable")
     return p

@@ -9,7 +9,7 @@ circle and the start poses.
 from __future__ import annotations
 
 import argparse
-import os
+import warnings
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -30,11 +30,17 @@ def register(sub: argparse._SubParsersAction) -> None:
     show.set_defaults(func=run_show)
 
 
+def _load(name_or_path: str):  # noqa: ANN202 - returns cfql.sim.Arena
+    """Resolve and fully validate an arena; only a regular file is read (never a FIFO or a
+    device, whose reading could hang or never end)."""
+    from cfql.sim import load_arena, resolve_arena
+
+    return load_arena(resolve_arena(name_or_path))
+
+
 def run_check(args: argparse.Namespace) -> int:
     """Validate ``args.file`` and print its summary."""
-    from cfql.sim.arena import load_arena, resolve_arena
-
-    arena = load_arena(resolve_arena(args.file))
+    arena = _load(args.file)
     print(f"{args.file}: ok ({arena.summary()})")
     return 0
 
@@ -42,14 +48,20 @@ def run_check(args: argparse.Namespace) -> int:
 def run_show(args: argparse.Namespace) -> int:
     """Render ``args.file`` to ``args.out``."""
     from cfql.errors import InputError
-    from cfql.sim.arena import load_arena, resolve_arena
+    from cfql.fileio import writable_target
     from cfql.sim.render import render_arena
 
     if not str(args.out).lower().endswith(".png"):
         raise InputError(f"--out {args.out}: must be a .png file")
-    if os.path.isdir(args.out):
-        raise InputError(f"--out {args.out}: is a folder, not a file")
-    arena = load_arena(resolve_arena(args.file))
-    render_arena(arena, args.out, title=args.title)
+    writable_target(args.out, "--out")
+    if args.title is not None and (len(args.title) > 200 or not args.title.isprintable()):
+        raise InputError("--title: must be one printable line of at most 200 characters")
+    arena = _load(args.file)
+    with warnings.catch_warnings():
+        # A name in a script the default font lacks draws as boxes; that is not worth
+        # a screen of font warnings.
+        warnings.filterwarnings("ignore", message="Glyph .* missing from")
+        warnings.filterwarnings("ignore", message="Matplotlib currently does not support")
+        render_arena(arena, args.out, title=args.title)
     print(f"wrote {args.out}")
     return 0

@@ -7,10 +7,11 @@ Learn in simulation, flash to the robot: ``cfql export --policy run/policy.json 
 from __future__ import annotations
 
 import argparse
+import os
 
-from cfql.commands._common import input_file, output_dir
+from cfql.commands._common import input_file
 from cfql.errors import InputError
-from cfql.fileio import atomic_write_bytes
+from cfql.fileio import atomic_write_bytes, writable_target
 from cfql.policy import c_header, load_policy
 
 
@@ -25,11 +26,14 @@ def register(sub: argparse._SubParsersAction) -> None:
 def run(args: argparse.Namespace) -> int:
     from pathlib import Path
 
-    policy = load_policy(input_file(args.policy, "--policy"))
     out = Path(args.out)
-    if out.is_dir():
-        raise InputError(f"--out {out}: is a folder, expected the header file to write")
-    output_dir(str(out.parent), "--out")
-    atomic_write_bytes(out, c_header(policy).encode())
+    # A folder, device, FIFO or symlink to one is refused before the policy is even read, so
+    # `--out /dev/null` can never replace the device with a regular file.
+    target = writable_target(out, "--out")
+    folder = target.parent
+    if not folder.is_dir() or not os.access(folder, os.W_OK | os.X_OK):
+        raise InputError(f"--out {out}: folder {folder} does not exist or is not writable")
+    policy = load_policy(input_file(args.policy, "--policy"))
+    atomic_write_bytes(target, c_header(policy).encode())
     print(f"export: {policy.agent} policy -> {out}")
     return 0

@@ -2,7 +2,8 @@
 
 Runs until the stop behaviour holds the robot within the goal radius of the light
 (``reached: true``) or ``--max-steps`` pass. Writes ``run.json`` (DESIGN.md §4) and
-``trajectory.png`` (the path coloured by active behaviour) into ``--out``.
+``trajectory.png`` (the path coloured by active behaviour) into ``--out``. ``run.json`` keeps the
+first 100 000 trajectory rows (then ``trajectory_truncated: true``), so memory stays bounded.
 """
 
 from __future__ import annotations
@@ -20,6 +21,10 @@ from cfql.commands._common import (
 )
 from cfql.errors import InputError
 from cfql.fileio import atomic_write_json, staged_dir
+
+#: Trajectory rows kept in ``run.json`` (the first ones; 100 000 steps are 53 simulated
+#: minutes): memory and file size stay bounded whatever ``--max-steps``.
+MAX_TRAJECTORY_ROWS = 100_000
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -53,7 +58,8 @@ def run(args: argparse.Namespace) -> int:
         policy = load_policy(input_file(args.policy, "--policy"), agent=args.agent)
     out = output_dir(args.out)
     result = navigate_run(
-        str(arena_path), args.agent, args.start, args.seed, args.max_steps, policy
+        str(arena_path), args.agent, args.start, args.seed, args.max_steps, policy,
+        max_rows=MAX_TRAJECTORY_ROWS,
     )
     with staged_dir(out) as stage:
         atomic_write_json(stage / "run.json", result)

@@ -17,7 +17,15 @@ import shlex
 import sys
 from typing import Any
 
-from cfql.commands._common import output_dir, positive_int
+from cfql.commands._common import (
+    MAX_SEEDS,
+    effective_jobs,
+    input_file,
+    jobs_int,
+    output_dir,
+    seeds_int,
+    steps_int,
+)
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -31,15 +39,16 @@ def register(sub: argparse._SubParsersAction) -> None:
     )
     p.add_argument(
         "--seeds",
-        type=positive_int,
+        type=seeds_int,
         default=None,
-        help="seeds per experiment (default 20, --quick 3)",
+        help=f"seeds per experiment (default 20, --quick 3, at most {MAX_SEEDS})",
     )
     p.add_argument(
         "--jobs",
-        type=positive_int,
+        type=jobs_int,
         default=None,
-        help="local worker processes (default: all cores; 1 = in this process)",
+        help="local worker processes (default: all cores; 1 = in this process; more than "
+        "the cores available is capped at them)",
     )
     p.add_argument(
         "--executor",
@@ -57,8 +66,8 @@ def register(sub: argparse._SubParsersAction) -> None:
         "--arena", default="reference", help="arena file or shipped arena name (default: reference)"
     )
     # Test and tuning knobs, hidden from --help: the paper's budgets are the defaults.
-    p.add_argument("--learn-steps", type=positive_int, default=None, help=argparse.SUPPRESS)
-    p.add_argument("--max-steps", type=positive_int, default=None, help=argparse.SUPPRESS)
+    p.add_argument("--learn-steps", type=steps_int, default=None, help=argparse.SUPPRESS)
+    p.add_argument("--max-steps", type=steps_int, default=None, help=argparse.SUPPRESS)
     p.set_defaults(func=run)
 
 
@@ -114,9 +123,7 @@ def run(args: argparse.Namespace) -> int:
         raise InputError("--ray-address needs --executor ray")
     if args.executor == "ray" and args.jobs is not None:
         raise InputError("--jobs applies to --executor local only (Ray uses the cluster's CPUs)")
-    arena = resolve_arena(args.arena)
-    if not arena.is_file():
-        raise InputError(f"--arena {args.arena}: no such file")
+    arena = input_file(str(resolve_arena(args.arena)), "--arena")
     seeds = args.seeds or (P.QUICK_SEEDS if args.quick else P.DEFAULT_SEEDS)
     cfg = P.ReproConfig(
         arena=str(arena),
@@ -132,7 +139,7 @@ def run(args: argparse.Namespace) -> int:
             cfg,
             out,
             executor=args.executor,
-            jobs=args.jobs,
+            jobs=effective_jobs(args.jobs),
             ray_address=args.ray_address,
             progress=on_task,
             command=command,

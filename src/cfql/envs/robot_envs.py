@@ -9,13 +9,17 @@ of ``params.dt_s`` = 32 ms (one "iteration" of the paper).
 from __future__ import annotations
 
 import io
+import math
+import numbers
 import os
 from typing import Any
 
 import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
+from gymnasium.error import ResetNeeded
 
+from cfql.errors import InputError
 from cfql.sim import SimParams, World, load_arena, resolve_arena
 from cfql.sim.render import render_png
 
@@ -36,6 +40,15 @@ def seek_reward(obs: np.ndarray) -> float:
     return (-2.0, -1.0, 2.0)[near]
 
 
+def _whole(name: str, value: Any, lo: int, hi: int) -> int:
+    """``value`` as an int in lo..hi; a bool, float or string is refused, never rounded."""
+    if isinstance(value, bool) or not isinstance(value, numbers.Integral):
+        raise InputError(f"{name} must be an integer in {lo}..{hi} (got {value!r})")
+    if not lo <= int(value) <= hi:
+        raise InputError(f"{name} must be in {lo}..{hi} (got {value!r})")
+    return int(value)
+
+
 class _RobotEnv(gym.Env):
     """Shared machinery of the cfql environments (see the subclasses' docstrings)."""
 
@@ -46,14 +59,15 @@ class _RobotEnv(gym.Env):
                  turn_speed: int = 30, render_mode: str | None = None) -> None:
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode must be None or 'rgb_array' (got {render_mode!r})")
+        if params is not None and not isinstance(params, SimParams):
+            raise InputError(f"params must be a cfql.sim.SimParams (got {type(params).__name__})")
         self.arena_path = str(resolve_arena(arena))
         self.arena = load_arena(self.arena_path)
         self.params = params if params is not None else SimParams()
         lim = self.params.speed_limit
-        for name, v in (("forward_speed", forward_speed), ("turn_speed", turn_speed)):
-            if not (0 < int(v) <= lim):
-                raise ValueError(f"{name} must be in 1..{lim} speed units (got {v})")
-        self.forward_speed, self.turn_speed = int(forward_speed), int(turn_speed)
+        forward_speed = _whole("forward_speed", forward_speed, 1, lim)
+        turn_speed = _whole("turn_speed", turn_speed, 1, lim)
+        self.forward_speed, self.turn_speed = forward_speed, turn_speed
         self.render_mode = render_mode
         # Wheel commands (left, right) in speed units of actions 0, 1, 2.
         self.wheel_actions = np.array([[-turn_speed, turn_speed],
@@ -75,13 +89,18 @@ class _RobotEnv(gym.Env):
             options: ``{"start": k}`` fixes the start index; otherwise it is drawn
                 uniformly from the arena's starts.
         """
+        if options is not None and not isinstance(options, dict):
+            raise InputError(f"options must be a dict or None (got {type(options).__name__})")
+        unknown = sorted(set(options or {}) - {"start"}, key=repr)
+        if unknown:
+            raise InputError(f"options: {unknown[0]!r} is not a known key (known: start)")
+        k = (options or {}).get("start")
+        if k is not None:
+            k = _whole("options['start']", k, 0, len(self.arena.starts) - 1)
         super().reset(seed=seed)
         self.world.reseed(self.np_random)
-        k = (options or {}).get("start")
         if k is None:
             k = int(self.np_random.integers(len(self.arena.starts)))
-        elif not (0 <= int(k) < len(self.arena.starts)):
-            raise ValueError(f"options['start'] must be in 0..{len(self.arena.starts) - 1}")
         self.start_index = int(k)
         self.world.reset_to_start(self.start_index)
         self._obs = self.world.sense()[0]
@@ -93,6 +112,8 @@ class _RobotEnv(gym.Env):
                 "collisions": int(self.world.collisions[0]), "start": self.start_index}
 
     def _advance(self, action: Any) -> tuple[np.ndarray, bool]:
+        if not hasattr(self, "start_index"):
+            raise ResetNeeded("call reset() before step()")
         if not self.action_space.contains(action):
             raise ValueError(f"action must be 0, 1 or 2 (got {action!r})")
         collided = bool(self.world.step(self.wheel_actions[int(action)][None, :])[0])
@@ -200,6 +221,10 @@ class NavigationEnv(_RobotEnv):
                  params: SimParams | None = None, forward_speed: int = 50,
                  turn_speed: int = 30, render_mode: str | None = None,
                  collision_penalty: float = 1.0) -> None:
+        if (isinstance(collision_penalty, bool) or not isinstance(collision_penalty, numbers.Real)
+                or not math.isfinite(collision_penalty) or not 0 <= collision_penalty <= 1e6):
+            raise InputError(f"collision_penalty must be a finite number in 0..1e6 "
+                             f"(got {collision_penalty!r})")
         super().__init__(arena, params, forward_speed, turn_speed, render_mode)
         self.collision_penalty = float(collision_penalty)
 

@@ -2,9 +2,10 @@
 
 :func:`reproduce` is what ``cfql reproduce`` runs. It builds the task list from a
 :class:`ReproConfig`, runs it on the chosen executor, and writes into a staging folder next to
-``out`` that moves into place only when everything is written (:func:`cfql.fileio.staged_dir`),
-so an interrupted run leaves ``out`` as it was. Every output except ``timing.json`` and the
-"Run" section of the report is a function of the configuration alone.
+``out`` that replaces ``out`` as a whole, in one rename, only when everything is written
+(:func:`cfql.fileio.published_dir`), so an interrupted run leaves ``out`` as it was. A lock
+beside ``out`` makes a second run into the same folder fail at once. Every output except
+``timing.json`` and the "Run" section of the report is a function of the configuration alone.
 """
 
 from __future__ import annotations
@@ -26,8 +27,18 @@ from cfql.experiments.executors import run_tasks
 from cfql.experiments.metrics import AVOID_AGENTS, NAV_AGENTS, build_metrics, group
 from cfql.experiments.planner import scene_from_arena
 from cfql.experiments.tasks import LEARNERS, Task, run_task
-from cfql.fileio import atomic_write_bytes, dumps_json, staged_dir
+from cfql.fileio import (
+    atomic_write_bytes,
+    check_replaceable,
+    dumps_json,
+    out_lock,
+    published_dir,
+)
 
+#: What a run writes into ``--out``: a folder holding only these may be replaced whole.
+OUTPUT_NAMES = frozenset(
+    {"metrics.json", "runs.json", "report.md", "report.html", "timing.json", "figures"}
+)
 #: Seeds of a full run and of ``--quick``.
 DEFAULT_SEEDS = 20
 QUICK_SEEDS = 3
@@ -303,7 +314,8 @@ def reproduce(
 
     Args:
         cfg: What to run.
-        out: Output folder (created if missing; existing files not written are kept).
+        out: Output folder, replaced as a whole when the run has written everything (it must
+            be new, empty, or hold a previous run's results).
         executor: ``"local"`` or ``"ray"``.
         jobs: Local worker processes (default: all cores; 1 runs in this process).
         ray_address: Ray cluster address (``None``: start a local Ray).
@@ -340,7 +352,10 @@ def reproduce(
         for t in plan_tasks:
             progress(t)
     existed = out.exists()
+    held = contextlib.ExitStack()
     try:
+        held.enter_context(out_lock(out))
+        check_replaceable(out, OUTPUT_NAMES)
         rest = run_tasks(
             [t for t in tasks if t.kind != "plan"],
             executor=executor,
@@ -351,7 +366,7 @@ def reproduce(
         results = sorted(plans + rest, key=lambda r: r["key"])
         repo_root = Path(__file__).resolve().parents[3]
         metrics = build_metrics(results, asdict(cfg), repo_root)
-        with staged_dir(out) as stage:
+        with published_dir(out, OUTPUT_NAMES) as stage:
             fig_dir = stage / "figures"
             fig_dir.mkdir()
             figs = make_figures(results, metrics, arena, fig_dir)
@@ -380,4 +395,6 @@ def reproduce(
             with contextlib.suppress(OSError):
                 out.rmdir()  # Only succeeds if still empty: nothing of ours is left behind.
         raise
+    finally:
+        held.close()
     return metrics

@@ -128,8 +128,14 @@ def navigate_run(
     max_steps: int,
     policy: Policy | None = None,
     params: SimParams | None = None,
+    max_rows: int | None = None,
 ) -> dict[str, Any]:
     """The full subsumption controller from ``arena.starts[start]``, learning online.
+
+    With ``max_rows``, at most that many trajectory and sensor rows are kept (the first ones),
+    so memory does not grow with ``max_steps``; ``steps``, ``path_length_m`` and
+    ``turning_rad`` still cover the whole run, and ``trajectory_truncated`` is added (true)
+    when rows were dropped.
 
     The run succeeds (``reached``) at the first step where the stop behaviour is active with the
     robot's centre within ``arena.goal_radius_m`` of the light; otherwise it ends after
@@ -160,7 +166,9 @@ def navigate_run(
     reached = False
     path = turning = 0.0
     prev: np.ndarray | None = None
+    steps = 0
     for t in range(max_steps):
+        steps = t + 1
         pose = world.poses[0]
         if prev is not None:
             path += math.hypot(pose[0] - prev[0], pose[1] - prev[1])
@@ -169,21 +177,22 @@ def navigate_run(
         sensors = world.sense()
         wheels, behaviours, _ = robot.step(sensors)
         name = BEHAVIOURS[int(behaviours[0])]
-        trajectory.append(
-            [
-                round(t * dt, 6),
-                round(float(pose[0]), 6),
-                round(float(pose[1]), 6),
-                round(float(pose[2]), 6),
-                name,
-            ]
-        )
-        sensor_rows.append([int(v) for v in sensors[0]])
+        if max_rows is None or t < max_rows:
+            trajectory.append(
+                [
+                    round(t * dt, 6),
+                    round(float(pose[0]), 6),
+                    round(float(pose[1]), 6),
+                    round(float(pose[2]), 6),
+                    name,
+                ]
+            )
+            sensor_rows.append([int(v) for v in sensors[0]])
         if name == "stop" and (pose[0] - lx) ** 2 + (pose[1] - ly) ** 2 <= goal2:
             reached = True
             break
         world.step(wheels)
-    return {
+    out = {
         "agent": agent,
         "arena": arena.name,
         "arena_file": str(arena_path),
@@ -192,10 +201,13 @@ def navigate_run(
         "max_steps": int(max_steps),
         "policy": None if policy is None else policy.meta,
         "reached": reached,
-        "steps": len(trajectory),
+        "steps": steps,
         "path_length_m": round(path, 6),
         "turning_rad": round(turning, 6),
         "collisions": int(world.collisions[0]),
         "trajectory": trajectory,
         "sensors": sensor_rows,
     }
+    if steps > len(trajectory):
+        out["trajectory_truncated"] = True
+    return out

@@ -11,7 +11,8 @@ Public API::
 See docs/simulator.md for the models and their Webots sources.
 """
 
-from cfql.sim.arena import Arena, Box, Cylinder, Polygon, load_arena, resolve_arena
+from cfql.sim.arena import Arena, Box, Cylinder, Polygon, read_arena, resolve_arena
+from cfql.sim.load import load_arena, validate_arena
 from cfql.sim.params import SimParams
 from cfql.sim.render import render_arena
 from cfql.sim.world import World
@@ -24,6 +25,8 @@ __all__ = [
     "SimParams",
     "World",
     "load_arena",
+    "read_arena",
     "render_arena",
     "resolve_arena",
+    "validate_arena",
 ]

@@ -1,10 +1,14 @@
-"""Arena files: loading, full validation and the geometry of obstacles.
+"""Arena files: parsing, field validation and the geometry of obstacles.
 
-The format is DESIGN.md §4: metres and degrees, heading 0 along +x,
-counter-clockwise positive, walls at ``[0, width_m] x [0, height_m]``.
-Every mistake in a file raises :class:`cfql.errors.InputError` with one line
-naming the file and the field, e.g.
+The format (docs/formats.md): metres and degrees, heading 0 along +x, counter-clockwise
+positive, walls at ``[0, width_m] x [0, height_m]``. Every mistake in a file raises
+:class:`cfql.errors.InputError` with one line naming the file and the field, e.g.
 ``arenas/x.toml: obstacles[2].radius_m must be > 0 (got -0.1)``.
+
+This module only parses: it checks each field and the limits below, all before any work that
+grows with them. The checks that need the simulated world (the cost of the simulator's scene and
+that every start can reach the goal) sit above it, in :mod:`cfql.sim.load`, whose
+:func:`~cfql.sim.load.load_arena` is the loader every command uses.
 """
 
 from __future__ import annotations
@@ -17,8 +21,32 @@ from pathlib import Path
 from typing import Any
 
 from cfql.errors import InputError
+from cfql.fileio import read_regular_file
 
 Point = tuple[float, float]
+
+# Resource limits of an arena file; docs/reliability.md lists them. Each is checked before any
+# work or allocation that grows with it.
+#: Largest arena file read, bytes (the shipped arenas are under 2 KB).
+MAX_FILE_BYTES = 1 << 20
+#: Deepest nesting of TOML arrays and tables (an arena needs 3).
+MAX_DEPTH = 8
+#: Longest arena name, characters.
+MAX_NAME_CHARS = 80
+#: Longest side of an arena, metres.
+MAX_SIDE_M = 100.0
+#: Most obstacles, most vertices of one polygon, and most obstacle edges in all (a box has 4,
+#: a polygon one per vertex, a cylinder counts 1).
+MAX_OBSTACLES = 256
+MAX_VERTICES = 64
+MAX_EDGES = 1024
+#: Most start poses.
+MAX_STARTS = 64
+#: Smallest box side, cylinder radius and polygon edge, metres: the sensor model divides by
+#: squared edge lengths, which must stay far from zero.
+MIN_FEATURE_M = 1e-4
+#: Largest magnitude of any other number (angles in degrees, light intensities, attenuation).
+MAX_ABS = 1e6
 
 #: Body radius (m) used to check that start poses are free; the default SimParams body.
 START_BODY_RADIUS_M = 0.0285
@@ -209,7 +237,7 @@ class _Checker:
         self.path = path
 
     def fail(self, fld: str, what: str, got: Any) -> InputError:
-        return InputError(f"{self.path}: {fld} {what} (got {got!r})")
+        return InputError(f"{self.path}: {fld} {what} (got {_short_repr(got)})")
 
     def table(self, value: Any, fld: str, allowed: set[str], required: set[str]) -> dict:
         if not isinstance(value, dict):
@@ -226,12 +254,17 @@ class _Checker:
         return value
 
     def number(self, value: Any, fld: str, *, positive: bool = False,
-               nonneg: bool = False) -> float:
+               nonneg: bool = False, limit: float = MAX_ABS) -> float:
         if isinstance(value, bool) or not isinstance(value, int | float):
             raise self.fail(fld, "must be a number", value)
-        v = float(value)
+        try:
+            v = float(value)
+        except OverflowError:
+            v = math.inf
         if not math.isfinite(v):
             raise self.fail(fld, "must be finite", value)
+        if abs(v) > limit:
+            raise self.fail(fld, f"must be within -{limit:g}..{limit:g}", value)
         if positive and not v > 0:
             raise self.fail(fld, "must be > 0", value)
         if nonneg and not v >= 0:
@@ -244,6 +277,47 @@ class _Checker:
         return tuple(self.number(v, f"{fld}[{i}]", **kw) for i, v in enumerate(value))
 
 
+def _short_repr(value: Any, limit: int = 60) -> str:
+    """``repr(value)`` cut to ``limit`` characters, so a huge bad value stays one short line."""
+    if isinstance(value, list | dict) and len(value) > 8:
+        return f"a {type(value).__name__} of {len(value)} items"
+    try:
+        text = repr(value)
+    except (RecursionError, ValueError):
+        text = f"a {type(value).__name__}"
+    return text if len(text) <= limit else text[: limit - 3] + "..."
+
+
+def _depth(doc: Any) -> int:
+    """Deepest nesting of lists and dicts in ``doc``, found without recursion."""
+    deepest, stack = 0, [(doc, 1)]
+    while stack:
+        value, d = stack.pop()
+        if isinstance(value, dict):
+            value = list(value.values())
+        if isinstance(value, list):
+            deepest = max(deepest, d)
+            if d <= MAX_DEPTH:
+                stack.extend((v, d + 1) for v in value)
+    return deepest
+
+
+def _check_count(c: _Checker, value: Any, fld: str, limit: int) -> None:
+    if isinstance(value, list) and len(value) > limit:
+        raise InputError(f"{c.path}: {fld} has {len(value)} entries, over the limit of {limit}")
+
+
+def _check_name(c: _Checker, name: Any) -> str:
+    if not isinstance(name, str) or not name.strip():
+        raise c.fail("name", "must be a non-empty string", name)
+    if len(name) > MAX_NAME_CHARS:
+        raise InputError(f"{c.path}: name has {len(name)} characters, over the limit of "
+                         f"{MAX_NAME_CHARS}")
+    if not name.isprintable():
+        raise c.fail("name", "must be one line of printable characters", name)
+    return name
+
+
 def _inside(pt: Point, w: float, h: float) -> bool:
     return 0.0 <= pt[0] <= w and 0.0 <= pt[1] <= h
 
@@ -251,8 +325,10 @@ def _inside(pt: Point, w: float, h: float) -> bool:
 def _check_simple(c: _Checker, fld: str, verts: list[Point]) -> None:
     n = len(verts)
     for i in range(n):
-        if verts[i] == verts[(i + 1) % n]:
-            raise c.fail(f"{fld}[{i}]", "must differ from the next vertex", list(verts[i]))
+        a, b = verts[i], verts[(i + 1) % n]
+        if math.hypot(b[0] - a[0], b[1] - a[1]) < MIN_FEATURE_M:
+            raise c.fail(f"{fld}[{i}]", f"must be at least {MIN_FEATURE_M:g} m from the next "
+                         "vertex", list(verts[i]))
     edges = [(verts[i], verts[(i + 1) % n]) for i in range(n)]
     for i in range(n):
         for j in range(i + 1, n):
@@ -278,6 +354,9 @@ def _obstacle(c: _Checker, raw: Any, fld: str, w: float, h: float) -> Obstacle:
         c.table(raw, fld, {"shape", "center_m", "size_m", "angle_deg"}, {"center_m", "size_m"})
         center = c.vec(raw["center_m"], f"{fld}.center_m")
         size = c.vec(raw["size_m"], f"{fld}.size_m", positive=True)
+        for i, v in enumerate(size):
+            if v < MIN_FEATURE_M:
+                raise c.fail(f"{fld}.size_m[{i}]", f"must be >= {MIN_FEATURE_M:g}", v)
         angle = c.number(raw.get("angle_deg", 0.0), f"{fld}.angle_deg")
         obs = Box(center, size, angle)  # type: ignore[arg-type]
         pts = obs.vertices()
@@ -285,6 +364,8 @@ def _obstacle(c: _Checker, raw: Any, fld: str, w: float, h: float) -> Obstacle:
         c.table(raw, fld, {"shape", "center_m", "radius_m"}, {"center_m", "radius_m"})
         center = c.vec(raw["center_m"], f"{fld}.center_m")
         radius = c.number(raw["radius_m"], f"{fld}.radius_m", positive=True)
+        if radius < MIN_FEATURE_M:
+            raise c.fail(f"{fld}.radius_m", f"must be >= {MIN_FEATURE_M:g}", radius)
         obs = Cylinder(center, radius)  # type: ignore[arg-type]
         pts = [(center[0] - radius, center[1] - radius), (center[0] + radius, center[1] + radius)]
     else:
@@ -292,6 +373,7 @@ def _obstacle(c: _Checker, raw: Any, fld: str, w: float, h: float) -> Obstacle:
         verts = raw["vertices_m"]
         if not isinstance(verts, list) or len(verts) < 3:
             raise c.fail(f"{fld}.vertices_m", "must be a list of >= 3 [x, y] points", verts)
+        _check_count(c, verts, f"{fld}.vertices_m", MAX_VERTICES)
         pts = [c.vec(v, f"{fld}.vertices_m[{i}]") for i, v in enumerate(verts)]  # type: ignore
         _check_simple(c, f"{fld}.vertices_m", pts)
         obs = Polygon(tuple(pts))
@@ -302,17 +384,33 @@ def _obstacle(c: _Checker, raw: Any, fld: str, w: float, h: float) -> Obstacle:
     return obs
 
 
+def _check_edges(c: _Checker, raw_obs: list) -> None:
+    """The total edge count, from the raw lists, before any polygon is checked."""
+    edges = 0
+    for o in raw_obs:
+        if isinstance(o, dict):
+            verts = o.get("vertices_m")
+            edges += len(verts) if o.get("shape") == "polygon" and isinstance(verts, list) else (
+                4 if o.get("shape") == "box" else 1)
+    if edges > MAX_EDGES:
+        raise InputError(f"{c.path}: obstacles have {edges} edges in all, over the limit of "
+                         f"{MAX_EDGES}")
+
+
 def parse_arena(doc: dict, path: str, name_default: str) -> Arena:
     """Validate a parsed TOML document and build the :class:`Arena` (``path`` names errors)."""
     c = _Checker(path)
+    if _depth(doc) > MAX_DEPTH:
+        raise InputError(f"{path}: arrays and tables nest deeper than the limit of {MAX_DEPTH}")
     c.table(doc, "", {"name", "arena", "light", "goal", "obstacles", "starts"},
             {"arena", "light", "starts"})
-    name = doc.get("name", name_default)
-    if not isinstance(name, str) or not name.strip():
-        raise c.fail("name", "must be a non-empty string", name)
+    if "name" in doc:
+        name = _check_name(c, doc["name"])
+    else:  # The file's stem, made one printable line of bounded length.
+        name = "".join(ch for ch in name_default if ch.isprintable())[:MAX_NAME_CHARS] or "arena"
     a = c.table(doc["arena"], "arena", {"width_m", "height_m"}, {"width_m", "height_m"})
-    w = c.number(a["width_m"], "arena.width_m", positive=True)
-    h = c.number(a["height_m"], "arena.height_m", positive=True)
+    w = c.number(a["width_m"], "arena.width_m", positive=True, limit=MAX_SIDE_M)
+    h = c.number(a["height_m"], "arena.height_m", positive=True, limit=MAX_SIDE_M)
 
     lt = c.table(doc["light"], "light", {"position_m", "intensity", "ambient", "attenuation"},
                  {"position_m"})
@@ -328,11 +426,16 @@ def parse_arena(doc: dict, path: str, name_default: str) -> Arena:
                      "at the light", att[0])
 
     goal = c.table(doc.get("goal", {}), "goal", {"radius_m"}, set())
+    diagonal = math.hypot(w, h)
     goal_r = c.number(goal.get("radius_m", 0.15), "goal.radius_m", positive=True)
+    if goal_r > diagonal:
+        raise c.fail("goal.radius_m", f"must be <= the arena's diagonal ({diagonal:g} m)", goal_r)
 
     raw_obs = doc.get("obstacles", [])
     if not isinstance(raw_obs, list):
         raise c.fail("obstacles", "must be an array of tables ([[obstacles]])", raw_obs)
+    _check_count(c, raw_obs, "obstacles", MAX_OBSTACLES)
+    _check_edges(c, raw_obs)
     obstacles = [_obstacle(c, o, f"obstacles[{i}]", w, h) for i, o in enumerate(raw_obs)]
     for i, o in enumerate(obstacles):
         if o.contains(*light) or o.distance(*light) == 0.0:
@@ -341,6 +444,7 @@ def parse_arena(doc: dict, path: str, name_default: str) -> Arena:
     raw_starts = doc["starts"]
     if not isinstance(raw_starts, list) or not raw_starts:
         raise c.fail("starts", "must be a non-empty array of tables ([[starts]])", raw_starts)
+    _check_count(c, raw_starts, "starts", MAX_STARTS)
     starts = []
     partial = Arena(name, w, h, (light[0], light[1]), obstacles=obstacles)
     for i, s in enumerate(raw_starts):
@@ -361,46 +465,29 @@ def parse_arena(doc: dict, path: str, name_default: str) -> Arena:
                  path=Path(path))
 
 
-def load_arena(path: str | os.PathLike[str]) -> Arena:
-    """Load and fully validate an arena TOML file (DESIGN.md §4).
+def read_arena(path: str | os.PathLike[str]) -> Arena:
+    """Read an arena TOML file and validate its fields (not yet its reachability).
 
-    Args:
-        path: The ``.toml`` file.
-
-    Returns:
-        The validated :class:`Arena` (headings converted to radians).
+    Use :func:`cfql.sim.load_arena` for the full check. Only a regular file of at most
+    :data:`MAX_FILE_BYTES` is read.
 
     Raises:
         InputError: One line ``"FILE: field must ... (got ...)"`` for any problem.
     """
     p = str(path)
+    raw = read_regular_file(p, MAX_FILE_BYTES, "arena file")
     try:
-        with open(p, "rb") as f:
-            doc = tomllib.load(f)
-    except OSError as exc:
-        raise InputError(f"{p}: cannot read arena file ({exc.strerror})") from None
+        doc = tomllib.loads(raw.decode("utf-8"))
     except tomllib.TOMLDecodeError as exc:
         raise InputError(f"{p}: not valid TOML ({exc})") from None
     except UnicodeDecodeError:
         raise InputError(f"{p}: not valid TOML (not UTF-8 text)") from None
-    arena = parse_arena(doc, p, Path(p).stem)
-    _check_reachable(arena, p)
-    return arena
-
-
-def _check_reachable(arena: Arena, src: str) -> None:
-    """Every start must have a route for the default robot body to the goal circle."""
-    from cfql.sim.params import SimParams
-    from cfql.sim.reach import PITCH_M, unreachable_starts
-
-    radius = SimParams().robot_radius_m
-    bad = unreachable_starts(arena, radius)
-    if bad:
-        raise InputError(
-            f"{src}: goal: the goal circle (radius_m = {arena.goal_radius_m}) around the light is "
-            f"not reachable from starts[{bad[0]}] by a robot body of radius {radius} m (routes "
-            f"narrower than the body plus {PITCH_M} m count as closed)"
-        )
+    except RecursionError:
+        raise InputError(f"{p}: arrays and tables nest deeper than the limit of "
+                         f"{MAX_DEPTH}") from None
+    except OverflowError:
+        raise InputError(f"{p}: not valid TOML (a number is out of range)") from None
+    return parse_arena(doc, p, Path(p).stem)
 
 
 def arenas_dir() -> Path:

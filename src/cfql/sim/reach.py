@@ -8,22 +8,33 @@ closed; the message says so.
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
+
+from cfql.sim.params import SimParams
+from cfql.sim.world import World
+
+if TYPE_CHECKING:
+    from cfql.sim.arena import Arena
 
 #: Grid pitch of the flood fill, metres.
 PITCH_M = 0.005
+#: Grid points tested for overlap per call, so the pose buffer stays a few megabytes.
+_CHUNK = 1 << 18
 
 
-def _free_grid(arena, radius_m: float, pitch: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    from cfql.sim.params import SimParams
-    from cfql.sim.world import World
-
+def _free_grid(arena: Arena, radius_m: float,
+               pitch: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     xs = np.arange(radius_m, arena.width_m - radius_m + 1e-12, pitch)
     ys = np.arange(radius_m, arena.height_m - radius_m + 1e-12, pitch)
-    gx, gy = np.meshgrid(xs, ys, indexing="ij")
-    poses = np.stack([gx.ravel(), gy.ravel(), np.zeros(gx.size)], axis=1)
     world = World(arena, 1, SimParams.noiseless())
-    free = ~world.overlapping(poses, inside=False).reshape(gx.shape)
+    free = np.empty((len(xs), len(ys)), dtype=bool)
+    rows = max(1, _CHUNK // max(1, len(ys)))
+    for i0 in range(0, len(xs), rows):
+        gx, gy = np.meshgrid(xs[i0 : i0 + rows], ys, indexing="ij")
+        poses = np.stack([gx.ravel(), gy.ravel(), np.zeros(gx.size)], axis=1)
+        free[i0 : i0 + rows] = ~world.overlapping(poses, inside=False).reshape(gx.shape)
     return free, xs, ys
 
 
@@ -56,8 +67,10 @@ def _flood(free: np.ndarray, seed: tuple[int, int]) -> np.ndarray:
         reach = grown
 
 
-def unreachable_starts(arena, radius_m: float) -> list[int]:
-    """Indices of the starts from which no body-centre path reaches the goal circle."""
+def unreachable_starts(arena: Arena, radius_m: float, first_only: bool = False) -> list[int]:
+    """Indices of the starts from which no body-centre path reaches the goal circle
+    (only the first such start with ``first_only``, which bounds the work to one failed
+    flood)."""
     free, xs, ys = _free_grid(arena, radius_m, PITCH_M)
     lx, ly = arena.light_position_m
     goal = (xs[:, None] - lx) ** 2 + (ys[None, :] - ly) ** 2 <= arena.goal_radius_m**2
@@ -73,6 +86,8 @@ def unreachable_starts(arena, radius_m: float) -> list[int]:
             win = free[max(i - 2, 0) : i + 3, max(j - 2, 0) : j + 3]
             if not win.any():
                 bad.append(k)
+                if first_only:
+                    return bad
                 continue
             di, dj = np.argwhere(win)[0]
             i, j = max(i - 2, 0) + int(di), max(j - 2, 0) + int(dj)
@@ -81,4 +96,6 @@ def unreachable_starts(arena, radius_m: float) -> list[int]:
             reached_from.append(region)
         else:
             bad.append(k)
+            if first_only:
+                return bad
     return bad

@@ -12,13 +12,15 @@ seed and the same calls give the same trajectory, bit for bit.
 
 from __future__ import annotations
 
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from cfql.sim.arena import Arena
 from cfql.sim.params import SimParams
 from cfql.sim.scene import Scene
+
+if TYPE_CHECKING:
+    from cfql.sim.arena import Arena
 
 #: Target number of random values drawn per NumPy call.
 _BLOCK_VALUES = 1 << 16
