@@ -33,6 +33,14 @@ LOCK_TAG = ".cfql-lock"
 MARKER = ".cfql-results"
 
 
+class WriteError(InputError):
+    """A write that failed (full disk, file size limit, permissions); ``strerror`` says why."""
+
+    def __init__(self, path: str | os.PathLike[str], strerror: str) -> None:
+        super().__init__(f"{path}: cannot write ({strerror})")
+        self.strerror = strerror
+
+
 def _kind(mode: int) -> str:
     """A human name for a file type that cfql refuses to read or replace."""
     if stat.S_ISDIR(mode):
@@ -112,7 +120,17 @@ def writable_target(path: str | os.PathLike[str], option: str = "") -> Path:
             raise InputError(f"{label}: is a dangling symlink; refusing to write through "
                              "it") from None
         if stat.S_ISREG(st.st_mode):
-            return Path(os.path.realpath(p))
+            real = Path(os.path.realpath(p))
+            try:
+                same = os.path.samestat(os.lstat(real), st)
+            except OSError:
+                same = False
+            if same:
+                return real
+            # A /proc/*/fd link to a deleted or unnamed file: writing "there" would create a
+            # stray file named after it.
+            raise InputError(f"{label}: is a symlink to a file without a usable name; "
+                             "refusing to write through it")
         raise InputError(f"{label}: is a symlink to {_kind(st.st_mode)}; refusing to replace "
                          "it (give a new path or a regular file)")
     raise InputError(f"{label}: is {_kind(lst.st_mode)}; refusing to replace it (give a new "
@@ -144,7 +162,7 @@ def atomic_write_bytes(path: str | os.PathLike[str], data: bytes) -> None:
         if tmp is not None:
             with contextlib.suppress(OSError):
                 os.unlink(tmp)
-        raise InputError(f"{path}: cannot write ({exc.strerror or exc})") from None
+        raise WriteError(path, exc.strerror or str(exc)) from None
     except BaseException:
         if tmp is not None:
             with contextlib.suppress(OSError):
@@ -291,7 +309,7 @@ def staged_dir(out: str | os.PathLike[str]) -> Iterator[Path]:
                 else:
                     writable_target(dst, "--out")
                     os.replace(src, dst)
-        except OSError as exc:
+        except (OSError, WriteError) as exc:
             raise InputError(f"--out {out}: cannot write the results "
                              f"({exc.strerror or exc})") from None
         finally:
@@ -367,7 +385,7 @@ def published_dir(
         else:
             os.rename(stage, out)
         _fsync_dir(out.parent)
-    except OSError as exc:
+    except (OSError, WriteError) as exc:
         raise InputError(f"--out {out}: cannot write the results "
                          f"({exc.strerror or exc})") from None
     finally:

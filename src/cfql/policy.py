@@ -150,41 +150,41 @@ def _no_duplicates(pairs: list[tuple[str, Any]]) -> dict[str, Any]:
     return out
 
 
-def _no_constant(name: str) -> Any:
-    raise _StrictJSON(f"{name} is not a JSON number")
-
-
 def _bounded_int(text: str) -> int:
-    if len(text.lstrip("-")) > MAX_INT_DIGITS:
+    # Far longer than any valid value; refused before int() spends quadratic time on it.
+    if len(text) > 1000:
         raise _StrictJSON(f"an integer of {len(text)} digits is out of range")
     return int(text)
 
 
-def _finite_float(text: str) -> float:
-    v = float(text)
-    if not math.isfinite(v):
-        raise _StrictJSON(f"the number {text[:20]} is out of range")
-    return v
-
-
-def _depth_ok(doc: Any) -> bool:
-    stack = [(doc, 1)]
+def _first_problem(doc: Any) -> str | None:
+    """Where ``doc`` nests too deep or holds a number that is not finite or out of range
+    (``"tables.avoid.values[4] is NaN"``), or None; found without recursion."""
+    stack: list[tuple[Any, str, int]] = [(doc, "", 0)]
     while stack:
-        value, d = stack.pop()
+        value, where, d = stack.pop()
         if isinstance(value, dict | list):
-            if d > MAX_DEPTH:
-                return False
-            stack.extend((v, d + 1) for v in (value.values() if isinstance(value, dict) else value))
-    return True
+            if d >= MAX_DEPTH:
+                return f"{where or 'the document'} nests deeper than the limit of {MAX_DEPTH}"
+            items = value.items() if isinstance(value, dict) else enumerate(value)
+            for k, v in reversed(list(items)):
+                sub = f"{where}[{k}]" if isinstance(k, int) else (f"{where}.{k}" if where else k)
+                stack.append((v, sub, d + 1))
+        elif isinstance(value, float) and not math.isfinite(value):
+            return f"{where} is {value!r} (JSON has no NaN or Infinity)"
+        elif isinstance(value, int) and not isinstance(value, bool) and (
+                abs(value) >= 10**MAX_INT_DIGITS):
+            return f"{where} is an integer of {len(str(abs(value)))} digits, out of range"
+    return None
 
 
 def parse_strict_json(raw: bytes, src: str) -> Any:
-    """Parse ``raw`` as JSON, refusing duplicate keys, NaN and Infinity, numbers out of range
-    and nesting deeper than :data:`MAX_DEPTH`, so every JSON reader sees the same document."""
+    """Parse ``raw`` as JSON, refusing duplicate keys, NaN and Infinity (also as ``1e999``),
+    integers of :data:`MAX_INT_DIGITS` digits or more and nesting deeper than
+    :data:`MAX_DEPTH`, so every JSON reader sees the same document and the field is named."""
     try:
         doc = json.loads(raw.decode("utf-8"), object_pairs_hook=_no_duplicates,
-                         parse_constant=_no_constant, parse_int=_bounded_int,
-                         parse_float=_finite_float)
+                         parse_int=_bounded_int)
     except _StrictJSON as exc:
         raise InputError(f"{src}: not a cfql policy file ({exc})") from None
     except RecursionError:
@@ -192,9 +192,9 @@ def parse_strict_json(raw: bytes, src: str) -> Any:
                          f"than the limit of {MAX_DEPTH})") from None
     except (UnicodeDecodeError, json.JSONDecodeError):
         raise InputError(f"{src}: not a cfql policy file (not valid JSON; truncated?)") from None
-    if not _depth_ok(doc):
-        raise InputError(f"{src}: not a cfql policy file (arrays and objects nest deeper than "
-                         f"the limit of {MAX_DEPTH})")
+    problem = _first_problem(doc)
+    if problem:
+        raise InputError(f"{src}: {problem}")
     return doc
 
 

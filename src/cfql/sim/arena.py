@@ -387,9 +387,10 @@ def _obstacle(c: _Checker, raw: Any, fld: str, w: float, h: float) -> Obstacle:
 def _check_edges(c: _Checker, raw_obs: list) -> None:
     """The total edge count, from the raw lists, before any polygon is checked."""
     edges = 0
-    for o in raw_obs:
+    for i, o in enumerate(raw_obs):
         if isinstance(o, dict):
             verts = o.get("vertices_m")
+            _check_count(c, verts, f"obstacles[{i}].vertices_m", MAX_VERTICES)
             edges += len(verts) if o.get("shape") == "polygon" and isinstance(verts, list) else (
                 4 if o.get("shape") == "box" else 1)
     if edges > MAX_EDGES:
