@@ -270,7 +270,13 @@ def _remove_empty(folders: list[Path]) -> None:
 
 def _new_stage(out: Path) -> Path:
     try:
-        return Path(tempfile.mkdtemp(prefix=f".{out.name}{STAGE_TAG}", dir=out.parent))
+        stage = Path(tempfile.mkdtemp(prefix=f".{out.name}{STAGE_TAG}", dir=out.parent))
+        # mkdtemp makes the folder private (0700); give it the mode a plain mkdir would, as
+        # it becomes the published folder.
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(stage, 0o777 & ~umask)
+        return stage
     except OSError as exc:
         raise InputError(f"--out {out}: cannot create the output folder ({exc.strerror})") from None
 
