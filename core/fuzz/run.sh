@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# Build and run the libFuzzer harnesses of the cfql core, then replay every
-# regression input.
+# Build and run the libFuzzer harnesses of the cfql core and of the simulator
+# kernel (fuzz_sim: src/cfql/sim/kernel.c), then replay every regression input.
 #
 #   core/fuzz/run.sh [SECONDS] [BUILD_DIR]   fuzz all harnesses for SECONDS in total
 #                                            (default 60), split evenly; then replay
@@ -16,7 +16,7 @@ set -euo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"
 core="$(dirname "$here")"
 root="$(dirname "$core")"
-harnesses="fuzz_ql fuzz_cql fuzz_fql fuzz_cfql fuzz_robot"
+harnesses="fuzz_ql fuzz_cql fuzz_fql fuzz_cfql fuzz_robot fuzz_sim"
 
 mode=fuzz
 if [ "${1:-}" = "--replay" ]; then
@@ -33,12 +33,22 @@ mkdir -p "$build"
 san="-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer"
 cflags="-std=c99 -Wall -Wextra -Werror -g -O1 -I$core/include"
 sources=$(ls "$core"/src/*.c)
+kernel="$root/src/cfql/sim"
+
+# The sources and include flags a harness builds with: the core, or the simulator kernel.
+sources_of() {
+    if [ "$1" = fuzz_sim ]; then
+        echo "-I$kernel $kernel/kernel.c"
+    else
+        echo "$sources"
+    fi
+}
 
 replay() {
     local cc="${CC:-clang}" failed=0 n=0
     for h in $harnesses; do
         # shellcheck disable=SC2086
-        if ! "$cc" $cflags $san "$here/$h.c" "$here/replay_main.c" $sources -o "$build/replay_$h" -lm; then
+        if ! "$cc" $cflags $san "$here/$h.c" "$here/replay_main.c" $(sources_of "$h") -o "$build/replay_$h" -lm; then
             echo "fuzz: cannot build the replay runner of $h" >&2
             return 1
         fi
@@ -69,7 +79,7 @@ per=$(( total / count ))
 status=0
 for h in $harnesses; do
     # shellcheck disable=SC2086
-    clang $cflags $san -fsanitize=fuzzer "$here/$h.c" $sources -o "$build/$h" -lm
+    clang $cflags $san -fsanitize=fuzzer "$here/$h.c" $(sources_of "$h") -o "$build/$h" -lm
     work="$build/work_$h"
     rm -rf "$work" && mkdir -p "$work/corpus" "$work/artifacts"
     if [ -d "$here/corpus/$h" ]; then

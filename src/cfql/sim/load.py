@@ -21,9 +21,11 @@ from cfql.sim.scene import grid_shape
 
 #: Most body-centre positions of the reachability grid (5 mm pitch): 4 M is a 10 m x 10 m arena.
 MAX_REACH_CELLS = 4_000_000
-#: Most (scene grid cell, obstacle edge) pairs the simulator's scene may hold; building the
-#: light-occlusion lists costs about 2 us per pair (measured), so this bounds it to a few seconds.
-SCENE_BUDGET = 1_000_000
+#: Most (scene grid cell, obstacle edge) pairs the simulator's scene may hold. Building its
+#: collision, ray and light-occlusion lists costs 3 to 5 us per pair (measured on 45 m x 1 m and
+#: 1 m x 1 m arenas), so this bounds it to about 2 s; a 1 m arena may hold 250 edges, a 10 m one
+#: (whose grid has the most cells, 65 536) 6.
+SCENE_BUDGET = 400_000
 
 
 def scene_pairs(arena: Arena) -> int:
