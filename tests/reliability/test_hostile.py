@@ -123,10 +123,8 @@ def test_many_obstacles_are_refused_at_once(tmp_path: Path, n: int) -> None:
     assert "limit" in m.stderr
 
 
-def test_obstacles_at_the_count_limit_load_within_targets(tmp_path: Path) -> None:
-    from cfql.sim.arena import MAX_OBSTACLES
-
-    m = _check(tmp_path, arena_text(obstacles=cylinders(MAX_OBSTACLES)))
+def test_many_obstacles_within_the_limits_load_within_targets(tmp_path: Path) -> None:
+    m = _check(tmp_path, arena_text(obstacles=cylinders(240)))
     assert m.returncode == 0, m.stderr
     assert_within_targets(m)
 

@@ -27,8 +27,9 @@ Point = tuple[float, float]
 
 # Resource limits of an arena file; docs/reliability.md lists them. Each is checked before any
 # work or allocation that grows with it.
-#: Largest arena file read, bytes (the shipped arenas are under 2 KB).
-MAX_FILE_BYTES = 1 << 20
+#: Largest arena file read, bytes: the shipped arenas are under 2 KB, and the obstacle and edge
+#: limits below fit in about 40 KB; TOML parsing of the full 256 KiB takes about 1 s.
+MAX_FILE_BYTES = 1 << 18
 #: Deepest nesting of TOML arrays and tables (an arena needs 3).
 MAX_DEPTH = 8
 #: Longest arena name, characters.
