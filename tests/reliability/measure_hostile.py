@@ -91,6 +91,7 @@ def cases(tmp: Path) -> list[tuple[str, list[str], dict]]:
          {}),
         ("2 20 000-vertex polygon", check("p20k.toml", arena_text(obstacles=_polygon(20_000))),
          {}),
+        ("2 5 000-vertex polygon", check("p5k.toml", arena_text(obstacles=_polygon(5_000))), {}),
         ("2 arena check /dev/zero", ["arena", "check", "/dev/zero"], {}),
         ("2 arena check FIFO", ["arena", "check", str(fifo)], {}),
         ("3 box of size 1e-300", check("box.toml", arena_text(obstacles=tiny_box)), {}),

@@ -136,9 +136,11 @@ def _polygon(n: int, r: float = 0.1, cx: float = 0.5, cy: float = 0.5) -> str:
     return f'[[obstacles]]\nshape = "polygon"\nvertices_m = [{inner}]\n'
 
 
-def test_huge_polygon_is_refused_at_once(tmp_path: Path) -> None:
-    m = _check(tmp_path, arena_text(obstacles=_polygon(20_000, r=0.2)))
-    assert_one_line_error(m, "obstacles[0].vertices_m", "limit")
+@pytest.mark.parametrize("n,needle", [(5_000, "obstacles[0].vertices_m"),
+                                      (20_000, "arena file is")])
+def test_huge_polygon_is_refused_at_once(tmp_path: Path, n: int, needle: str) -> None:
+    m = _check(tmp_path, arena_text(obstacles=_polygon(n, r=0.2)))
+    assert_one_line_error(m, needle, "limit")
 
 
 def test_polygon_at_the_vertex_limit_loads(tmp_path: Path) -> None:
