@@ -382,7 +382,7 @@ def published_dir(
         yield stage
         _fsync_dir(stage)
         if out.exists() and _exchange(stage, out):
-            pass  # The stage path now holds the old results; _cleanup removes them.
+            pass  # The stage path now holds the old results; the finally removes them.
         elif out.exists():
             old = Path(tempfile.mkdtemp(prefix=f".{out.name}{OLD_TAG}", dir=out.parent))
             os.replace(out, old / "results")

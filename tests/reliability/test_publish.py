@@ -189,3 +189,17 @@ def test_kill_a_real_reproduce_at_random_moments(tmp_path: Path) -> None:
     assert subprocess.run(argv(40), env=env, capture_output=True, timeout=300).returncode == 0
     assert _steps_of(out) == {40}
     assert sorted(p.name for p in tmp_path.iterdir()) == ["results"]
+
+
+def test_publishing_without_rename_exchange_still_replaces_whole(
+        tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """On a file system without RENAME_EXCHANGE the old folder is renamed away first."""
+    import cfql.fileio as fileio
+
+    monkeypatch.setattr(fileio, "_exchange", lambda a, b: False)
+    out = tmp_path / "r"
+    for gen in ("1", "2"):
+        with out_lock(out), published_dir(out, frozenset({"a.txt"})) as st:
+            (st / "a.txt").write_text(gen)
+    assert (out / "a.txt").read_text() == "2"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["r"]
