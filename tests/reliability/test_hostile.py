@@ -396,3 +396,21 @@ def test_env_options_and_arguments_are_validated() -> None:
             NavigationEnv(collision_penalty=pen)
     with pytest.raises(InputError, match="params"):
         ObstacleAvoidanceEnv(params={"dt_s": 0.032})  # type: ignore[arg-type]
+
+
+def test_writable_target_refuses_everything_but_files_and_new_paths(tmp_path: Path) -> None:
+    from cfql.fileio import writable_target
+
+    assert writable_target(tmp_path / "new.h") == tmp_path / "new.h"
+    (tmp_path / "f.h").write_text("x")
+    assert writable_target(tmp_path / "f.h") == tmp_path / "f.h"
+    dangling = tmp_path / "dangling.h"
+    dangling.symlink_to(tmp_path / "missing")
+    fifo = tmp_path / "fifo"
+    os.mkfifo(fifo)
+    to_fifo = tmp_path / "to_fifo.h"
+    to_fifo.symlink_to(fifo)
+    for bad, needle in ((tmp_path, "folder"), (dangling, "dangling"), (fifo, "FIFO"),
+                        (to_fifo, "symlink to a FIFO"), (Path("/dev/null"), "device")):
+        with pytest.raises(InputError, match=needle):
+            writable_target(bad, "--out")
