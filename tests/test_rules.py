@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from cfql import _core, rules
-from cfql.sim.arena import load_arena
+from cfql.sim import load_arena
 
 lib = _core.lib
 VALUES = [0, 1, 99, 100, 101, 299, 300, 301, 1023, 65535]

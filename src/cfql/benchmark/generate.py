@@ -25,8 +25,9 @@ from cfql.errors import InputError
 #: gap exceeds the body's diameter (5.7 cm), so a field is passable but forces turns.
 DENSITIES: dict[str, float] = {"low": 5.0, "medium": 10.0, "high": 16.0}
 GAPS_M: dict[str, float] = {"low": 0.12, "medium": 0.08, "high": 0.065}
-#: Arena sizes accepted by the generator, metres (square arenas).
-SIZE_RANGE_M = (0.5, 3.0)
+#: Arena sizes accepted by the generator, metres (square arenas). The upper end keeps the densest
+#: field within the simulator's scene budget (grid cells x obstacle edges, cfql.sim.load).
+SIZE_RANGE_M = (0.5, 1.5)
 #: Clearance of the light and of the starts from every obstacle and wall, metres.
 LIGHT_CLEARANCE_M = 0.12
 START_CLEARANCE_M = 0.06

@@ -14,6 +14,7 @@ from __future__ import annotations
 import argparse
 import math
 import os
+import warnings
 
 from cfql.commands._common import seed_int
 
@@ -41,16 +42,22 @@ def register(sub: argparse._SubParsersAction) -> None:
     gen.add_argument("--density", choices=("low", "medium", "high"), default="medium",
                      help="obstacles per square metre: low 5, medium 10, high 16 (medium)")
     gen.add_argument("--size-m", type=float, default=1.0, dest="size_m",
-                     help="side of the square arena in metres, 0.5..3 (1.0)")
+                     help="side of the square arena in metres, 0.5..1.5 (1.0)")
     gen.add_argument("--out", required=True, help="output .toml file")
     gen.set_defaults(func=run_generate)
 
 
+def _load(name_or_path: str):  # noqa: ANN202 - returns cfql.sim.Arena
+    """Resolve and fully validate an arena; only a regular file is read (never a FIFO or a
+    device, whose reading could hang or never end)."""
+    from cfql.sim import load_arena, resolve_arena
+
+    return load_arena(resolve_arena(name_or_path))
+
+
 def run_check(args: argparse.Namespace) -> int:
     """Validate ``args.file`` and print its summary."""
-    from cfql.sim.arena import load_arena, resolve_arena
-
-    arena = load_arena(resolve_arena(args.file))
+    arena = _load(args.file)
     print(f"{args.file}: ok ({arena.summary()})")
     return 0
 
@@ -58,15 +65,21 @@ def run_check(args: argparse.Namespace) -> int:
 def run_show(args: argparse.Namespace) -> int:
     """Render ``args.file`` to ``args.out``."""
     from cfql.errors import InputError
-    from cfql.sim.arena import load_arena, resolve_arena
+    from cfql.fileio import writable_target
     from cfql.sim.render import render_arena
 
     if not str(args.out).lower().endswith(".png"):
         raise InputError(f"--out {args.out}: must be a .png file")
-    if os.path.isdir(args.out):
-        raise InputError(f"--out {args.out}: is a folder, not a file")
-    arena = load_arena(resolve_arena(args.file))
-    render_arena(arena, args.out, title=args.title)
+    writable_target(args.out, "--out")
+    if args.title is not None and (len(args.title) > 200 or not args.title.isprintable()):
+        raise InputError("--title: must be one printable line of at most 200 characters")
+    arena = _load(args.file)
+    with warnings.catch_warnings():
+        # A name in a script the default font lacks draws as boxes; that is not worth
+        # a screen of font warnings.
+        warnings.filterwarnings("ignore", message="Glyph .* missing from")
+        warnings.filterwarnings("ignore", message="Matplotlib currently does not support")
+        render_arena(arena, args.out, title=args.title)
     print(f"wrote {args.out}")
     return 0
 
@@ -75,7 +88,7 @@ def run_generate(args: argparse.Namespace) -> int:
     """Write a generated arena to ``args.out`` (atomically)."""
     from cfql.benchmark.generate import SIZE_RANGE_M, generate_arena
     from cfql.errors import InputError
-    from cfql.fileio import atomic_write_bytes
+    from cfql.fileio import atomic_write_bytes, writable_target
 
     lo, hi = SIZE_RANGE_M
     if not (math.isfinite(args.size_m) and lo <= args.size_m <= hi):
@@ -83,15 +96,14 @@ def run_generate(args: argparse.Namespace) -> int:
     out = str(args.out)
     if not out.lower().endswith(".toml"):
         raise InputError(f"--out {out}: must be a .toml file")
-    if os.path.isdir(out):
-        raise InputError(f"--out {out}: is a folder, not a file")
-    parent = os.path.dirname(os.path.abspath(out))
+    target = writable_target(out, "--out")
+    parent = os.path.dirname(os.path.abspath(target))
     if not os.path.isdir(parent) or not os.access(parent, os.W_OK | os.X_OK):
         raise InputError(f"--out {out}: folder {parent} is not writable")
     try:
         text = generate_arena(args.seed, args.density, args.size_m)
     except ValueError as exc:
         raise InputError(str(exc)) from None
-    atomic_write_bytes(out, text.encode())
+    atomic_write_bytes(target, text.encode())
     print(f"wrote {out} ({text.count('[[obstacles]]')} obstacles, {args.density} density)")
     return 0

@@ -12,6 +12,9 @@ seed 0, into ``runs/navigate-cfql-reference-seed0``.
 ``--mcu atmega328p`` or ``--mcu attiny85`` runs the controller as firmware: the Navigation sketch,
 built with arduino-builder for that MCU, in libsimavr, closed loop with the simulator (agent cfql
 only; ``run.json`` gains the ``mcu`` block, docs/firmware.md).
+
+``run.json`` keeps the first 100 000 trajectory rows (then ``trajectory_truncated: true``), so
+memory stays bounded.
 """
 
 from __future__ import annotations
@@ -38,6 +41,10 @@ DEFAULT_MAX_STEPS = 10000
 
 #: ``--mcu`` choices (cfql.mcu.pil.MCU_CHOICES, repeated to keep ``--help`` import-light).
 MCU_CHOICES = ("host", "atmega328p", "attiny85")
+
+#: Trajectory rows kept in ``run.json`` (the first ones; 100 000 steps are 53 simulated
+#: minutes): memory and file size stay bounded whatever ``--max-steps``.
+MAX_TRAJECTORY_ROWS = 100_000
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -102,7 +109,7 @@ def run(args: argparse.Namespace) -> int:
                 result = _navigate_mcu(args, str(arena_path), k)
             else:
                 result = navigate_run(str(arena_path), args.agent, k, args.seed,
-                                      args.max_steps, policy)
+                                      args.max_steps, policy, max_rows=MAX_TRAJECTORY_ROWS)
             folder = stage if args.start is not None else stage / f"start{k}"
             folder.mkdir(exist_ok=True)
             atomic_write_json(folder / "run.json", result)
