@@ -242,82 +242,126 @@ def _section_seek(m: dict[str, Any], word: str) -> list[Block]:
     ]
 
 
-# The paper's claims as data: (claim, how ours is measured, verdict function).
-def _claim_rows(m: dict[str, Any]) -> list[list[str]]:
-    ag = m["agents"]
+# ----------------------------------------------------------------- the paper's claims, as data
+
+
+def _acc(m: dict[str, Any], a: str) -> float | None:
+    s = m["agents"].get(a, {}).get("avoid")
+    return s["accumulated_paper_scale"]["median"] if s else None
+
+
+def _nav(m: dict[str, Any], a: str, k: str) -> float | None:
+    s = m["agents"].get(a, {}).get("navigation", {}).get(k)
+    if isinstance(s, dict):
+        return s["median"]
+    return s
+
+
+def _spin_context(m: dict[str, Any]) -> str:
+    spin = _acc(m, "spin")
+    return (f"a constant pivot (spin) scores {_f(spin)} in the same runs" if spin is not None
+            else "no constant-pivot baseline was run")
+
+
+def _uninformative(passes: bool, spin_passes: bool,
+                   why: str = "spin passes it too") -> str:
+    """The verdict of a claim on the paper's reward: a constant pivot passing it voids it."""
+    if spin_passes:
+        return f"uninformative: {why}" + (" (ours passes)" if passes else " (ours fails)")
+    return "agree" if passes else "disagree"
+
+
+def _claim_fql_600(m: dict[str, Any]) -> tuple[str, str]:
+    fql, spin = _acc(m, "fql"), _acc(m, "spin")
+    return (f"FQL median {_f(fql)}; {_spin_context(m)}",
+            _uninformative(fql is not None and fql > 600, spin is not None and spin > 600))
+
+
+def _claim_ql_below(m: dict[str, Any]) -> tuple[str, str]:
+    ql, fql, spin = _acc(m, "ql"), _acc(m, "fql"), _acc(m, "spin")
+    known = ql is not None and fql is not None
+    return (f"QL median {_f(ql)}; {_spin_context(m)}",
+            _uninformative(known and ql < fql, spin is not None and known and spin >= fql,
+                           "a constant pivot scores above FQL, so orderings on this reward "
+                           "do not rank learning"))
+
+
+def _claim_cfql_near_fql(m: dict[str, Any]) -> tuple[str, str]:
+    cfql, fql, spin = _acc(m, "cfql"), _acc(m, "fql"), _acc(m, "spin")
+    known = cfql is not None and bool(fql)
+    share = _f(100 * cfql / fql) if known else "n/a"
+    return (f"CFQL median {_f(cfql)} = {share} % of FQL; {_spin_context(m)}",
+            _uninformative(known and 0.8 * fql <= cfql,
+                           spin is not None and known and spin >= 0.8 * fql))
+
+
+_RATIO_VERDICT = {"shown": "agree (CFQL >= 0.95 FQL, interval)",
+                  "point estimate only": "agree on the point estimate, not shown by the interval",
+                  "missed": "disagree", "undefined": "undefined (FQL's score not positive)"}
+
+
+def _claim_cfql_benchmark(m: dict[str, Any]) -> tuple[str, str] | None:
     bench = m.get("benchmark")
-
-    def acc(a: str) -> float | None:
-        s = ag.get(a, {}).get("avoid")
-        return s["accumulated_paper_scale"]["median"] if s else None
-
-    def nav(a: str, k: str) -> float | None:
-        s = ag[a]["navigation"].get(k)
-        return s["median"] if s else None
-
-    spin = acc("spin")
-    fql, ql, cfql = acc("fql"), acc("ql"), acc("cfql")
-    context = (f"a constant pivot (spin) scores {_f(spin)} in the same runs" if spin is not None
-               else "no constant-pivot baseline was run")
-
-    def uninformative(passes: bool, spin_passes: bool) -> str:
-        if spin_passes:
-            return "uninformative: spin passes it too" + (" (ours passes)" if passes else "")
-        return "agree" if passes else "disagree"
-
-    rows = [
-        ["FQL collects more than 600 accumulated OA reward in 1000 iterations",
-         f"FQL median {_f(fql)}; {context}",
-         uninformative(fql is not None and fql > 600, spin is not None and spin > 600)],
-        ["QL collects only about 200 in 1000 iterations, less than FQL",
-         f"QL median {_f(ql)}; {context}",
-         uninformative(ql is not None and fql is not None and ql < fql,
-                       spin is not None and fql is not None and spin >= fql)],
-        ["CFQL collects a little less than FQL (paper's reward)",
-         f"CFQL median {_f(cfql)} = {_f(100 * cfql / fql if fql and cfql else 0)} % of FQL; "
-         f"{context}",
-         uninformative(cfql is not None and fql is not None and 0.8 * fql <= cfql,
-                       spin is not None and fql is not None and spin >= 0.8 * fql)],
-    ]
-    if bench:
-        r = bench["tests"]["cfql_vs_095_fql"]
-        sc = bench["scores"]
-        rows.append([
-            "CFQL learns obstacle avoidance nearly as well as FQL (re-tested on the benchmark)",
-            f"progress score CFQL {_f(sc['cfql']['summary']['median'])}, FQL "
+    if not bench:
+        return None
+    r, sc = bench["tests"]["cfql_vs_095_fql"], bench["scores"]
+    return (f"progress score CFQL {_f(sc['cfql']['summary']['median'])}, FQL "
             f"{_f(sc['fql']['summary']['median'])}, spin {_f(sc['spin']['summary']['median'])}, "
             f"reactive table {_f(sc['reactive']['summary']['median'])}; CFQL / FQL "
-            f"{_f(r['ratio'], 3)}",
-            {"shown": "agree (CFQL >= 0.95 FQL, interval)",
-             "point estimate only": "agree on the point estimate, not shown by the interval",
-             "missed": "disagree", "undefined": "undefined (FQL's score not positive)"}[
-                r["verdict"]]])
-    lens = {a: nav(a, "path_length_m_reached") for a in ("fql", "cfql", "ql")}
-    turns = {a: nav(a, "turning_rad_reached") for a in ("fql", "cfql", "ql")}
-    brait = ag.get("braitenberg", {}).get("navigation", {})
-    b_len = (brait.get("path_length_m_reached") or {}).get("median")
-    b_turn = (brait.get("turning_rad_reached") or {}).get("median")
-    known = all(v is not None for v in (*lens.values(), *turns.values()))
-    rows.append(["FQL gives the shortest paths, CFQL next, QL last",
-                 ", ".join(f"{AGENT_LABELS[a]} {_unit(v, 2, 'm')}" for a, v in lens.items())
-                 + f"; Braitenberg (no learning) {_unit(b_len, 2, 'm')}",
-                 "agree" if known and lens["fql"] <= lens["cfql"] <= lens["ql"] else "disagree"])
-    rows.append(["FQL gives the smoothest paths, CFQL next, QL last",
-                 ", ".join(f"{AGENT_LABELS[a]} {_unit(v, 1, 'rad')}" for a, v in turns.items())
-                 + f"; Braitenberg {_unit(b_turn, 1, 'rad')}",
-                 "agree" if known and turns["fql"] <= turns["cfql"] <= turns["ql"]
-                 else "disagree"])
-    sr = {a: ag[a]["navigation"]["success_rate"] for a in LEARNERS_ORDER}
-    b_sr = brait.get("success_rate")
-    rows.append(["Every learner accomplishes the mission (reaches the light) from 3 starts",
-                 ", ".join(f"{AGENT_LABELS[a]} {_pct(v)}" for a, v in sr.items())
-                 + (f"; Braitenberg {_pct(b_sr)}" if b_sr is not None else "")
-                 + "; the search target's phototactic prior and the escape reflex are "
-                 "hand-written",
-                 ("agree" if min(sr.values()) >= 0.95 else
-                  ("partly" if min(sr.values()) >= 0.5 else "disagree"))
-                 + (" (a hand-written vehicle does too)" if b_sr is not None and b_sr >= 0.95
-                    else "")])
+            f"{_f(r['ratio'], 3)}", _RATIO_VERDICT[r["verdict"]])
+
+
+def _ordering(m: dict[str, Any], key: str, nd: int, unit: str) -> tuple[str, str]:
+    vals = {a: _nav(m, a, key) for a in ("fql", "cfql", "ql")}
+    brait = _nav(m, "braitenberg", key)
+    known = all(v is not None for v in vals.values())
+    return (", ".join(f"{AGENT_LABELS[a]} {_unit(v, nd, unit)}" for a, v in vals.items())
+            + f"; Braitenberg (no learning) {_unit(brait, nd, unit)}",
+            "agree" if known and vals["fql"] <= vals["cfql"] <= vals["ql"] else "disagree")
+
+
+def _claim_mission(m: dict[str, Any]) -> tuple[str, str]:
+    sr = {a: m["agents"][a]["navigation"]["success_rate"] for a in LEARNERS_ORDER}
+    b_sr = _nav(m, "braitenberg", "success_rate")
+    low = min(sr.values())
+    verdict = "agree" if low >= 0.95 else ("partly" if low >= 0.5 else "disagree")
+    if b_sr is not None and b_sr >= 0.95:
+        verdict += " (a hand-written vehicle does too)"
+    return (", ".join(f"{AGENT_LABELS[a]} {_pct(v)}" for a, v in sr.items())
+            + (f"; Braitenberg {_pct(b_sr)}" if b_sr is not None else "")
+            + "; the search target's phototactic prior and the escape reflex are hand-written",
+            verdict)
+
+
+class Claim(NamedTuple):
+    """One claim of the paper and how our measurements judge it: ``(ours, verdict)``."""
+
+    paper: str
+    judge: Callable[[dict[str, Any]], tuple[str, str] | None]
+
+
+#: Every claim of the paper, in the order of the paper.
+CLAIMS: tuple[Claim, ...] = (
+    Claim("FQL collects more than 600 accumulated OA reward in 1000 iterations", _claim_fql_600),
+    Claim("QL collects only about 200 in 1000 iterations, less than FQL", _claim_ql_below),
+    Claim("CFQL collects a little less than FQL (paper's reward)", _claim_cfql_near_fql),
+    Claim("CFQL learns obstacle avoidance nearly as well as FQL (re-tested on the benchmark)",
+          _claim_cfql_benchmark),
+    Claim("FQL gives the shortest paths, CFQL next, QL last",
+          lambda m: _ordering(m, "path_length_m_reached", 2, "m")),
+    Claim("FQL gives the smoothest paths, CFQL next, QL last",
+          lambda m: _ordering(m, "turning_rad_reached", 1, "rad")),
+    Claim("Every learner accomplishes the mission (reaches the light) from 3 starts",
+          _claim_mission),
+)
+
+
+def _claim_rows(m: dict[str, Any]) -> list[list[str]]:
+    rows = []
+    for claim in CLAIMS:
+        judged = claim.judge(m)
+        if judged is not None:
+            rows.append([claim.paper, *judged])
     return rows
 
 
