@@ -15,6 +15,7 @@ controller steps (the last one only learns; its action is not applied).
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -126,6 +127,49 @@ def _wrap(a: float) -> float:
     return (a + math.pi) % (2.0 * math.pi) - math.pi
 
 
+#: ``on_step(t, poses, readings, wheels, behaviours)``: what a caller records of one step.
+StepHook = Callable[[int, np.ndarray, np.ndarray, np.ndarray, np.ndarray], None]
+
+
+def drive_to_goal(world: World, robot: RobotBatch, max_steps: int,
+                  sense: Callable[[np.ndarray], np.ndarray] | None = None,
+                  on_step: StepHook | None = None) -> tuple[np.ndarray, np.ndarray, int]:
+    """The navigation loop of every run: N robots of one arena, each until it stops at the goal.
+
+    At step t the controllers read the sensors (through ``sense``, e.g. a sensor fault), choose
+    their wheels, ``on_step`` sees the step, and a robot whose stop behaviour is active within
+    the goal radius is done (:func:`cfql.rules.reached`); it then stays where it stopped while
+    the others drive on. The loop ends when every robot is done or ``max_steps`` have passed.
+
+    Returns:
+        ``(steps_to_goal, collisions_at_goal, iterations)``: the step count at which each robot
+        was done (-1 if never), its collision count then (its final count if never), and the
+        number of control steps the loop ran.
+    """
+    n = world.n_robots
+    done = np.zeros(n, dtype=bool)
+    steps_to_goal = np.full(n, -1, dtype=np.int64)
+    collisions_at_goal = np.zeros(n, dtype=np.int64)
+    iterations = 0
+    for t in range(max_steps):
+        iterations = t + 1
+        poses = world.poses
+        readings = world.sense()
+        wheels, behaviours, _ = robot.step(readings if sense is None else sense(readings))
+        if on_step is not None:
+            on_step(t, poses, readings, wheels, behaviours)
+        new = ~done & rules.reached(world.arena, poses, behaviours)
+        steps_to_goal[new] = t + 1
+        collisions_at_goal[new] = world.collisions[new]
+        done |= new
+        if done.all():
+            break
+        wheels[done] = 0
+        world.step(wheels)
+    collisions = np.where(done, collisions_at_goal, world.collisions)
+    return steps_to_goal, collisions, iterations
+
+
 def navigate_run(
     arena_path: str,
     agent: str,
@@ -167,35 +211,25 @@ def navigate_run(
     dt = world.params.dt_s
     trajectory: list[list[Any]] = []
     sensor_rows: list[list[int]] = []
-    reached = False
-    path = turning = 0.0
-    prev: np.ndarray | None = None
-    steps = 0
-    for t in range(max_steps):
-        steps = t + 1
-        pose = world.poses[0]
-        if prev is not None:
-            path += math.hypot(pose[0] - prev[0], pose[1] - prev[1])
-            turning += abs(_wrap(pose[2] - prev[2]))
-        prev = pose
-        sensors = world.sense()
-        wheels, behaviours, _ = robot.step(sensors)
-        name = BEHAVIOURS[int(behaviours[0])]
+    travel = {"path": 0.0, "turning": 0.0}
+    prev: list[np.ndarray] = []
+
+    def record(t: int, poses: np.ndarray, readings: np.ndarray, wheels: np.ndarray,
+               behaviours: np.ndarray) -> None:
+        pose = poses[0]
+        if prev:
+            travel["path"] += math.hypot(pose[0] - prev[0][0], pose[1] - prev[0][1])
+            travel["turning"] += abs(_wrap(pose[2] - prev[0][2]))
+        prev[:] = [pose]
         if max_rows is None or t < max_rows:
-            trajectory.append(
-                [
-                    round(t * dt, 6),
-                    round(float(pose[0]), 6),
-                    round(float(pose[1]), 6),
-                    round(float(pose[2]), 6),
-                    name,
-                ]
-            )
-            sensor_rows.append([int(v) for v in sensors[0]])
-        if name == "stop" and rules.at_goal(arena, pose):
-            reached = True
-            break
-        world.step(wheels)
+            trajectory.append([round(t * dt, 6), round(float(pose[0]), 6),
+                               round(float(pose[1]), 6), round(float(pose[2]), 6),
+                               BEHAVIOURS[int(behaviours[0])]])
+            sensor_rows.append([int(v) for v in readings[0]])
+
+    steps_to_goal, _, steps = drive_to_goal(world, robot, max_steps, on_step=record)
+    reached = bool(steps_to_goal[0] >= 0)
+    path, turning = travel["path"], travel["turning"]
     out = {
         "agent": agent,
         "arena": arena.name,

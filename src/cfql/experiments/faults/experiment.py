@@ -51,6 +51,7 @@ import numpy as np
 from cfql import rules
 from cfql.controller import RobotBatch
 from cfql.experiments.faults.analysis import degradation
+from cfql.experiments.runs import drive_to_goal
 from cfql.sim import SimParams, World, load_arena
 
 Table = tuple[tuple[float, float, float], ...]
@@ -174,24 +175,15 @@ def navigation(cfg: FaultsConfig, agent: str, condition: str) -> dict[str, Any]:
     seeds = np.repeat(np.arange(cfg.seeds), n_starts)
     robot = RobotBatch(agent, n, [int(s) for s in seeds], mode="navigate")
     damage = fault_transform(condition, params.adc_max)
-    done = np.zeros(n, dtype=bool)
-    steps_to_goal = np.full(n, -1, dtype=np.int64)
-    collisions_at_done = np.zeros(n, dtype=np.int64)
-    executed = 0
-    for t in range(cfg.nav_steps):
-        wheels, behaviours, _ = robot.step(damage(world.sense()))
+
+    def check(t: int, poses: np.ndarray, readings: np.ndarray, wheels: np.ndarray,
+              behaviours: np.ndarray) -> None:
         _check_outputs(agent, wheels, behaviours, params.speed_limit)
-        executed += n
-        new = ~done & rules.reached(arena, world.poses, behaviours)
-        steps_to_goal[new] = t + 1
-        collisions_at_done[new] = world.collisions[new]
-        done |= new
-        if done.all():
-            break
-        # Robots that arrived stay where they stopped.
-        wheels[done] = 0
-        world.step(wheels)
-    collisions = np.where(done, collisions_at_done, world.collisions)
+
+    steps_to_goal, collisions, iterations = drive_to_goal(world, robot, cfg.nav_steps, damage,
+                                                          check)
+    done = steps_to_goal >= 0
+    executed = iterations * n
     ok = steps_to_goal[done]
     return {
         "runs": int(n),
