@@ -132,146 +132,139 @@ def _pick(runs: list[dict[str, Any]], seed_index: int, start: int = -1) -> dict[
     raise KeyError((seed_index, start))
 
 
+@dataclass
+class _Figures:
+    """What every figure of the paper's experiments draws from, and what they produce."""
+
+    g: dict[tuple[str, str, str], list[dict[str, Any]]]
+    metrics: dict[str, Any]
+    scene: Any
+    starts: list[tuple[float, float, float]]
+    fig_dir: Path
+    data: dict[str, Any]
+    captions: dict[str, str]
+
+    def optimum(self, s: int) -> Any:
+        return self.metrics["optimum"][f"start{s}"]["waypoints"]
+
+    def median_learn_run(self, agent: str, behaviour: str) -> tuple[dict[str, Any], int]:
+        idx = self.metrics["agents"][agent][behaviour]["median_seed_index"]
+        return _pick(self.g[("learn", agent, behaviour)], idx)["result"], idx
+
+    def median_nav_run(self, agent: str, s: int) -> tuple[dict[str, Any], int]:
+        per = self.metrics["agents"][agent]["navigation"]["per_start"][f"start{s}"]
+        idx = per["median_seed_index"]
+        return _pick(self.g[("navigate", agent, "")], idx, s)["result"], idx
+
+
+#: The paper's figure numbers of each learner: (OA reward per iteration, first trajectory).
+PAPER_FIGURES = {"ql": (11, 15), "fql": (18, 20), "cfql": (23, 25)}
+
+
+def _avoid_figures(f: _Figures, agent: str, fig: int) -> None:
+    """Paper Figs. 11-12, 18-19, 23-24: the median-seed OA learning run of one learner."""
+    run, idx = f.median_learn_run(agent, "avoid")
+    n = 1000 if agent == "fql" else 500
+    lab, own = F.AGENT_LABELS[agent], agent == "cfql"
+    name = f"fig{fig}_{agent}_avoid_rewards"
+    f.data[name] = F.rewards_figure(
+        f.fig_dir, name, run["rewards"][:n],
+        f"{lab} obstacle avoidance: reward per iteration (seed index {idx}, median seed)",
+        "reward (CFQL own scale)" if own else "reward (QL/FQL scale)",
+        [0, 1, 2] if own else [-1, 0, 1])
+    f.captions[name] = (f"Paper Fig. {fig}: {lab} OA reward per iteration, first {n} "
+                        f"iterations, median-seed run (seed index {idx}).")
+    name = f"fig{fig + 1}_{agent}_avoid_accumulated"
+    series = {"paper scale (-1/0/+1)": run["rewards_paper_scale"][:n]}
+    if own:
+        series = {"CFQL own scale (0/1/2)": run["rewards"][:n], **series}
+    f.data[name] = F.accumulated_figure(
+        f.fig_dir, name, series,
+        f"{lab} obstacle avoidance: accumulated reward (seed index {idx}, median seed)",
+        "accumulated reward")
+    f.captions[name] = (f"Paper Fig. {fig + 1}: {lab} accumulated OA reward, first {n} "
+                        f"iterations, median-seed run (seed index {idx}).")
+
+
+def _trajectory_figures(f: _Figures, agent: str, fig: int) -> None:
+    """Paper Figs. 15-17, 20-22, 25-27: one learner's median-seed run from each start."""
+    lab = F.AGENT_LABELS[agent]
+    for s in range(len(f.starts)):
+        nav, idx = f.median_nav_run(agent, s)
+        name = f"fig{fig + s}_{agent}_trajectory_start{s}"
+        outcome = "reached" if nav["reached"] else "NOT reached"
+        f.data[name] = F.trajectory_figure(
+            f.fig_dir, name, f.scene, f.starts, nav,
+            f"{lab} navigation from start {s}: {outcome}, {nav['steps']} steps, "
+            f"{nav['path_length_m']:.2f} m\n(seed index {idx}, the median seed by steps)",
+            f.optimum(s))
+        f.captions[name] = (f"Paper Fig. {fig + s}: {lab} trajectory from start {s}, "
+                            f"median-seed run by steps (seed index {idx}); trail coloured by "
+                            f"the active behaviour; dotted: shortest path.")
+
+
+def _seek_paper_figures(f: _Figures) -> None:
+    """The QL search-target learning run in the paper's setting (prior on, arena's starts)."""
+    run, idx = f.median_learn_run("ql", "seek")
+    f.data["seek_shipped_start_rewards"] = F.rewards_figure(
+        f.fig_dir, "seek_shipped_start_rewards", run["rewards_paper_scale"],
+        f"QL search target: reward per iteration (seed index {idx}, median seed)",
+        "reward (-2/-1/+2)", [-2, -1, 2])
+    f.captions["seek_shipped_start_rewards"] = (
+        f"QL search-target learning run from the arena's starts with the hand-written "
+        f"phototactic prior on (the paper's setting; Fig. 13 below uses a start with the light "
+        f"in view and the prior off), 1000 iterations, median-seed run (seed index {idx}).")
+    f.data["seek_shipped_start_accumulated"] = F.accumulated_figure(
+        f.fig_dir, "seek_shipped_start_accumulated", {"seek reward": run["rewards_paper_scale"]},
+        f"QL search target: accumulated reward (seed index {idx}, median seed)",
+        "accumulated reward")
+    f.captions["seek_shipped_start_accumulated"] = (
+        f"Accumulated reward of the same run (seed index {idx}), prior on.")
+
+
+def _comparison_figures(f: _Figures) -> None:
+    """Every agent and baseline together: accumulated OA reward, trajectories, navigation."""
+    curves = {a: np.array([r["result"]["rewards_paper_scale"]
+                           for r in f.g[("learn", a, "avoid")]]) for a in AVOID_AGENTS}
+    f.data["cmp_avoid_accumulated"] = F.band_figure(
+        f.fig_dir, "cmp_avoid_accumulated", curves,
+        f"Accumulated OA reward (paper's reward) over {f.metrics['config']['seeds']} seeds",
+        "accumulated reward (QL/FQL scale)")
+    f.captions["cmp_avoid_accumulated"] = (
+        "Accumulated obstacle-avoidance reward (the paper's) of every agent and baseline on "
+        f"the QL/FQL scale: median over seeds and a band "
+        f"({f.data['cmp_avoid_accumulated']['band']}). The constant pivot reaches the ceiling: "
+        "this reward does not show learning.")
+    for s in range(len(f.starts)):
+        runs = {a: f.median_nav_run(a, s)[0] for a in NAV_AGENTS}
+        name = f"cmp_trajectories_start{s}"
+        f.data[name] = F.overlay_figure(f.fig_dir, name, f.scene, f.starts, runs,
+                                        f"All agents from start {s} (median-seed runs)",
+                                        f.optimum(s))
+        f.captions[name] = (f"Trajectories of every agent from start {s}, each its median-seed "
+                            f"run by steps; dotted: shortest collision-free path.")
+    f.data["cmp_navigation_bars"] = F.bars_figure(
+        f.fig_dir, "cmp_navigation_bars",
+        {a: f.metrics["agents"][a]["navigation"] for a in NAV_AGENTS})
+    f.captions["cmp_navigation_bars"] = (
+        "Navigation over all starts and seeds: success rate (Wilson 95 % CI), median path "
+        "length / shortest path and median turning of the runs that reached the target "
+        "(bootstrap 95 % CI).")
+
+
 def make_figures(
     results: list[dict[str, Any]], metrics: dict[str, Any], arena: Any, fig_dir: Path
 ) -> dict[str, Any]:
-    """All figures into ``fig_dir``; returns the plotted numbers and each figure's caption."""
-    g = group(results)
-    scene = scene_from_arena(arena)
-    starts = [tuple(s) for s in arena.starts]
-    ag = metrics["agents"]
-    data: dict[str, Any] = {}
-    captions: dict[str, str] = {}
-    opt = {s: metrics["optimum"][f"start{s}"]["waypoints"] for s in range(len(starts))}
-
-    def learn_run(agent: str, behaviour: str) -> tuple[dict[str, Any], int]:
-        idx = ag[agent][behaviour]["median_seed_index"]
-        return _pick(g[("learn", agent, behaviour)], idx)["result"], idx
-
-    paper_fig = {"ql": (11, 15), "fql": (18, 20), "cfql": (23, 25)}
-    for agent, (f_rew, f_traj) in paper_fig.items():
-        run, idx = learn_run(agent, "avoid")
-        n = 1000 if agent == "fql" else 500
-        lab = F.AGENT_LABELS[agent]
-        own = agent == "cfql"
-        name = f"fig{f_rew}_{agent}_avoid_rewards"
-        data[name] = F.rewards_figure(
-            fig_dir,
-            name,
-            run["rewards"][:n],
-            f"{lab} obstacle avoidance: reward per iteration (seed index {idx}, median seed)",
-            "reward (CFQL own scale)" if own else "reward (QL/FQL scale)",
-            [0, 1, 2] if own else [-1, 0, 1],
-        )
-        captions[name] = (
-            f"Paper Fig. {f_rew}: {lab} OA reward per iteration, first {n} "
-            f"iterations, median-seed run (seed index {idx})."
-        )
-        name = f"fig{f_rew + 1}_{agent}_avoid_accumulated"
-        series = {"paper scale (-1/0/+1)": run["rewards_paper_scale"][:n]}
-        if own:
-            series = {"CFQL own scale (0/1/2)": run["rewards"][:n], **series}
-        data[name] = F.accumulated_figure(
-            fig_dir,
-            name,
-            series,
-            f"{lab} obstacle avoidance: accumulated reward (seed index {idx}, median seed)",
-            "accumulated reward",
-        )
-        captions[name] = (
-            f"Paper Fig. {f_rew + 1}: {lab} accumulated OA reward, first {n} "
-            f"iterations, median-seed run (seed index {idx})."
-        )
-        for s in range(len(starts)):
-            idx_s = ag[agent]["navigation"]["per_start"][f"start{s}"]["median_seed_index"]
-            nav = _pick(g[("navigate", agent, "")], idx_s, s)["result"]
-            name = f"fig{f_traj + s}_{agent}_trajectory_start{s}"
-            outcome = "reached" if nav["reached"] else "NOT reached"
-            data[name] = F.trajectory_figure(
-                fig_dir,
-                name,
-                scene,
-                starts,
-                nav,
-                f"{lab} navigation from start {s}: {outcome}, {nav['steps']} steps, "
-                f"{nav['path_length_m']:.2f} m\n(seed index {idx_s}, the median seed by steps)",
-                opt[s],
-            )
-            captions[name] = (
-                f"Paper Fig. {f_traj + s}: {lab} trajectory from start {s}, "
-                f"median-seed run by steps (seed index {idx_s}); trail coloured by "
-                f"the active behaviour; dotted: shortest path."
-            )
-    run, idx = learn_run("ql", "seek")
-    data["seek_shipped_start_rewards"] = F.rewards_figure(
-        fig_dir,
-        "seek_shipped_start_rewards",
-        run["rewards_paper_scale"],
-        f"QL search target: reward per iteration (seed index {idx}, median seed)",
-        "reward (-2/-1/+2)",
-        [-2, -1, 2],
-    )
-    captions["seek_shipped_start_rewards"] = (
-        f"QL search-target learning run from the arena's starts with the hand-written "
-        f"phototactic prior on (the paper's setting; Fig. 13 below uses a start with the light "
-        f"in view and the prior off), 1000 iterations, median-seed run (seed index {idx})."
-    )
-    data["seek_shipped_start_accumulated"] = F.accumulated_figure(
-        fig_dir,
-        "seek_shipped_start_accumulated",
-        {"seek reward": run["rewards_paper_scale"]},
-        f"QL search target: accumulated reward (seed index {idx}, median seed)",
-        "accumulated reward",
-    )
-    captions["seek_shipped_start_accumulated"] = (
-        f"Accumulated reward of the same run (seed index {idx}), prior on."
-    )
-
-    curves = {
-        a: np.array([r["result"]["rewards_paper_scale"] for r in g[("learn", a, "avoid")]])
-        for a in AVOID_AGENTS
-    }
-    data["cmp_avoid_accumulated"] = F.band_figure(
-        fig_dir,
-        "cmp_avoid_accumulated",
-        curves,
-        f"Accumulated OA reward (paper's reward) over {metrics['config']['seeds']} seeds",
-        "accumulated reward (QL/FQL scale)",
-    )
-    captions["cmp_avoid_accumulated"] = (
-        "Accumulated obstacle-avoidance reward (the paper's) of every agent and baseline on "
-        f"the QL/FQL scale: median over seeds and a band ({data['cmp_avoid_accumulated']['band']}"
-        "). The constant pivot reaches the ceiling: this reward does not show learning."
-    )
-    for s in range(len(starts)):
-        runs = {}
-        for a in NAV_AGENTS:
-            idx_s = ag[a]["navigation"]["per_start"][f"start{s}"]["median_seed_index"]
-            runs[a] = _pick(g[("navigate", a, "")], idx_s, s)["result"]
-        name = f"cmp_trajectories_start{s}"
-        data[name] = F.overlay_figure(
-            fig_dir,
-            name,
-            scene,
-            starts,
-            runs,
-            f"All agents from start {s} (median-seed runs)",
-            opt[s],
-        )
-        captions[name] = (
-            f"Trajectories of every agent from start {s}, each its median-seed "
-            f"run by steps; dotted: shortest collision-free path."
-        )
-    data["cmp_navigation_bars"] = F.bars_figure(
-        fig_dir, "cmp_navigation_bars", {a: ag[a]["navigation"] for a in NAV_AGENTS}
-    )
-    captions["cmp_navigation_bars"] = (
-        "Navigation over all starts and seeds: success rate "
-        "(Wilson 95 % CI), median path length / shortest path and "
-        "median turning of the runs that reached the target "
-        "(bootstrap 95 % CI)."
-    )
-    return {"data": data, "captions": captions}
+    """All figures of the paper's experiments into ``fig_dir``; returns the plotted numbers and
+    each figure's caption, in the report's order."""
+    f = _Figures(group(results), metrics, scene_from_arena(arena),
+                 [tuple(s) for s in arena.starts], fig_dir, {}, {})
+    for agent, (f_rew, f_traj) in PAPER_FIGURES.items():
+        _avoid_figures(f, agent, f_rew)
+        _trajectory_figures(f, agent, f_traj)
+    _seek_paper_figures(f)
+    _comparison_figures(f)
+    return {"data": f.data, "captions": f.captions}
 
 
 def make_benchmark_figures(metrics: dict[str, Any], fig_dir: Path,
