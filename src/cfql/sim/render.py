@@ -13,15 +13,7 @@ import numpy as np
 from cfql.errors import InputError
 from cfql.fileio import atomic_write_bytes
 from cfql.sim.arena import Arena, Cylinder
-
-#: Colour of each subsumption behaviour (docs/controller.md) in trajectory plots.
-BEHAVIOUR_COLOURS = {
-    "avoid": "#d62728",
-    "stop": "#111111",
-    "seek": "#ff9f1c",
-    "wander": "#1f77b4",
-}
-_PLAIN = "#2ca02c"
+from cfql.sim.raster import _PLAIN, BEHAVIOUR_COLOURS  # The raster's colours: both draw alike.
 
 
 def render_arena(arena: Arena, out_png: str | os.PathLike[str],
