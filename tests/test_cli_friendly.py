@@ -30,7 +30,8 @@ def test_version() -> None:
 
 @pytest.mark.parametrize("args,needle", [
     ([], "the following arguments are required: COMMAND"),
-    (["learn", "--steps", "x"], "learn: argument --steps: must be an integer (got 'x')"),
+    (["learn", "--steps", "x"],
+     "learn: argument --steps: must be an integer in ASCII digits (got 'x')"),
     (["arena", "check"], "arena check: the following arguments are required: file"),
 ])
 def test_errors_are_one_line_without_a_doubled_prefix(args: list[str], needle: str) -> None:

@@ -32,12 +32,12 @@ def test_targets_met_and_missed() -> None:
     assert all(met.values()), met
     agents["cfql"] = _agent(610, 0.9, 1.6, 1.6, 25.0)  # 610 < 0.95 * 650 = 617.5
     met = _by_name(targets(agents))
-    assert not met["CFQL median accumulated OA reward vs 0.95 x FQL"]
+    # The paper's OA reward is no target (a constant pivot passes any threshold on it).
+    assert not any("accumulated OA reward" in name for name in met)
     assert not met["CFQL seeds reaching the target from all 3 starts"]
     assert not met["CFQL median path length / optimum (reached runs)"]
     assert not met["median path length (reached runs): CFQL <= QL"]
     assert met["median path length (reached runs): FQL <= CFQL"]
-    assert met["FQL median accumulated OA reward (1000 it., paper scale)"]
     # A missing value (no run reached) is never a met target.
     agents["cfql"] = _agent(640, 0.0, None, None, None)
     met = _by_name(targets(agents))
