@@ -92,12 +92,12 @@ def rollout(policy: BatchPolicy, world: Any, steps: int, rng: np.random.Generato
 
 
 def summary_of(values: np.ndarray) -> dict[str, Any]:
-    """``{median, mean, ci95}`` of one measure over poses (ci95: bootstrap of the median)."""
-    from cfql.experiments.stats import bootstrap_ci
+    """``{median, mean, ci95}`` of one measure over poses (:func:`cfql.experiments.stats
+    .summarise`; ci95: bootstrap of the median)."""
+    from cfql.experiments.stats import summarise
 
-    v = np.asarray(values, dtype=np.float64)
-    return {"median": float(np.median(v)), "mean": float(v.mean()),
-            "ci95": bootstrap_ci(v, "median")}
+    s = summarise(values)
+    return {k: s[k] for k in ("median", "mean", "ci95")}
 
 
 def evaluate(policy: BatchPolicy, arena: Any, poses: int = 40, steps: int = 1000,

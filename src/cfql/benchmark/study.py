@@ -288,7 +288,7 @@ def analyse(results: list[dict[str, Any]], cfg: BenchConfig) -> dict[str, Any]:
         rows = [r for r in bench if r["task"]["kind"] == kind and r["task"]["policy"] == pol
                 and r["task"]["actions"] == "fig8"]
         evaluated = list(rows[0]["result"]["final"])
-        per_arena[lab] = {n: {f: summarise(_scores(bench, kind, pol, "fig8", [n], f))["median"]
+        per_arena[lab] = {n: {f: float(np.median(_scores(bench, kind, pol, "fig8", [n], f)))
                               for f in ("progress", "progress_median", "paper", "collisions",
                                         "coverage")} for n in evaluated}
         runs = cfg.poses * len(rows) * len(evaluated)

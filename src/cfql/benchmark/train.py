@@ -56,17 +56,19 @@ def new_learner(agent: str, reward: str, seed: int, actions: str = "fig8") -> An
 
 
 def _reward(agent: str, reward: str, before: np.ndarray, after: np.ndarray, collided: bool,
-            sensors: np.ndarray, step_m: float) -> float | int:
-    """The learner's own reward of one step of one robot (the rules of
+            sensors: np.ndarray, step_m: float) -> tuple[float | int, float]:
+    """One step's reward of one robot: ``(the learner's own, the QL/FQL scale)`` (the rules of
     :mod:`cfql.benchmark.rewards` and :mod:`cfql.rules`, on arrays of one row)."""
     from cfql import rules
 
     if reward == "paper":
-        if agent == "cfql":
-            return int(rules.reward_avoid_compact(sensors)[0])
-        return float(rules.reward_avoid(sensors)[0])
+        paper = float(rules.reward_avoid(sensors)[0])
+        if agent == "cfql":  # CFQL learns the compact, non-negative design.
+            return int(rules.reward_avoid_compact(sensors)[0]), paper
+        return paper, paper
     level = int(progress_level(before, after, np.array([collided]), step_m)[0])
-    return level if agent == "cfql" else level / 2.0 - 1.0
+    scaled = level / 2.0 - 1.0
+    return (level if agent == "cfql" else scaled), scaled
 
 
 def train(agent: str, arena: Any, steps: int, seed: int, reward: str = "progress",
@@ -119,10 +121,9 @@ def train(agent: str, arena: Any, steps: int, seed: int, reward: str = "progress
         collided = bool(world.step(np.asarray(wheels, dtype=np.int16).reshape(1, 2))[0])
         after = world.poses
         sensors = world.sense()
-        r = _reward(agent, reward, pose, after, collided, sensors, step_m)
-        learner.learn(r, int(sensors[0, 0]), int(sensors[0, 1]))
-        rewards.append(float(r) - 1.0 if agent == "cfql" and reward == "paper" else
-                       (r / 2.0 - 1.0 if agent == "cfql" else float(r)))
+        own, paper_scale = _reward(agent, reward, pose, after, collided, sensors, step_m)
+        learner.learn(own, int(sensors[0, 0]), int(sensors[0, 1]))
+        rewards.append(paper_scale)
         collisions += collided
         pose = after
         if on_checkpoint is not None and t + 1 in marks:

@@ -101,6 +101,18 @@ def output_dir(path: str, option: str = "--out") -> Path:
     return out
 
 
+def output_file(path: str, option: str = "--out") -> Path:
+    """The file to write for ``path`` (:func:`cfql.fileio.writable_target`: never a device, a
+    FIFO or a symlink to one), checked to lie in a folder that exists and is writable."""
+    from cfql.fileio import writable_target
+
+    target = writable_target(path, option)
+    folder = target.parent
+    if not folder.is_dir() or not os.access(folder, os.W_OK | os.X_OK):
+        raise InputError(f"{option} {path}: folder {folder} does not exist or is not writable")
+    return target
+
+
 def input_file(path: str, option: str) -> Path:
     """Check that ``path`` is a readable regular file (never a FIFO, a device or a folder)."""
     p = Path(path)

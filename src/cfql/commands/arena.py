@@ -13,10 +13,9 @@ from __future__ import annotations
 
 import argparse
 import math
-import os
 import warnings
 
-from cfql.commands._common import seed_int
+from cfql.commands._common import output_file, seed_int
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -88,7 +87,7 @@ def run_generate(args: argparse.Namespace) -> int:
     """Write a generated arena to ``args.out`` (atomically)."""
     from cfql.benchmark.generate import SIZE_RANGE_M, generate_arena
     from cfql.errors import InputError
-    from cfql.fileio import atomic_write_bytes, writable_target
+    from cfql.fileio import atomic_write_bytes
 
     lo, hi = SIZE_RANGE_M
     if not (math.isfinite(args.size_m) and lo <= args.size_m <= hi):
@@ -96,10 +95,7 @@ def run_generate(args: argparse.Namespace) -> int:
     out = str(args.out)
     if not out.lower().endswith(".toml"):
         raise InputError(f"--out {out}: must be a .toml file")
-    target = writable_target(out, "--out")
-    parent = os.path.dirname(os.path.abspath(target))
-    if not os.path.isdir(parent) or not os.access(parent, os.W_OK | os.X_OK):
-        raise InputError(f"--out {out}: folder {parent} is not writable")
+    target = output_file(out, "--out")
     try:
         text = generate_arena(args.seed, args.density, args.size_m)
     except ValueError as exc:

@@ -7,11 +7,9 @@ Learn in simulation, flash to the robot: ``cfql export --policy run/policy.json 
 from __future__ import annotations
 
 import argparse
-import os
 
-from cfql.commands._common import input_file
-from cfql.errors import InputError
-from cfql.fileio import atomic_write_bytes, writable_target
+from cfql.commands._common import input_file, output_file
+from cfql.fileio import atomic_write_bytes
 from cfql.policy import c_header, load_policy
 
 
@@ -24,15 +22,10 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from pathlib import Path
-
-    out = Path(args.out)
+    out = args.out
     # A folder, device, FIFO or symlink to one is refused before the policy is even read, so
     # `--out /dev/null` can never replace the device with a regular file.
-    target = writable_target(out, "--out")
-    folder = target.parent
-    if not folder.is_dir() or not os.access(folder, os.W_OK | os.X_OK):
-        raise InputError(f"--out {out}: folder {folder} does not exist or is not writable")
+    target = output_file(out, "--out")
     policy = load_policy(input_file(args.policy, "--policy"))
     atomic_write_bytes(target, c_header(policy).encode())
     print(f"export: {policy.agent} policy -> {out}")

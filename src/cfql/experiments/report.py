@@ -105,7 +105,7 @@ def _policy_label(key: str) -> str:
     return AGENT_LABELS.get(base, base) + (f" {rest}" if rest else "")
 
 
-def _score_row(label: str, s: dict[str, Any], n: int) -> list[str]:
+def _score_row(label: str, s: dict[str, Any]) -> list[str]:
     return [label, _f(s["summary"]["median"]), _ci(s["summary"]),
             _f(s["collisions"]["median"]), _f(s["coverage"]["median"])]
 
@@ -142,7 +142,7 @@ def section_learns(m: dict[str, Any]) -> list[Block]:
         "the mean progress reward per 1000 steps over the poses, averaged over the "
         f"{len(b['target_arenas'])} medium and high density arenas. Baselines and untrained "
         "policies run from exactly the same poses, so every comparison is paired by seed."))
-    rows = [_score_row(_policy_label(k), v, n) for k, v in sc.items()]
+    rows = [_score_row(_policy_label(k), v) for k, v in sc.items()]
     out.append(Table(["policy", "median score", word, "median collisions",
                       "median cells visited"], rows))
     rows = []

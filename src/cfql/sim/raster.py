@@ -31,6 +31,16 @@ BEHAVIOUR_COLOURS = {
     "wander": "#1f77b4",
 }
 _PLAIN = "#2ca02c"
+
+
+def trajectory_xy(trajectory: Any, k: int) -> np.ndarray:
+    """Trajectory ``k`` of a picture as a ``(T, 2)`` float array of ``x_m, y_m`` (a heading
+    column, if any, is dropped); anything else is an :class:`InputError`."""
+    xy = np.asarray(trajectory, dtype=np.float64)
+    if xy.ndim != 2 or xy.shape[1] not in (2, 3) or len(xy) < 1:
+        raise InputError(f"render: trajectories[{k}] must be a (T, 2|3) array "
+                         f"(got shape {xy.shape})")
+    return xy[:, :2]
 _START = "#2b5797"
 _LEGEND_W = 120
 _TITLE_H = 24
@@ -190,10 +200,7 @@ class ArenaRaster:
         d = ImageDraw.Draw(img)
         used: set[str] = set()
         for k, tr in enumerate(trajectories):
-            xy = np.asarray(tr, dtype=np.float64)
-            if xy.ndim != 2 or xy.shape[1] not in (2, 3) or len(xy) < 1:
-                raise InputError(f"render: trajectories[{k}] must be a (T, 2|3) array "
-                                 f"(got shape {xy.shape})")
+            xy = trajectory_xy(tr, k)
             px = self.to_px(xy)
             if behaviours is None:
                 self._polyline(d, px, np.zeros(len(px), dtype=np.int64), [_rgb(_PLAIN)])

@@ -13,7 +13,9 @@ import numpy as np
 from cfql.errors import InputError
 from cfql.fileio import atomic_write_bytes
 from cfql.sim.arena import Arena, Cylinder
-from cfql.sim.raster import _PLAIN, BEHAVIOUR_COLOURS  # The raster's colours: both draw alike.
+
+# The raster renderer's colours and trajectory check, so both draw and refuse alike.
+from cfql.sim.raster import _PLAIN, BEHAVIOUR_COLOURS, trajectory_xy
 
 
 def render_arena(arena: Arena, out_png: str | os.PathLike[str],
@@ -93,11 +95,7 @@ def render_png(arena: Arena, trajectories: Sequence[Any] | None = None,
 
     used: set[str] = set()
     for k, tr in enumerate(trajectories):
-        xy = np.asarray(tr, dtype=np.float64)
-        if xy.ndim != 2 or xy.shape[1] not in (2, 3) or len(xy) < 1:
-            raise InputError(f"render: trajectories[{k}] must be a (T, 2|3) array "
-                             f"(got shape {xy.shape})")
-        xy = xy[:, :2]
+        xy = trajectory_xy(tr, k)
         segs = np.stack([xy[:-1], xy[1:]], axis=1)
         if behaviours is not None:
             names = np.asarray(behaviours[k]).astype(str)
