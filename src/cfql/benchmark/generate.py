@@ -15,6 +15,7 @@ from __future__ import annotations
 import math
 import tempfile
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -134,7 +135,12 @@ def _draw(rng: np.random.Generator, size: float, density: str) -> tuple[tuple, l
 
 
 def generate_arena(seed: int, density: str = "medium", size_m: float = 1.0) -> str:
-    """The TOML text of a valid generated arena.
+    """The TOML text of a valid generated arena (:func:`generate`'s text)."""
+    return generate(seed, density, size_m)[0]
+
+
+def generate(seed: int, density: str = "medium", size_m: float = 1.0) -> tuple[str, Any]:
+    """A valid generated arena: its TOML text and the :class:`~cfql.sim.Arena` loaded from it.
 
     Args:
         seed: Non-negative integer; the arena is a pure function of (seed, density, size_m).
@@ -142,8 +148,9 @@ def generate_arena(seed: int, density: str = "medium", size_m: float = 1.0) -> s
         size_m: Side of the square arena, metres, in ``SIZE_RANGE_M``.
 
     Returns:
-        Arena TOML text that :func:`cfql.sim.load_arena` accepts, with at least one obstacle
-        of each shape, three starts and the goal circle reachable from every start.
+        ``(text, arena)``: arena TOML text that :func:`cfql.sim.load_arena` accepts, with at
+        least one obstacle of each shape, three starts and the goal circle reachable from every
+        start, and the arena the loader made of it (the check is the load).
 
     Raises:
         ValueError: A bad argument, or no valid arena within ``MAX_DRAWS`` draws.
@@ -169,9 +176,9 @@ def generate_arena(seed: int, density: str = "medium", size_m: float = 1.0) -> s
             text = _toml(name, float(size_m), light, obstacles, starts, seed, density)
             probe.write_text(text)
             try:
-                load_arena(probe)
+                arena = load_arena(probe)
             except InputError:
                 continue
-            return text
+            return text, arena
     raise ValueError(f"no valid {density} arena of {size_m:g} m found in {MAX_DRAWS} draws "
                      f"(seed {seed})")

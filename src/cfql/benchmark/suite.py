@@ -14,11 +14,9 @@ a Ray node) without shared files. Each process keeps the arenas it has loaded.
 from __future__ import annotations
 
 import functools
-import tempfile
-from pathlib import Path
 from typing import Any
 
-from cfql.benchmark.generate import DENSITIES, generate_arena
+from cfql.benchmark.generate import DENSITIES, generate
 
 SHIPPED = ("reference", "open", "cluttered")
 #: Generated training arena of seed index i: medium density, seed TRAIN_SEED_BASE + i.
@@ -51,15 +49,5 @@ def arena(name: str) -> Any:
 
     if name.startswith("gen-"):
         _, density, seed = name.split("-")
-        text = generate_arena(int(seed), density)
-        with tempfile.TemporaryDirectory() as tmp:
-            path = Path(tmp) / f"{name}.toml"
-            path.write_text(text)
-            return load_arena(path)
+        return generate(int(seed), density)[1]
     return load_arena(resolve_arena(name))
-
-
-def arena_text(name: str) -> str:
-    """TOML text of a generated suite arena (to publish beside the results)."""
-    _, density, seed = name.split("-")
-    return generate_arena(int(seed), density)
