@@ -21,6 +21,9 @@ from typing import Any
 
 import numpy as np
 
+from cfql.benchmark.seek import SeekTask, analyse_seek
+from cfql.benchmark.study import analyse
+from cfql.benchmark.study import build_tasks as bench_tasks
 from cfql.errors import InputError
 from cfql.experiments import figures as F
 from cfql.experiments.executors import run_tasks
@@ -65,6 +68,8 @@ class ReproConfig:
         learn_steps: Iterations of each learning run (control steps).
         nav_max_steps: Step budget of each navigation run (control steps of 32 ms).
         quick: Whether this is a ``--quick`` run (recorded in the outputs).
+        bench_steps: A test knob: shrinks the benchmark and the seek study (``None``: their
+            full or quick budgets).
     """
 
     arena: str
@@ -72,7 +77,6 @@ class ReproConfig:
     learn_steps: int = LEARN_STEPS
     nav_max_steps: int = NAV_MAX_STEPS
     quick: bool = False
-    benchmark: bool = True
     bench_steps: int | None = None
 
     def bench_config(self) -> Any:
@@ -106,13 +110,9 @@ class ReproConfig:
 def build_tasks(cfg: ReproConfig, n_starts: int) -> list[Any]:
     """Every run of the reproduction, as independent tasks."""
     tasks: list[Any] = [Task("plan", "planner", cfg.arena, start=s) for s in range(n_starts)]
-    if cfg.benchmark:
-        from cfql.benchmark.seek import SeekTask
-        from cfql.benchmark.study import build_tasks as bench_tasks
-
-        tasks += bench_tasks(cfg.bench_config())
-        seek = cfg.seek_config()
-        tasks += [SeekTask(i, seek) for i in range(seek.seeds)]
+    tasks += bench_tasks(cfg.bench_config())
+    seek = cfg.seek_config()
+    tasks += [SeekTask(i, seek) for i in range(seek.seeds)]
     for i in range(cfg.seeds):
         for a in AVOID_AGENTS:
             tasks.append(Task("learn", a, cfg.arena, "avoid", seed_index=i, steps=cfg.learn_steps))
@@ -429,20 +429,15 @@ def reproduce(
         repo_root = Path(__file__).resolve().parents[3]
         paper_runs = [r for r in results if not r["key"].startswith(("bench/", "seek-study/"))]
         metrics = build_metrics(paper_runs, asdict(cfg), repo_root)
-        if cfg.benchmark:
-            from cfql.benchmark.seek import analyse_seek
-            from cfql.benchmark.study import analyse
-
-            metrics["benchmark"] = analyse(results, cfg.bench_config())
-            metrics["seek_learned"] = analyse_seek(results, cfg.seek_config())
-            metrics["targets"] = (metrics["benchmark"]["targets"]
-                                  + [metrics["seek_learned"]["target"]] + metrics["targets"])
+        metrics["benchmark"] = analyse(results, cfg.bench_config())
+        metrics["seek_learned"] = analyse_seek(results, cfg.seek_config())
+        metrics["targets"] = (metrics["benchmark"]["targets"]
+                              + [metrics["seek_learned"]["target"]] + metrics["targets"])
         with published_dir(out, OUTPUT_NAMES) as stage:
             fig_dir = stage / "figures"
             fig_dir.mkdir()
             figs = make_figures(paper_runs, metrics, arena, fig_dir)
-            if cfg.benchmark:
-                figs["data"].update(make_benchmark_figures(metrics, fig_dir, figs["captions"]))
+            figs["data"].update(make_benchmark_figures(metrics, fig_dir, figs["captions"]))
             replays = make_replays(
                 paper_runs, metrics, arena, fig_dir, float(SimParams().robot_radius_m)
             )
