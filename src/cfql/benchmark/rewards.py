@@ -82,9 +82,11 @@ def action_pairs(actions: str) -> np.ndarray:
     raise ValueError(f"actions must be one of {', '.join(ACTION_SETS)} (got {actions!r})")
 
 
-def forward_step_m(params) -> float:
-    """Distance the forward action ``(v, v)`` covers in one control step without slip, metres."""
-    return float(avoid_speed() * params.speed_unit_rad_s * params.wheel_radius_m * params.dt_s)
+def forward_step_m(params, speed: int | None = None) -> float:
+    """Distance the forward action ``(v, v)`` covers in one control step without slip, metres;
+    ``v`` is ``speed`` (speed units), by default the robots' :func:`avoid_speed`."""
+    v = avoid_speed() if speed is None else speed
+    return float(v * params.speed_unit_rad_s * params.wheel_radius_m * params.dt_s)
 
 
 def progress_level(before: np.ndarray, after: np.ndarray, collided: np.ndarray,

@@ -366,10 +366,9 @@ def progress_reward_batch(env: Any, obs: np.ndarray, collided: np.ndarray, befor
                           after: np.ndarray) -> np.ndarray:
     """The progress reward (:mod:`cfql.benchmark.rewards`) of every robot: forward travel of
     the body in units of the forward action's step, quantised to halves, -1 for a refused move."""
-    from cfql.benchmark.rewards import progress_level, progress_reward
+    from cfql.benchmark.rewards import forward_step_m, progress_level, progress_reward
 
-    p = env.params
-    step_m = env.forward_speed * p.speed_unit_rad_s * p.wheel_radius_m * p.dt_s
+    step_m = forward_step_m(env.params, env.forward_speed)
     return progress_reward(progress_level(before, after, collided, step_m))
 
 
