@@ -24,6 +24,11 @@ target_compile_definitions(cfql PUBLIC ${CFQL_DEFINES})
 
 enable_testing()
 file(GLOB CFQL_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tests/test_*.c)
+# With fixed behaviour parameters the tests that set them are left out; the MCU benchmark
+# (bench/run_bench.py) checks that build's controller against the default, bit for bit.
+if("CFQL_FIXED_BEHAVIOURS=1" IN_LIST CFQL_DEFINES)
+  list(FILTER CFQL_TESTS EXCLUDE REGEX "test_(behaviours|robot|subsumption)\\.c$")
+endif()
 foreach(test_src ${CFQL_TESTS})
   get_filename_component(test_name ${test_src} NAME_WE)
   add_executable(${test_name} ${test_src})

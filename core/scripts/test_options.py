@@ -12,8 +12,11 @@ with the options passed through ``CFQL_DEFINES``, then CTest. Options and the va
   CFQL_IR_FAR_THRESHOLD / CFQL_LIGHT_NEAR_THRESHOLD  100/300, 60/500 (cfql/rewards.h)
 
 plus extra combinations, each the defaults with one change: the size profile
-CFQL_PROFILE_SIZE=1 (cfql/common.h), whose outputs equal the default's, and 8-bit CFQL
-q-values CFQL_CFQL_Q_BITS=8 with the fixed point it needs, CFQL_Q_SHIFT=4 (cfql/cfql.h).
+CFQL_PROFILE_SIZE=1 (cfql/common.h), whose outputs equal the default's, the size profile
+with the behaviours' parameters fixed at compile time, CFQL_FIXED_BEHAVIOURS=1
+(cfql/behaviours.h; the core's CMake file leaves out the tests that set those parameters),
+and 8-bit CFQL q-values CFQL_CFQL_Q_BITS=8 with the fixed point it needs, CFQL_Q_SHIFT=4
+(cfql/cfql.h).
 
 With the paper's thresholds every host test runs; with other thresholds only the learner
 tests (test_rewards, test_rng, test_ql, test_fql, test_cql, test_cfql) do, because the
@@ -61,6 +64,7 @@ MATRIX: list[list[dict[str, int]]] = [
 #: Options tried once, with every other option at its default (the matrix's first values).
 EXTRA: list[dict[str, int]] = [
     {"CFQL_PROFILE_SIZE": 1},
+    {"CFQL_PROFILE_SIZE": 1, "CFQL_FIXED_BEHAVIOURS": 1},
     {"CFQL_CFQL_Q_BITS": 8, "CFQL_Q_SHIFT": 4},
 ]
 

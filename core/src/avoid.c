@@ -43,14 +43,31 @@ void cfql_escape_reset(cfql_escape_t *e)
     e->to_left = 0u;
 }
 
+#if CFQL_FIXED_BEHAVIOURS
+/* The checks of cfql_escape_init() on the compiled-in parameters. */
+#if (CFQL_ESCAPE_STEPS_DEFAULT == 0) || (CFQL_ESCAPE_STEPS_DEFAULT > 255) || \
+    (CFQL_ESCAPE_PATIENCE_DEFAULT > 255) || (CFQL_ESCAPE_SPEED_DEFAULT < 1) || \
+    (CFQL_ESCAPE_SPEED_DEFAULT > CFQL_SPEED_LIMIT)
+#error "CFQL_ESCAPE_*_DEFAULT: outside the ranges of cfql_escape_params_t"
+#endif
+#endif
+
+/* With CFQL_FIXED_BEHAVIOURS, p is not read and may be NULL. */
 int cfql_escape_init(cfql_escape_t *e, const cfql_escape_params_t *p)
 {
+#if CFQL_FIXED_BEHAVIOURS
+    (void)p;
+    if (e == NULL) {
+        return CFQL_ERR_NULL;
+    }
+#else
     if (e == NULL || p == NULL) {
         return CFQL_ERR_NULL;
     }
     if (p->steps == 0u || p->speed < 1u || p->speed > CFQL_SPEED_LIMIT) {
         return CFQL_ERR_PARAM;
     }
+#endif
     cfql_escape_reset(e);
     return CFQL_OK;
 }
@@ -58,22 +75,25 @@ int cfql_escape_init(cfql_escape_t *e, const cfql_escape_params_t *p)
 uint8_t cfql_escape_step(cfql_escape_t *e, const cfql_escape_params_t *p,
                          const cfql_sensors_t *s, cfql_wheels_t *out)
 {
+    (void)p; /* Not read with CFQL_FIXED_BEHAVIOURS. */
     if (e->left == 0u) {
-        if (p->patience == 0u || s->ir[0] <= p->level || s->ir[1] <= p->level) {
+        if (CFQL_PARAM(p->patience, ESCAPE_PATIENCE) == 0u ||
+            s->ir[0] <= CFQL_PARAM(p->level, ESCAPE_LEVEL) ||
+            s->ir[1] <= CFQL_PARAM(p->level, ESCAPE_LEVEL)) {
             e->blocked = 0u;
             return 0u;
         }
         e->blocked++;
-        if (e->blocked < p->patience) {
+        if (e->blocked < CFQL_PARAM(p->patience, ESCAPE_PATIENCE)) {
             return 0u;
         }
         /* Pinned: turn away from the nearer side (right IR higher -> left). */
         e->blocked = 0u;
-        e->left = p->steps;
+        e->left = CFQL_PARAM(p->steps, ESCAPE_STEPS);
         e->to_left = (uint8_t)(s->ir[1] > s->ir[0]);
     }
     e->left--;
-    out->left = e->to_left ? 0 : (int16_t)p->speed;
-    out->right = e->to_left ? (int16_t)p->speed : 0;
+    out->left = e->to_left ? 0 : (int16_t)CFQL_PARAM(p->speed, ESCAPE_SPEED);
+    out->right = e->to_left ? (int16_t)CFQL_PARAM(p->speed, ESCAPE_SPEED) : 0;
     return 1u;
 }

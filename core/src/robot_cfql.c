@@ -91,32 +91,50 @@ cfql_robot_cfql_params_t cfql_robot_cfql_default_params(void)
     cfql_robot_cfql_params_t p;
     p.mode = (uint8_t)CFQL_MODE_NAVIGATE;
     p.learning = 1u;
-    p.avoid_level = CFQL_AVOID_LEVEL_DEFAULT;
     p.wander = cfql_wander_default_params();
+#if !CFQL_FIXED_BEHAVIOURS
+    p.avoid_level = CFQL_AVOID_LEVEL_DEFAULT;
     p.escape = cfql_escape_default_params();
+    p.seek_enc = cfql_seek_default_params();
+    cfql_seek_actions(p.seek_actions, CFQL_SEEK_INNER_DEFAULT, CFQL_SEEK_OUTER_DEFAULT);
+    p.seek_prior = CFQL_SEEK_PRIOR_CQL_DEFAULT;
+#endif
     p.avoid = cfql_cfql_default_params();
     p.avoid.seed = 2u;
     /* The same v as the float robots' OA actions (Fig. 9 pairs). */
     p.avoid.speed = (uint8_t)CFQL_ROBOT_AVOID_SPEED_DEFAULT;
-    p.seek_enc = cfql_seek_default_params();
     p.seek = cfql_cql_default_params(0u, 1u);
     /* About 5 % exploration, as in the float robots (13 / 256). */
     p.seek.epsilon = 13u;
     p.seek.seed = 3u;
-    cfql_seek_actions(p.seek_actions, CFQL_SEEK_INNER_DEFAULT, CFQL_SEEK_OUTER_DEFAULT);
-    p.seek_prior = CFQL_SEEK_PRIOR_CQL_DEFAULT;
     return p;
 }
 
 int cfql_robot_cfql_init(cfql_robot_cfql_t *r, const cfql_robot_cfql_params_t *p)
 {
     int rc;
+#if CFQL_FIXED_BEHAVIOURS
+    cfql_cql_params_t seek;
+#endif
     if (r == NULL || p == NULL) {
         return CFQL_ERR_NULL;
     }
     if (p->mode > (uint8_t)CFQL_MODE_SEEK || p->learning > 1u) {
         return CFQL_ERR_PARAM;
     }
+#if CFQL_FIXED_BEHAVIOURS
+    r->p.mode = p->mode;
+    r->p.learning = p->learning;
+    seek = p->seek;
+    seek.low = 0u;
+    seek.high = 1u;
+    if ((rc = cfql_wander_init(&r->wander, &p->wander)) != CFQL_OK ||
+        (rc = cfql_escape_init(&r->escape, NULL)) != CFQL_OK ||
+        (rc = cfql_cfql_init(&r->avoid, &p->avoid)) != CFQL_OK ||
+        (rc = cfql_cql_init(&r->seek, &seek)) != CFQL_OK) {
+        return rc;
+    }
+#else
     if ((rc = cfql_check_wheel_pairs(p->seek_actions)) != CFQL_OK ||
         (rc = cfql_seek_check_params(&p->seek_enc)) != CFQL_OK) {
         return rc;
@@ -130,10 +148,15 @@ int cfql_robot_cfql_init(cfql_robot_cfql_t *r, const cfql_robot_cfql_params_t *p
         (rc = cfql_cql_init(&r->seek, &r->p.seek)) != CFQL_OK) {
         return rc;
     }
+#endif
     /* A flat table (0, the image of never reaching the light); the prior
      * acts in the choice (cfql_seek_choose_cql()). */
     cfql_seek_prior_cql(&r->seek, 0u);
+#if CFQL_FIXED_BEHAVIOURS
+    r->seek_rng = cfql_xorshift16_seed(p->seek.seed ^ 0x5EEDu);
+#else
     r->seek_rng = cfql_xorshift16_seed(r->p.seek.seed ^ 0x5EEDu);
+#endif
     r->steps = 0u;
     r->last_behaviour = (uint8_t)CFQL_BEHAVIOUR_WANDER;
     r->last_learned = 0u;
@@ -144,6 +167,26 @@ int cfql_robot_cfql_init(cfql_robot_cfql_t *r, const cfql_robot_cfql_params_t *p
     return CFQL_OK;
 }
 
+#if CFQL_FIXED_BEHAVIOURS
+/* The checks of cfql_robot_cfql_init() on the compiled-in parameters. */
+#if (CFQL_SEEK_INNER_DEFAULT > CFQL_SPEED_LIMIT) || (CFQL_SEEK_INNER_DEFAULT < -CFQL_SPEED_LIMIT) || \
+    (CFQL_SEEK_OUTER_DEFAULT > CFQL_SPEED_LIMIT) || (CFQL_SEEK_OUTER_DEFAULT < -CFQL_SPEED_LIMIT) || \
+    (CFQL_SEEK_BRIGHT_LOW_DEFAULT > CFQL_SEEK_BRIGHT_HIGH_DEFAULT)
+#error "CFQL_SEEK_*_DEFAULT: outside the ranges of the search target's parameters"
+#endif
+
+/* Seek wheel pair of an action index: left = (inner, outer), forward =
+ * (outer, outer), right = (outer, inner), as cfql_seek_actions() sets. */
+static cfql_wheels_t seek_wheels(uint8_t action)
+{
+    cfql_wheels_t w;
+    w.left = (action == (uint8_t)CFQL_ACTION_LEFT) ? CFQL_SEEK_INNER_DEFAULT
+                                                   : CFQL_SEEK_OUTER_DEFAULT;
+    w.right = (action == (uint8_t)CFQL_ACTION_RIGHT) ? CFQL_SEEK_INNER_DEFAULT
+                                                     : CFQL_SEEK_OUTER_DEFAULT;
+    return w;
+}
+#else
 /* Seek wheel pair of an action index. Explicit branches: indexing the pair
  * table by a variable makes avr-gcc scale the index with a multiplication. */
 static cfql_wheels_t seek_wheels(const int16_t actions[CFQL_ACTIONS][2], uint8_t action)
@@ -159,6 +202,7 @@ static cfql_wheels_t seek_wheels(const int16_t actions[CFQL_ACTIONS][2], uint8_t
     w.right = row[1];
     return w;
 }
+#endif
 
 /* ---- The shared step's hooks (robot_step.h) ---------------------------- */
 
@@ -190,9 +234,13 @@ static void robot_act_avoid(cfql_robot_cfql_t *r, const cfql_sensors_t *s, cfql_
 
 static void robot_act_seek(cfql_robot_cfql_t *r, const uint16_t seek_in[2], cfql_wheels_t *out)
 {
-    uint8_t a = cfql_seek_choose_cql(&r->seek, &r->seek_rng, r->p.seek.epsilon, r->p.learning,
-                                     seek_in, r->p.seek_prior);
+    uint8_t a = cfql_seek_choose_cql(&r->seek, &r->seek_rng, r->seek.epsilon, r->p.learning,
+                                     seek_in, CFQL_PARAM(r->p.seek_prior, SEEK_PRIOR_CQL));
+#if CFQL_FIXED_BEHAVIOURS
+    *out = seek_wheels(a);
+#else
     *out = seek_wheels(r->p.seek_actions, a);
+#endif
 }
 
 #define CFQL_ROBOT_T cfql_robot_cfql_t

@@ -33,6 +33,14 @@
 
 #include "cfql/robot.h"
 
+/* A behaviour's params pointer, NULL when its parameters are compile-time
+ * constants (CFQL_FIXED_BEHAVIOURS), which the behaviours then do not read. */
+#if CFQL_FIXED_BEHAVIOURS
+#define ROBOT_PARAMS(ptr) NULL
+#else
+#define ROBOT_PARAMS(ptr) (ptr)
+#endif
+
 CFQL_INLINE uint8_t robot_step(CFQL_ROBOT_T *r, const cfql_sensors_t *s, cfql_wheels_t *out)
 {
     uint16_t seek_in[2];
@@ -43,7 +51,7 @@ CFQL_INLINE uint8_t robot_step(CFQL_ROBOT_T *r, const cfql_sensors_t *s, cfql_wh
     /* (1) Rewards of the previous action, observed in x_t (Section 4). */
     robot_rewards(r, s);
     r->last_learned = 0u;
-    cfql_seek_encode(s, &r->p.seek_enc, seek_in);
+    cfql_seek_encode(s, ROBOT_PARAMS(&r->p.seek_enc), seek_in);
     /* Eq. (1) (or the FQL / CFQL update) for each learner that acted at
      * t-1; clearing has_last makes sure a learner that loses arbitration
      * never bridges the gap. */
@@ -58,8 +66,9 @@ CFQL_INLINE uint8_t robot_step(CFQL_ROBOT_T *r, const cfql_sensors_t *s, cfql_wh
         r->last_learned |= CFQL_LEARNED_SEEK;
     }
     /* (2) The wiring; (3) the winning layer's learner acts on x_t. */
-    b = cfql_subsumption_step(&r->wander, &r->escape, &r->p.escape, r->p.mode,
-                              r->p.avoid_level, &r->p.seek_enc, s, out);
+    b = cfql_subsumption_step(&r->wander, &r->escape, ROBOT_PARAMS(&r->p.escape), r->p.mode,
+                              CFQL_PARAM(r->p.avoid_level, AVOID_LEVEL),
+                              ROBOT_PARAMS(&r->p.seek_enc), s, out);
     if (b == (uint8_t)(CFQL_BEHAVIOUR_AVOID | CFQL_SUBSUMPTION_LEARNER)) {
         robot_act_avoid(r, s, out);
     } else if (b == (uint8_t)(CFQL_BEHAVIOUR_SEEK | CFQL_SUBSUMPTION_LEARNER)) {

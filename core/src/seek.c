@@ -24,10 +24,10 @@ cfql_seek_params_t cfql_seek_default_params(void)
     p.level = CFQL_SEEK_LEVEL_DEFAULT;
     /* Brightness bands: level 2 is "at least one sensor near" (> 300, the
      * reward threshold), level 0 is "dim" (<= 150). */
-    p.bright_low = 150u;
-    p.bright_high = CFQL_LIGHT_NEAR_THRESHOLD;
+    p.bright_low = CFQL_SEEK_BRIGHT_LOW_DEFAULT;
+    p.bright_high = CFQL_SEEK_BRIGHT_HIGH_DEFAULT;
     /* Dead band of the left-right difference, in light units. */
-    p.diff_band = 4u;
+    p.diff_band = CFQL_SEEK_DIFF_BAND_DEFAULT;
     return p;
 }
 
@@ -44,7 +44,9 @@ int cfql_seek_check_params(const cfql_seek_params_t *p)
 
 uint8_t cfql_seek_active(const cfql_sensors_t *s, const cfql_seek_params_t *p)
 {
-    return (uint8_t)((s->light[0] > p->level) || (s->light[1] > p->level));
+    const uint16_t level = CFQL_PARAM(p->level, SEEK_LEVEL);
+    (void)p;
+    return (uint8_t)((s->light[0] > level) || (s->light[1] > level));
 }
 
 void cfql_seek_encode(const cfql_sensors_t *s, const cfql_seek_params_t *p,
@@ -53,12 +55,16 @@ void cfql_seek_encode(const cfql_sensors_t *s, const cfql_seek_params_t *p,
     uint16_t l = s->light[0];
     uint16_t r = s->light[1];
     uint16_t bright = (l > r) ? l : r;
-    in[0] = (bright <= p->bright_low) ? 0u : ((bright > p->bright_high) ? 2u : 1u);
+    const uint16_t band = CFQL_PARAM(p->diff_band, SEEK_DIFF_BAND);
+    (void)p;
+    in[0] = (bright <= CFQL_PARAM(p->bright_low, SEEK_BRIGHT_LOW))
+                ? 0u
+                : ((bright > CFQL_PARAM(p->bright_high, SEEK_BRIGHT_HIGH)) ? 2u : 1u);
     /* Compare without forming a signed difference: left brighter by more
      * than the band is level 2, right brighter by more is level 0. */
-    if (l > r && (uint16_t)(l - r) > p->diff_band) {
+    if (l > r && (uint16_t)(l - r) > band) {
         in[1] = 2u;
-    } else if (r > l && (uint16_t)(r - l) > p->diff_band) {
+    } else if (r > l && (uint16_t)(r - l) > band) {
         in[1] = 0u;
     } else {
         in[1] = 1u;

@@ -37,13 +37,14 @@ uint8_t cfql_subsumption_step(cfql_wander_t *w, cfql_escape_t *e,
     uint8_t avoid;
     uint8_t stop = 0u;
     uint8_t drives;
+    (void)avoid_level; /* Not read with CFQL_FIXED_BEHAVIOURS. */
     /* Activations; the learning modes wire one layer to the motors. */
     if (mode == (uint8_t)CFQL_MODE_AVOID) {
         avoid = 1u;
     } else if (mode == (uint8_t)CFQL_MODE_SEEK) {
         avoid = 0u;
     } else {
-        avoid = cfql_avoid_active(s, avoid_level);
+        avoid = cfql_avoid_active(s, CFQL_PARAM(avoid_level, AVOID_LEVEL));
         stop = (uint8_t)(!avoid && cfql_stop_active(s));
     }
     /* Node U: the watch counts the steps that drive (not stop; not avoid

@@ -23,27 +23,52 @@ cfql_wander_params_t cfql_wander_default_params(void)
      * measured success within 6000 steps rose by 10-25 points for FQL and
      * CFQL (docs/controller.md). Turns at +-20 keep both wheels within the
      * speed limit 100. */
-    p.speed = 80;
-    p.turn_speed = 20;
+    p.speed = CFQL_WANDER_SPEED_DEFAULT;
+    p.turn_speed = CFQL_WANDER_TURN_SPEED_DEFAULT;
     /* One turn every 32 steps on average (about 1 s at 32 ms per step). */
-    p.turn_shift = 5;
-    p.stuck_steps = 64u;
-    p.stuck_band = 16u;
-    p.unstick_steps = 48u;
+    p.turn_shift = CFQL_WANDER_TURN_SHIFT_DEFAULT;
+    p.stuck_steps = CFQL_WANDER_STUCK_STEPS_DEFAULT;
+    p.stuck_band = CFQL_WANDER_STUCK_BAND_DEFAULT;
+    p.unstick_steps = CFQL_WANDER_UNSTICK_STEPS_DEFAULT;
     /* Turns of 1..16 steps, i.e. up to about half a second. */
-    p.turn_bits = 4;
+    p.turn_bits = CFQL_WANDER_TURN_BITS_DEFAULT;
     p.seed = 1u;
     return p;
 }
 
+#if CFQL_FIXED_BEHAVIOURS
+/* The checks of cfql_wander_init() on the compiled-in parameters. */
+#if (CFQL_WANDER_TURN_SHIFT_DEFAULT > 16) || (CFQL_WANDER_TURN_BITS_DEFAULT > 8) || \
+    (CFQL_WANDER_UNSTICK_STEPS_DEFAULT == 0) || (CFQL_WANDER_STUCK_STEPS_DEFAULT > 255) || \
+    (CFQL_WANDER_STUCK_BAND_DEFAULT > 255) || (CFQL_WANDER_UNSTICK_STEPS_DEFAULT > 255) || \
+    (CFQL_WANDER_TURN_SPEED_DEFAULT < 0) || \
+    (CFQL_WANDER_SPEED_DEFAULT + CFQL_WANDER_TURN_SPEED_DEFAULT > CFQL_SPEED_LIMIT) || \
+    (CFQL_WANDER_SPEED_DEFAULT - CFQL_WANDER_TURN_SPEED_DEFAULT < -CFQL_SPEED_LIMIT)
+#error "CFQL_WANDER_*_DEFAULT: outside the ranges of cfql_wander_params_t"
+#endif
+/* The speeds, 2^turn_shift - 1 and 2^turn_bits - 1, constants. */
+#define WANDER_START_MASK(w) ((((uint32_t)1u) << CFQL_WANDER_TURN_SHIFT_DEFAULT) - 1u)
+#define WANDER_LENGTH_MASK(w) ((uint8_t)((1u << CFQL_WANDER_TURN_BITS_DEFAULT) - 1u))
+#define WANDER_SPEED(w) ((int16_t)CFQL_WANDER_SPEED_DEFAULT)
+#define WANDER_TURN(w) ((int16_t)CFQL_WANDER_TURN_SPEED_DEFAULT)
+#else
+#define WANDER_SPEED(w) ((w)->p.speed)
+#define WANDER_TURN(w) ((w)->p.turn_speed)
+#define WANDER_START_MASK(w) ((w)->start_mask)
+#define WANDER_LENGTH_MASK(w) ((w)->length_mask)
+#endif
+
 int cfql_wander_init(cfql_wander_t *w, const cfql_wander_params_t *p)
 {
+#if !CFQL_FIXED_BEHAVIOURS
     uint32_t start_mask;
     uint8_t length_mask;
     uint8_t i;
+#endif
     if (w == NULL || p == NULL) {
         return CFQL_ERR_NULL;
     }
+#if !CFQL_FIXED_BEHAVIOURS
     if (p->turn_shift > 16u || p->turn_bits > 8u || p->unstick_steps == 0u) {
         return CFQL_ERR_PARAM;
     }
@@ -55,7 +80,6 @@ int cfql_wander_init(cfql_wander_t *w, const cfql_wander_params_t *p)
         return CFQL_ERR_PARAM;
     }
     w->p = *p;
-    cfql_rng_seed(&w->rng, p->seed);
     /* 2^turn_shift - 1 and 2^turn_bits - 1 as loops of one-bit shifts:
      * a run-time shift count is a loop on the 8-bit MCU either way, and
      * one loop per mask is smaller than the 32-bit shift of the complement
@@ -70,6 +94,8 @@ int cfql_wander_init(cfql_wander_t *w, const cfql_wander_params_t *p)
     }
     w->start_mask = start_mask;
     w->length_mask = length_mask;
+#endif
+    cfql_rng_seed(&w->rng, p->seed);
     w->turn_left = 0u;
     w->turn_to_left = 0u;
     w->ref = 0u;
@@ -88,7 +114,7 @@ static uint8_t cfql_wander_close(uint16_t a, uint16_t b, uint8_t band)
 void cfql_wander_watch(cfql_wander_t *w, const cfql_sensors_t *s, uint8_t drives)
 {
     uint16_t sum;
-    if (!drives || w->p.stuck_steps == 0u) {
+    if (!drives || CFQL_PARAM(w->p.stuck_steps, WANDER_STUCK_STEPS) == 0u) {
         w->still = 0u;
         w->windows = 0u;
         w->unstick = drives ? w->unstick : 0u;
@@ -105,12 +131,12 @@ void cfql_wander_watch(cfql_wander_t *w, const cfql_sensors_t *s, uint8_t drives
      * band except in rare tangential runs; two still windows in a row are
      * required. */
     w->still++;
-    if (w->still < w->p.stuck_steps) {
+    if (w->still < CFQL_PARAM(w->p.stuck_steps, WANDER_STUCK_STEPS)) {
         return;
     }
     w->still = 0u;
     sum = (uint16_t)(s->light[0] + s->light[1]);
-    if (cfql_wander_close(sum, w->ref, w->p.stuck_band)) {
+    if (cfql_wander_close(sum, w->ref, CFQL_PARAM(w->p.stuck_band, WANDER_STUCK_BAND))) {
         w->windows++;
     } else {
         w->windows = 0u;
@@ -119,7 +145,7 @@ void cfql_wander_watch(cfql_wander_t *w, const cfql_sensors_t *s, uint8_t drives
     if (w->windows >= 2u) {
         /* Stuck: pivot, in a random direction (bit 31 of a fresh draw). */
         w->windows = 0u;
-        w->unstick = w->p.unstick_steps;
+        w->unstick = CFQL_PARAM(w->p.unstick_steps, WANDER_UNSTICK_STEPS);
         w->turn_left = 0u;
         w->turn_to_left = (uint8_t)(cfql_rng_next(&w->rng) >> 31);
     }
@@ -130,31 +156,31 @@ cfql_wheels_t cfql_wander_step(cfql_wander_t *w)
     cfql_wheels_t out;
     if (w->unstick != 0u) {
         w->unstick--;
-        out.left = w->turn_to_left ? 0 : w->p.speed;
-        out.right = w->turn_to_left ? w->p.speed : 0;
+        out.left = w->turn_to_left ? 0 : WANDER_SPEED(w);
+        out.right = w->turn_to_left ? WANDER_SPEED(w) : 0;
         return out;
     }
     if (w->turn_left == 0u) {
         uint32_t r = cfql_rng_next(&w->rng);
         /* The low bits decide whether a turn starts; independent higher bits
          * give its direction (bit 31) and its length (bits 16..23). */
-        if ((r & w->start_mask) == 0u) {
+        if ((r & WANDER_START_MASK(w)) == 0u) {
             w->turn_to_left = (uint8_t)(r >> 31);
-            w->turn_left = (uint8_t)(1u + ((r >> 16) & w->length_mask));
+            w->turn_left = (uint8_t)(1u + ((r >> 16) & WANDER_LENGTH_MASK(w)));
         }
     }
     if (w->turn_left == 0u) {
-        out.left = w->p.speed;
-        out.right = w->p.speed;
+        out.left = WANDER_SPEED(w);
+        out.right = WANDER_SPEED(w);
         return out;
     }
     w->turn_left--;
     if (w->turn_to_left) {
-        out.left = (int16_t)(w->p.speed - w->p.turn_speed);
-        out.right = (int16_t)(w->p.speed + w->p.turn_speed);
+        out.left = (int16_t)(WANDER_SPEED(w) - WANDER_TURN(w));
+        out.right = (int16_t)(WANDER_SPEED(w) + WANDER_TURN(w));
     } else {
-        out.left = (int16_t)(w->p.speed + w->p.turn_speed);
-        out.right = (int16_t)(w->p.speed - w->p.turn_speed);
+        out.left = (int16_t)(WANDER_SPEED(w) + WANDER_TURN(w));
+        out.right = (int16_t)(WANDER_SPEED(w) - WANDER_TURN(w));
     }
     return out;
 }

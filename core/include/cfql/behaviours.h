@@ -28,7 +28,41 @@ typedef enum {
     CFQL_BEHAVIOUR_AVOID = 3
 } cfql_behaviour_t;
 
+#ifndef CFQL_FIXED_BEHAVIOURS
+/* 1: the behaviours' parameters (wander, the escape reflex, the search
+ * target's encoding and the activation levels) and the CFQL robot's seek
+ * wheel pairs and prior are compile-time constants, the CFQL_*_DEFAULT
+ * macros below and in cfql/robot.h, in every robot; only the seeds, the
+ * robot's mode and learning flag and the learners' parameters stay run-time
+ * parameters. The behaviours then keep no copy of their parameters, the
+ * CFQL robot's params type loses those fields (setting one is a compile
+ * error) and the constants fold into the code: the bytes that fit the CFQL
+ * controller on a 4 KB part; functions given a behaviour's params pointer
+ * do not read it (it may be NULL). 0 (default): every parameter is run-time.
+ * Outputs are bit-identical with the default parameters. */
+#define CFQL_FIXED_BEHAVIOURS 0
+#endif
+
+/* A behaviour parameter: the run-time field `expr`, or the constant
+ * CFQL_<NAME>_DEFAULT with CFQL_FIXED_BEHAVIOURS (`expr` is then not read). */
+#if CFQL_FIXED_BEHAVIOURS
+#define CFQL_PARAM(expr, NAME) (CFQL_##NAME##_DEFAULT)
+#else
+#define CFQL_PARAM(expr, NAME) (expr)
+#endif
+
 /* ---- Wander (lowest priority) ---------------------------------------- */
+
+#ifndef CFQL_WANDER_SPEED_DEFAULT
+/* Wander's defaults (cfql_wander_default_params() says why). */
+#define CFQL_WANDER_SPEED_DEFAULT 80
+#define CFQL_WANDER_TURN_SPEED_DEFAULT 20
+#define CFQL_WANDER_TURN_SHIFT_DEFAULT 5u
+#define CFQL_WANDER_TURN_BITS_DEFAULT 4u
+#define CFQL_WANDER_STUCK_STEPS_DEFAULT 64u
+#define CFQL_WANDER_STUCK_BAND_DEFAULT 16u
+#define CFQL_WANDER_UNSTICK_STEPS_DEFAULT 48u
+#endif
 
 typedef struct {
     int16_t speed;      /* Forward speed of both wheels, speed units. */
@@ -51,10 +85,14 @@ typedef struct {
 } cfql_wander_params_t;
 
 typedef struct {
+#if !CFQL_FIXED_BEHAVIOURS
     cfql_wander_params_t p;
+#endif
     cfql_rng_t rng;
+#if !CFQL_FIXED_BEHAVIOURS
     uint32_t start_mask;  /* 2^turn_shift - 1: a turn starts when (r & mask) == 0. */
     uint8_t length_mask;  /* 2^turn_bits - 1. */
+#endif
     uint8_t turn_left;    /* Steps left in the current turn, 0 = going straight. */
     uint8_t turn_to_left; /* 1 while turning left, 0 while turning right. */
     uint16_t ref;         /* light_l + light_r at the last window end. */
@@ -64,7 +102,8 @@ typedef struct {
 } cfql_wander_t;
 
 cfql_wander_params_t cfql_wander_default_params(void);
-/* CFQL_ERR_NULL / CFQL_ERR_PARAM on bad arguments. */
+/* CFQL_ERR_NULL / CFQL_ERR_PARAM on bad arguments (with
+ * CFQL_FIXED_BEHAVIOURS only p->seed is read). */
 int cfql_wander_init(cfql_wander_t *w, const cfql_wander_params_t *p);
 /* Wander is always active; one driving step. */
 cfql_wheels_t cfql_wander_step(cfql_wander_t *w);
@@ -162,6 +201,14 @@ cfql_wheels_t cfql_stop_output(void);
  * facing it; shadowed readings stay below it), so that wander explores
  * elsewhere (measured in docs/controller.md). */
 #define CFQL_SEEK_LEVEL_DEFAULT 130u
+#endif
+
+#ifndef CFQL_SEEK_BRIGHT_LOW_DEFAULT
+/* The encoding's defaults: max(light) <= 150 is "dim" (level 0), above the
+ * reward's "near" threshold is level 2; a left-right dead band of 4. */
+#define CFQL_SEEK_BRIGHT_LOW_DEFAULT 150u
+#define CFQL_SEEK_BRIGHT_HIGH_DEFAULT CFQL_LIGHT_NEAR_THRESHOLD
+#define CFQL_SEEK_DIFF_BAND_DEFAULT 4u
 #endif
 
 typedef struct {

@@ -192,25 +192,47 @@ void cfql_robot_fql_step_batch(cfql_robot_fql_t *robots, size_t n,
 
 /* ---- CFQL robot (integer only) ---------------------------------------- */
 
-/* Fields as in cfql_robot_ql_params_t, integers only. */
+/* Fields as in cfql_robot_ql_params_t, integers only. With
+ * CFQL_FIXED_BEHAVIOURS (cfql/behaviours.h) the fields of compile-time
+ * parameters are absent: avoid_level, seek_enc, seek_actions, seek_prior
+ * and escape (and of wander only the seed is read). */
 typedef struct {
     uint8_t mode;
     uint8_t learning;
+#if !CFQL_FIXED_BEHAVIOURS
     uint16_t avoid_level;
+#endif
     cfql_wander_params_t wander;
     cfql_cfql_params_t avoid;
+#if !CFQL_FIXED_BEHAVIOURS
     cfql_seek_params_t seek_enc;
+#endif
     cfql_cql_params_t seek;            /* low/high are forced to 0/1. */
+#if !CFQL_FIXED_BEHAVIOURS
     int16_t seek_actions[CFQL_ACTIONS][2]; /* Wheel pair of each seek action
                                               (default Fig. 9 set, v = 50). */
     uint16_t seek_prior;   /* Bias of the phototactic action in the search
                               target's choice, fixed point
                               (cfql_seek_choose_cql()). */
     cfql_escape_params_t escape;
+#endif
 } cfql_robot_cfql_params_t;
 
+#if CFQL_FIXED_BEHAVIOURS
+/* What the CFQL robot keeps of its parameters when the others are
+ * compile-time constants (the learners hold their own). */
 typedef struct {
+    uint8_t mode;
+    uint8_t learning;
+} cfql_robot_cfql_kept_t;
+#endif
+
+typedef struct {
+#if CFQL_FIXED_BEHAVIOURS
+    cfql_robot_cfql_kept_t p;
+#else
     cfql_robot_cfql_params_t p;
+#endif
     cfql_wander_t wander;
     cfql_cfql_t avoid;
     cfql_cql_t seek;
