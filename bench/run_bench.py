@@ -71,9 +71,20 @@ CHECKED_KEYS = (
 
 #: ``-D`` flags of the core for every image and host runner (``--define``); empty: defaults.
 CORE_DEFINES: tuple[str, ...] = ()
-#: Build profiles of the CFQL learner (cfql/common.h) measured into ``mcu.json``'s
-#: ``profiles``, as extra ``--define`` options, and the steps measured for each.
-PROFILES = {"default": (), "size": ("CFQL_PROFILE_SIZE=1",)}
+#: ``-flto`` for every image (``--lto``, as the Arduino IDE links); the committed figures
+#: are without it, except the ``*-lto`` profiles.
+AVR_LTO = False
+#: Build profiles of the CFQL learner (cfql/common.h) and controller measured into
+#: ``mcu.json``'s ``profiles``: extra ``--define`` options and whether the images are linked
+#: with ``-flto``; and the steps measured for each. ``fixed`` is the size profile with the
+#: behaviours' parameters fixed at compile time (cfql/behaviours.h).
+_FIXED = ("CFQL_PROFILE_SIZE=1", "CFQL_FIXED_BEHAVIOURS=1")
+PROFILES: dict[str, tuple[tuple[str, ...], bool]] = {
+    "default": ((), False),
+    "size": (("CFQL_PROFILE_SIZE=1",), False),
+    "fixed": (_FIXED, False),
+    "fixed-lto": (_FIXED, True),
+}
 PROFILE_NAMES = ("cfql", "controller_cfql")
 #: The figures of each step and MCU in ``profiles``.
 PROFILE_KEYS = ("cycles_per_step_median", "cycles_per_step_max", "flash_bytes",
@@ -98,6 +109,7 @@ def make(*targets: str | Path, keep_going: bool = False) -> subprocess.Completed
     """Build ``targets`` with bench/Makefile (at most 2 parallel jobs: the machine is shared)."""
     cmd = ["make", "-s", "-C", str(BENCH), "-j2", f"BUILD={BUILD}", f"MCUS={' '.join(MCUS)}",
            f"CORE_DEFINES={' '.join('-D' + d for d in CORE_DEFINES)}",
+           f"AVR_LTO={'1' if AVR_LTO else ''}",
            *[str(t) for t in targets]]
     if keep_going:
         return subprocess.run(cmd + ["-k"], capture_output=True, text=True)
@@ -318,24 +330,25 @@ def mcu_bench(trace: Path, names: tuple[str, ...] = NAMES) -> dict[str, Any]:
 
 
 def profiles(trace: Path, default: dict[str, Any]) -> dict[str, Any]:
-    """Both CFQL build profiles' figures (``mcu.json``'s ``profiles``), from the default run's
+    """The CFQL build profiles' figures (``mcu.json``'s ``profiles``), from the default run's
     ``default`` and one more build per other profile (its own folder under BUILD).
 
     Raises BenchError when a profile's outputs differ from the default's (they must be equal
     bit for bit).
     """
-    global BUILD, CORE_DEFINES  # noqa: PLW0603 (restored below)
+    global BUILD, CORE_DEFINES, AVR_LTO  # noqa: PLW0603 (restored below)
     out: dict[str, Any] = {}
-    for prof, defines in PROFILES.items():
+    for prof, (defines, lto) in PROFILES.items():
         res = default
-        if defines:
-            saved = BUILD, CORE_DEFINES
+        if defines or lto:
+            saved = BUILD, CORE_DEFINES, AVR_LTO
             BUILD, CORE_DEFINES = BUILD / f"profile_{prof}", CORE_DEFINES + defines
+            AVR_LTO = lto
             try:
                 res = mcu_bench(trace, PROFILE_NAMES)
             finally:
-                BUILD, CORE_DEFINES = saved
-        out[prof] = {"defines": list(CORE_DEFINES + defines)}
+                BUILD, CORE_DEFINES, AVR_LTO = saved
+        out[prof] = {"defines": list(CORE_DEFINES + defines), "lto": lto}
         for mcu in MCUS:
             out[prof][mcu] = {n: {k: res[mcu][n][k] for k in PROFILE_KEYS if k in res[mcu][n]}
                               for n in PROFILE_NAMES if n in res[mcu]}
@@ -481,20 +494,23 @@ def targets(mcu: dict[str, Any]) -> list[dict[str, Any]]:
 
 
 def profile_targets(profs: dict[str, Any]) -> list[dict[str, Any]]:
-    """The size profile's targets (ATtiny45) with the measured figures."""
-    size = profs.get("size", {}).get("attiny45", {})
-    cf, ctl = size.get("cfql", {}), size.get("controller_cfql", {})
+    """The smaller profiles' targets (ATtiny45) with the measured figures, one row per
+    profile: the learner's longest step and whether the whole controller fits."""
     rows = []
-    if "cycles_per_step_max" in cf:
-        rows.append({"target": "CFQL step <= 2000 cycles max, size profile (ATtiny45)",
-                     "measured": cf["cycles_per_step_max"],
-                     "met": cf["cycles_per_step_max"] <= 2000})
-    if ctl:
-        rows.append({"target": "CFQL controller fits the ATtiny45 (4096 B flash, 256 B RAM incl. "
-                               "stack), size profile",
-                     "measured": f"{ctl.get('flash_bytes')} B flash, {ctl.get('ram_bytes')} B + "
-                                 f"{ctl.get('stack_peak_bytes', '?')} B stack",
-                     "met": bool(ctl.get("fits", False))})
+    for prof in ("size", "fixed", "fixed-lto"):
+        t45 = profs.get(prof, {}).get("attiny45", {})
+        cf, ctl = t45.get("cfql", {}), t45.get("controller_cfql", {})
+        if "cycles_per_step_max" in cf:
+            rows.append({"target": f"CFQL step <= 2000 cycles max, {prof} profile (ATtiny45)",
+                         "measured": cf["cycles_per_step_max"],
+                         "met": cf["cycles_per_step_max"] <= 2000})
+        if ctl:
+            rows.append({"target": "CFQL controller fits the ATtiny45 (4096 B flash, 256 B RAM "
+                                   f"incl. stack), {prof} profile",
+                         "measured": f"{ctl.get('flash_bytes')} B flash, "
+                                     f"{ctl.get('ram_bytes')} B + "
+                                     f"{ctl.get('stack_peak_bytes', '?')} B stack",
+                         "met": bool(ctl.get("fits", False))})
     return rows
 
 
@@ -520,10 +536,10 @@ def print_profiles(profs: dict[str, Any]) -> None:
         for m in MCUS:
             for name, f in rows[m].items():
                 if "cycles_per_step_median" not in f:
-                    print(f"profile {prof:<8} {m:<11} {name:<16} does not fit: "
+                    print(f"profile {prof:<9} {m:<11} {name:<16} does not fit: "
                           f"{f.get('flash_bytes', '?')} B flash, {f.get('ram_bytes', '?')} B RAM")
                     continue
-                print(f"profile {prof:<8} {m:<11} {name:<16} {f['cycles_per_step_median']:>8} "
+                print(f"profile {prof:<9} {m:<11} {name:<16} {f['cycles_per_step_median']:>8} "
                       f"{f['cycles_per_step_max']:>8} {f['flash_bytes']:>6} {f['ram_bytes']:>5} "
                       f"{f['stack_peak_bytes']:>5} fits={f['fits']}")
 
@@ -541,7 +557,7 @@ def write_json(path: Path, obj: Any) -> None:
 
 def main(argv: list[str] | None = None) -> int:
     """Command-line entry point; returns the exit status."""
-    global BUILD, CORE_DEFINES, MCUS  # noqa: PLW0603 (one process, one option set)
+    global BUILD, CORE_DEFINES, MCUS, AVR_LTO  # noqa: PLW0603 (one process, one option set)
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--trace", type=Path, default=DEFAULT_TRACE, help="trace CSV")
     ap.add_argument("--out", type=Path, default=RESULTS, help="results folder")
@@ -556,10 +572,13 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--build", type=Path, help="build folder (default bench/build; give each "
                                                "option set its own)")
     ap.add_argument("--json", type=Path, help="with --names: write the MCU figures here only")
+    ap.add_argument("--lto", action="store_true",
+                    help="with --names: link the images with -flto, as the Arduino IDE does")
     args = ap.parse_args(argv)
     if args.build is not None:
         BUILD = args.build.resolve()
     CORE_DEFINES = tuple(args.define)
+    AVR_LTO = args.lto
     if args.mcus:
         MCUS = tuple(args.mcus.split(","))
         if unknown := sorted(set(MCUS) - set(MCU_LIMITS)):

@@ -128,6 +128,8 @@ int cfql_robot_cfql_init(cfql_robot_cfql_t *r, const cfql_robot_cfql_params_t *p
     seek = p->seek;
     seek.low = 0u;
     seek.high = 1u;
+    /* The flat table below, filled by init. */
+    seek.q_init = 0u;
     if ((rc = cfql_wander_init(&r->wander, &p->wander)) != CFQL_OK ||
         (rc = cfql_escape_init(&r->escape, NULL)) != CFQL_OK ||
         (rc = cfql_cfql_init(&r->avoid, &p->avoid)) != CFQL_OK ||
@@ -149,9 +151,11 @@ int cfql_robot_cfql_init(cfql_robot_cfql_t *r, const cfql_robot_cfql_params_t *p
         return rc;
     }
 #endif
+#if !CFQL_FIXED_BEHAVIOURS
     /* A flat table (0, the image of never reaching the light); the prior
      * acts in the choice (cfql_seek_choose_cql()). */
     cfql_seek_prior_cql(&r->seek, 0u);
+#endif
 #if CFQL_FIXED_BEHAVIOURS
     r->seek_rng = cfql_xorshift16_seed(p->seek.seed ^ 0x5EEDu);
 #else

@@ -41,6 +41,28 @@ extern "C" {
 #define CFQL_INLINE_FAST CFQL_INLINE
 #endif
 
+/* A helper used by several source files: CFQL_SHARED_FAST forced inline,
+ * CFQL_SHARED plain static inline, in the default profile; in the size
+ * profile both are one external copy for the whole core, whose body
+ * core/src/shared.c compiles (it defines CFQL_SHARED_DEFINE). A header
+ * writes such a body under #if CFQL_SHARED_BODY and its prototype under
+ * #else. */
+#if !CFQL_PROFILE_SIZE || defined(CFQL_SHARED_DEFINE)
+#define CFQL_SHARED_BODY 1
+#else
+#define CFQL_SHARED_BODY 0
+#endif
+#if !CFQL_PROFILE_SIZE
+#define CFQL_SHARED_FAST CFQL_INLINE
+#define CFQL_SHARED static inline
+#elif defined(__GNUC__)
+#define CFQL_SHARED_FAST __attribute__((noinline))
+#define CFQL_SHARED __attribute__((noinline))
+#else
+#define CFQL_SHARED_FAST
+#define CFQL_SHARED
+#endif
+
 /* Status codes: 0 is success, errors are negative. */
 typedef enum {
     CFQL_OK = 0,
@@ -96,7 +118,8 @@ static inline void cfql_rng_seed(cfql_rng_t *rng, uint32_t seed)
     rng->state = (seed == 0u) ? 0x9E3779B9u : seed;
 }
 
-static inline uint32_t cfql_rng_next(cfql_rng_t *rng)
+#if CFQL_SHARED_BODY
+CFQL_SHARED uint32_t cfql_rng_next(cfql_rng_t *rng)
 {
     uint32_t x = rng->state;
     x ^= x << 13;
@@ -105,6 +128,9 @@ static inline uint32_t cfql_rng_next(cfql_rng_t *rng)
     rng->state = x;
     return x;
 }
+#else
+uint32_t cfql_rng_next(cfql_rng_t *rng);
+#endif
 
 /* A uniform action index in 0..2 without '%' or '/': draw two bits and
  * reject the value 3 (expected 4/3 draws). */

@@ -237,7 +237,8 @@ CFQL_INLINE uint16_t cfql_row_max_value_u16(const uint16_t *row)
  * written as a product (or as an element offset the compiler scales to
  * bytes), gcc emits a __mulhi3 call on the ATtiny85 and a mul instruction
  * on the ATmega328P. */
-static inline uint8_t cfql_row_offset_u8(uint8_t row)
+#if CFQL_SHARED_BODY
+CFQL_SHARED uint8_t cfql_row_offset_u8(uint8_t row)
 {
     uint8_t off = 0u;
     if ((row & 1u) != 0u) {
@@ -254,6 +255,9 @@ static inline uint8_t cfql_row_offset_u8(uint8_t row)
     }
     return off;
 }
+#else
+uint8_t cfql_row_offset_u8(uint8_t row);
+#endif
 
 /* The first q-value of row `row` of a 3-column uint16 table. */
 static inline const uint16_t *cfql_row_u16(const uint16_t *table, uint8_t row)
@@ -274,7 +278,8 @@ static inline uint16_t cfql_xorshift16_seed(uint32_t seed)
 /* One step of the 16-bit xorshift with the full-period triple (7, 9, 8),
  * period 65535: on an 8-bit MCU the 9 and 8 are byte moves plus one bit
  * shift, and the state is 2 bytes (xorshift32 needs 4). */
-CFQL_INLINE uint16_t cfql_xorshift16_next(uint16_t *state)
+#if CFQL_SHARED_BODY
+CFQL_SHARED_FAST uint16_t cfql_xorshift16_next(uint16_t *state)
 {
     uint16_t x = *state;
     x ^= (uint16_t)(x << 7);
@@ -283,6 +288,9 @@ CFQL_INLINE uint16_t cfql_xorshift16_next(uint16_t *state)
     *state = x;
     return x;
 }
+#else
+uint16_t cfql_xorshift16_next(uint16_t *state);
+#endif
 
 /* Uniform draws of an action 0..2 without '%' or '/'. The core has three,
  * each fixed by the random streams behind the published results, so they
