@@ -76,6 +76,9 @@ class Group:
         mcus: MCUs to build for.
         flash_target: Flash (bytes) the group's code should fit; reported, not enforced.
         defines: Extra ``-D`` options of the group's build (a compile-time profile).
+        lto: Compile and link with ``-flto`` (as the Arduino IDE does); every function of
+            the image is then checked, the harness ``main`` included, since the group's
+            code is inlined into it.
     """
 
     name: str
@@ -85,6 +88,7 @@ class Group:
     mcus: tuple[str, ...] = MCUS
     flash_target: int | None = None
     defines: tuple[str, ...] = ()
+    lto: bool = False
 
 
 #: The controller's sources (robot, learners, behaviours, arbiter).
@@ -92,6 +96,7 @@ CONTROLLER_CFQL_SOURCES = [
     "core/src/robot_cfql.c",
     "core/src/cfql.c",
     "core/src/cql.c",
+    "core/src/shared.c",
     "core/src/rewards.c",
     "core/src/wander.c",
     "core/src/avoid.c",
@@ -99,28 +104,30 @@ CONTROLLER_CFQL_SOURCES = [
     "core/src/stop.c",
     "core/src/subsumption.c",
 ]
-#: The size profile of the CFQL learner (cfql/common.h).
+#: The size profile of the CFQL learner (cfql/common.h), and with it the behaviours'
+#: parameters fixed at compile time (cfql/behaviours.h).
 PROFILE_SIZE = ("-DCFQL_PROFILE_SIZE=1",)
+PROFILE_FIXED = (*PROFILE_SIZE, "-DCFQL_FIXED_BEHAVIOURS=1")
 
 # The code under test. The controller and firmware developers extend this list.
 GROUPS: list[Group] = [
     Group(
         "cfql",
         "core/scripts/avr/main_cfql.c",
-        ["core/src/cfql.c"],
+        ["core/src/cfql.c", "core/src/shared.c"],
         [("cfql_cfql_t", "cfql/cfql.h", 64)],
     ),
     Group(
         "cfql_robot",
         "core/scripts/avr/main_cfql_robot.c",
-        ["core/src/cfql.c"],
+        ["core/src/cfql.c", "core/src/shared.c"],
         [("cfql_cfql_t", "cfql/cfql.h", 64)],
         flash_target=2048,
     ),
     Group(
         "cql",
         "core/scripts/avr/main_cql.c",
-        ["core/src/cql.c", "core/src/cfql.c", "core/src/rewards.c"],
+        ["core/src/cql.c", "core/src/cfql.c", "core/src/shared.c", "core/src/rewards.c"],
         [("cfql_cql_t", "cfql/cql.h", None)],
     ),
     Group(
@@ -133,14 +140,14 @@ GROUPS: list[Group] = [
     Group(
         "cfql_size",
         "core/scripts/avr/main_cfql.c",
-        ["core/src/cfql.c"],
+        ["core/src/cfql.c", "core/src/shared.c"],
         [("cfql_cfql_t", "cfql/cfql.h", 64)],
         defines=PROFILE_SIZE,
     ),
     Group(
         "cfql_q8",
         "core/scripts/avr/main_cfql.c",
-        ["core/src/cfql.c"],
+        ["core/src/cfql.c", "core/src/shared.c"],
         [("cfql_cfql_t", "cfql/cfql.h", 37)],
         defines=("-DCFQL_CFQL_Q_BITS=8", "-DCFQL_Q_SHIFT=4"),
     ),
@@ -153,11 +160,29 @@ GROUPS: list[Group] = [
         defines=PROFILE_SIZE,
     ),
     Group(
+        "controller_cfql_fixed",
+        "core/scripts/avr/main_controller_cfql.c",
+        CONTROLLER_CFQL_SOURCES,
+        [("cfql_robot_cfql_t", "cfql/robot.h", None)],
+        flash_target=4096,
+        defines=PROFILE_FIXED,
+    ),
+    Group(
+        "controller_cfql_fixed_lto",
+        "core/scripts/avr/main_controller_cfql.c",
+        CONTROLLER_CFQL_SOURCES,
+        [("cfql_robot_cfql_t", "cfql/robot.h", None)],
+        flash_target=4096,
+        defines=PROFILE_FIXED,
+        lto=True,
+    ),
+    Group(
         "example_obstacle_avoidance",
         "core/scripts/avr/main_example.c",
         [
             "core/examples/ObstacleAvoidance/obstacle_avoidance.c",
             "core/src/cfql.c",
+            "core/src/shared.c",
             "core/src/rewards.c",
         ],
         [("cfql_cfql_t", "cfql/cfql.h", 64)],
@@ -246,14 +271,18 @@ def check_group(group: Group, mcu: str, work: str) -> dict:
     """Builds one group for one MCU and returns its findings and sizes."""
     objs: list[str] = []
     own: set[str] = set()
+    lto = ["-flto", "-Os"] if group.lto else []
     for i, src in enumerate([group.main, *group.sources]):
         obj = os.path.join(work, f"{group.name}.{mcu}.{i}.o")
-        _run(["avr-gcc", f"-mmcu={mcu}", *CFLAGS, *group.defines, "-c", _abs(src), "-o", obj])
+        _run(["avr-gcc", f"-mmcu={mcu}", *CFLAGS, *lto, *group.defines, "-c", _abs(src), "-o",
+              obj])
         objs.append(obj)
-        if i > 0 or not group.sources:
+        if not group.lto and (i > 0 or not group.sources):
             own |= _defined_functions(obj)
     elf = os.path.join(work, f"{group.name}.{mcu}.elf")
-    _run(["avr-gcc", f"-mmcu={mcu}", "-Wl,--gc-sections", *objs, "-o", elf])
+    _run(["avr-gcc", f"-mmcu={mcu}", *lto, "-Wl,--gc-sections", *objs, "-o", elf])
+    if group.lto:
+        own = {fn for fn, (kind, _) in _symbol_sizes(elf).items() if kind in "tT"}
 
     symbols = _symbol_sizes(elf)
     violations = sorted(f"libgcc/float routine {s}" for s in symbols if FORBIDDEN_SYMBOL.match(s))

@@ -1,6 +1,8 @@
-"""The size profile of the CFQL learner (CFQL_PROFILE_SIZE=1) gives the default's outputs bit
-for bit on the recorded trace bench/traces/reference.csv, on the host and on the emulated
-MCUs (the committed outputs of bench/results/mcu.json are the default's)."""
+"""The size profile of the CFQL learner (CFQL_PROFILE_SIZE=1), and with it the behaviours'
+parameters fixed at compile time (CFQL_FIXED_BEHAVIOURS=1), give the default's outputs bit for
+bit on the recorded trace bench/traces/reference.csv, on the host and on the emulated MCUs (the
+committed outputs of bench/results/mcu.json are the default's); linked with -flto, the fixed
+controller runs on the ATtiny45."""
 
 from __future__ import annotations
 
@@ -16,6 +18,7 @@ from benchtest_util import BENCH, make, needs_avr
 TRACE = BENCH / "traces" / "reference.csv"
 STEPS = ("cfql", "controller_cfql")
 SIZE = "-DCFQL_PROFILE_SIZE=1"
+FIXED = SIZE + " -DCFQL_FIXED_BEHAVIOURS=1"
 
 
 def _replay(build: Path, name: str, defines: str) -> str:
@@ -30,9 +33,11 @@ def _replay(build: Path, name: str, defines: str) -> str:
 def test_size_profile_replays_the_trace_like_the_default(tmp_path: Path, name: str) -> None:
     default = _replay(tmp_path / "default", name, "")
     size = _replay(tmp_path / "size", name, SIZE)
+    fixed = _replay(tmp_path / "fixed", name, FIXED)
     assert len(default) == 2 * len(TRACE.read_text().splitlines()[1:]) * (
         4 if name == "cfql" else 5)
     assert size == default
+    assert fixed == default
 
 
 @needs_avr
@@ -52,6 +57,23 @@ def test_size_profile_on_the_mcus_matches_the_committed_outputs(tmp_path: Path) 
             if mcu in ("bench", "targets") or not rows.get(name, {}).get("fits"):
                 continue
             assert rows[name]["outputs_sha256"] == expected, (mcu, name)
+
+
+@needs_avr
+def test_fixed_controller_fits_and_runs_the_attiny45_with_lto(tmp_path: Path) -> None:
+    out = tmp_path / "fixed.json"
+    proc = subprocess.run([sys.executable, str(BENCH / "run_bench.py"), "--names",
+                           "controller_cfql", "--mcus", "attiny45", "--lto",
+                           *[a for d in FIXED.split() for a in ("--define", d[2:])],
+                           "--build", str(tmp_path / "b"), "--json", str(out)],
+                          capture_output=True, text=True)
+    assert proc.returncode == 0, proc.stderr
+    row = json.loads(out.read_text())["attiny45"]["controller_cfql"]
+    committed = json.loads((BENCH / "results" / "mcu.json").read_text())
+    assert row["fits"] is True, row
+    assert row["flash_bytes"] <= 4096 and row["ram_bytes"] + row["stack_peak_bytes"] <= 256
+    assert row["host_bit_exact"] is True
+    assert row["outputs_sha256"] == committed["atmega328p"]["controller_cfql"]["outputs_sha256"]
 
 
 @needs_avr
