@@ -41,7 +41,7 @@ _BUILTIN_TYPES = ("int8_t", "uint8_t", "int16_t", "uint16_t", "int32_t", "uint32
 _PRELUDE_MARK = "/* cfql-cdef: end of prelude */"
 _MACRO = re.compile(r"^\s*#\s*define\s+(CFQL_[A-Za-z0-9_]+)(?!\()(?:\s+(\S.*))?$")
 #: Object-like macros that are not integer constants.
-_NOT_CONSTANTS = frozenset({"CFQL_INLINE", "CFQL_INLINE_FAST"})
+_NOT_CONSTANTS = frozenset({"CFQL_INLINE", "CFQL_INLINE_FAST", "CFQL_SHARED", "CFQL_SHARED_FAST"})
 
 
 def define_flags(defines: Mapping[str, str | int | None]) -> list[str]:

@@ -2,8 +2,10 @@
 
 Every configuration of the grid is built for the ATmega328P, the ATtiny85 and the ATtiny45 (the
 sweep's own cost tasks), proved integer-only, and run in simavr bit for bit against the host
-(the controller is too big for the ATtiny45 and is not run there). A tiny sweep gives the same
-bytes in one process, in two worker processes and on a local Ray.
+(a controller too big for a part is not run there); so is each configuration's ATtiny45 build
+(size profile, fixed behaviour parameters, -flto), whose controller must equal the default
+build's outputs. A tiny sweep gives the same bytes in one process, in two worker processes and
+on a local Ray.
 """
 
 from __future__ import annotations
@@ -41,6 +43,10 @@ def test_every_configuration_is_integer_only_and_bit_exact_on_the_mcu() -> None:
                 assert f["host_bit_exact"] is True, (r["config"], name, step)
         assert mcu["atmega328p"]["controller"]["host_bit_exact"] is True
         assert mcu["attiny85"]["controller"]["host_bit_exact"] is True
+        tiny = r["cost"]["tiny"]
+        assert tiny["learner"]["host_bit_exact"] is True, r["config"]
+        if tiny["controller"]["fits"]:
+            assert tiny["controller"]["host_bit_exact"] is True, r["config"]
         proof = r["cost"]["integer_proof"]
         assert proof["passed"] and not proof["violations"], (r["config"], proof)
         assert "attiny85" in proof["mcus"]

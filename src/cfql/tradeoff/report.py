@@ -95,6 +95,16 @@ def _fits(row: dict[str, Any]) -> str:
     return " ".join(m for m in FIT_MCUS if fits.get(m)) or "none"
 
 
+def _tiny(row: dict[str, Any]) -> str:
+    """The ATtiny45 build: controller flash / RAM + stack B, whether it fits, learner max."""
+    t = row.get("attiny45_build")
+    if t is None:
+        return "n/a"
+    return (f"{t['flash_bytes']} / {t['ram_bytes']} + {t['stack_peak_bytes'] or '-'} B, "
+            f"{'fits' if t['fits'] else 'does not fit'}, learner at most "
+            f"{t['learner_cycles']['max']} cycles")
+
+
 def _row_cells(r: dict[str, Any]) -> list[str]:
     c = r["controller"]
     return [f"**{r['name']}**" if r["pareto"] else r["name"], _changed(r),
@@ -102,7 +112,7 @@ def _row_cells(r: dict[str, Any]) -> list[str]:
             _ratio(r["vs_default"]), _ratio(r["vs_fql"]), _f(r["collisions"]["median"]),
             f"{r['cycles']['median']} / {r['cycles']['max']}", str(r["flash_bytes"]),
             str(r["state_bytes"]), f"{c['flash_bytes']} / {c['ram_bytes']} + "
-            f"{c['stack_peak_bytes']}", _fits(r),
+            f"{c['stack_peak_bytes']}", _fits(r), _tiny(r),
             "yes" if r["learns"] else "no",
             "n/a" if r["integer_only"] is None else _f(r["integer_only"]),
             _f(r["host_bit_exact"])]
@@ -139,6 +149,13 @@ def _findings(result: dict[str, Any]) -> list[Block]:
              f"state together): {names('pareto')}. Of them with <= 32 B of learner state: "
              f"{names('pareto_state_le_32_bytes')} (the smallest state swept: "
              f"{f['smallest_state_bytes']} B)."),
+        Para("The whole controller on the ATtiny45 (4096 B flash, 256 B RAM with the stack), "
+             "built with the size profile and the behaviours' parameters fixed at compile time "
+             "(the same outputs) and linked with -flto, for the configurations that learn: "
+             f"{names('attiny45_controller_fits')}; the one that learns best relative to the "
+             f"default: {describe(f['attiny45_pick'])}"
+             + (f"; its ATtiny45 build: {_tiny(rows[f['attiny45_pick']])}."
+                if f["attiny45_pick"] else ".")),
     ]
 
 
@@ -147,7 +164,8 @@ def blocks(result: dict[str, Any], timing: dict[str, Any] | None = None) -> list
     cfg = result["config"]
     head = ["configuration", "options off the default", "progress", "95 % CI",
             "vs default", "vs FQL", "collisions", "cycles med / max", "learner flash B",
-            "state B", "controller flash / RAM + stack B", "controller fits", "learns",
+            "state B", "controller flash / RAM + stack B", "controller fits",
+            "ATtiny45 build: controller flash / RAM + stack B, learner cycles max", "learns",
             "integer-only", "bit-exact"]
     ordered = sorted(result["rows"], key=lambda r: (r["reference"], r["cycles"]["max"],
                                                      r["name"]))
@@ -167,7 +185,9 @@ def blocks(result: dict[str, Any], timing: dict[str, Any] | None = None) -> list
              "the learner's benchmark step and the whole robot controller built with avr-gcc "
              "-Os and run in simavr on the recorded sensor trace (ATmega328P figures; "
              "flash and state of the learner alone; the controller's RAM is static RAM, "
-             "its stack the peak measured). Bold rows are Pareto-optimal."),
+             "its stack the peak measured). The ATtiny45 build is the configuration with the "
+             "size profile and fixed behaviour parameters, linked with -flto as the Arduino IDE "
+             "links, run on the emulated ATtiny45. Bold rows are Pareto-optimal."),
         Para("Baselines on the same poses: " + ", ".join(
             f"{n} {_f(b['progress_reward']['median'])} {_ci(b['progress_reward'])}"
             for n, b in base.items()) + "."),

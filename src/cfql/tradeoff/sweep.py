@@ -240,6 +240,11 @@ def findings(rows: list[dict[str, Any]]) -> dict[str, Any]:
     smallest = min(near_fql, key=lambda r: (r["state_bytes"], r["flash_bytes"],
                                             r["cycles"]["max"]), default=None)
     small_state = [r for r in cfql if r["pareto"] and r["state_bytes"] <= 32]
+    # The whole controller on the ATtiny45 (the configuration's build that fits it), among
+    # the configurations that learn; the pick learns best relative to the default.
+    tiny = [r for r in cfql if r["learns"] and r.get("attiny45_build", {}).get("fits")]
+    tiny_pick = max(tiny, key=lambda r: ((r["vs_default"] or {}).get("ratio") or 0.0,
+                                         -r["attiny45_build"]["flash_bytes"]), default=None)
 
     def shown(r: dict[str, Any], key: str) -> bool:
         return bool(r.get(key) and r[key]["verdict"] == "shown")
@@ -258,6 +263,8 @@ def findings(rows: list[dict[str, Any]]) -> dict[str, Any]:
         "pareto": [r["name"] for r in rows if r["pareto"]],
         "pareto_state_le_32_bytes": [r["name"] for r in small_state],
         "smallest_state_bytes": min((r["state_bytes"] for r in cfql), default=None),
+        "attiny45_controller_fits": [r["name"] for r in tiny],
+        "attiny45_pick": tiny_pick["name"] if tiny_pick else None,
     }
 
 
