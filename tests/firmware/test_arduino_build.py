@@ -74,6 +74,21 @@ def test_navigation_fits_a_bare_attiny85(
     assert b.ram_bytes < 512
 
 
+def test_navigation_fits_the_gemma_with_fixed_behaviour_parameters(
+    sketchbook_libraries: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """The size profile with the behaviours' parameters fixed at compile time, as the IDE links
+    it (-flto), puts the whole robot within the Gemma's 5310 bytes."""
+    sketch = sketchbook_libraries / "cfql" / "examples" / "Navigation"
+    b = arduino.compile_sketch(sketch, "arduino:avr:gemma", sketchbook_libraries, tmp_path / "b",
+                               defines=("CFQL_PROFILE_SIZE=1", "CFQL_FIXED_BEHAVIOURS=1"))
+    with capsys.disabled():
+        print(f"\n  Navigation for arduino:avr:gemma, size profile, fixed behaviours: flash "
+              f"{b.flash_bytes} of {b.flash_max} B, RAM {b.ram_bytes} B")
+    assert b.flash_bytes <= 5310
+    assert b.ram_bytes < 256
+
+
 def test_library_properties_follow_the_specification(assembled: tuple[Path, Path]) -> None:
     folder, _ = assembled
     props = library.read_properties(folder / "library.properties")
