@@ -128,7 +128,8 @@ int cfql_robot_cfql_init(cfql_robot_cfql_t *r, const cfql_robot_cfql_params_t *p
     seek = p->seek;
     seek.low = 0u;
     seek.high = 1u;
-    /* The flat table below, filled by init. */
+    /* A flat table (0, the image of never reaching the light), filled by
+     * init; the prior acts in the choice (cfql_seek_choose_cql()). */
     seek.q_init = 0u;
     if ((rc = cfql_wander_init(&r->wander, &p->wander)) != CFQL_OK ||
         (rc = cfql_escape_init(&r->escape, NULL)) != CFQL_OK ||
@@ -136,6 +137,7 @@ int cfql_robot_cfql_init(cfql_robot_cfql_t *r, const cfql_robot_cfql_params_t *p
         (rc = cfql_cql_init(&r->seek, &seek)) != CFQL_OK) {
         return rc;
     }
+    r->seek_rng = cfql_xorshift16_seed(p->seek.seed ^ 0x5EEDu);
 #else
     if ((rc = cfql_check_wheel_pairs(p->seek_actions)) != CFQL_OK ||
         (rc = cfql_seek_check_params(&p->seek_enc)) != CFQL_OK) {
@@ -150,15 +152,9 @@ int cfql_robot_cfql_init(cfql_robot_cfql_t *r, const cfql_robot_cfql_params_t *p
         (rc = cfql_cql_init(&r->seek, &r->p.seek)) != CFQL_OK) {
         return rc;
     }
-#endif
-#if !CFQL_FIXED_BEHAVIOURS
     /* A flat table (0, the image of never reaching the light); the prior
      * acts in the choice (cfql_seek_choose_cql()). */
     cfql_seek_prior_cql(&r->seek, 0u);
-#endif
-#if CFQL_FIXED_BEHAVIOURS
-    r->seek_rng = cfql_xorshift16_seed(p->seek.seed ^ 0x5EEDu);
-#else
     r->seek_rng = cfql_xorshift16_seed(r->p.seek.seed ^ 0x5EEDu);
 #endif
     r->steps = 0u;
@@ -173,8 +169,10 @@ int cfql_robot_cfql_init(cfql_robot_cfql_t *r, const cfql_robot_cfql_params_t *p
 
 #if CFQL_FIXED_BEHAVIOURS
 /* The checks of cfql_robot_cfql_init() on the compiled-in parameters. */
-#if (CFQL_SEEK_INNER_DEFAULT > CFQL_SPEED_LIMIT) || (CFQL_SEEK_INNER_DEFAULT < -CFQL_SPEED_LIMIT) || \
-    (CFQL_SEEK_OUTER_DEFAULT > CFQL_SPEED_LIMIT) || (CFQL_SEEK_OUTER_DEFAULT < -CFQL_SPEED_LIMIT) || \
+#if (CFQL_SEEK_INNER_DEFAULT > CFQL_SPEED_LIMIT) || \
+    (CFQL_SEEK_INNER_DEFAULT < -CFQL_SPEED_LIMIT) || \
+    (CFQL_SEEK_OUTER_DEFAULT > CFQL_SPEED_LIMIT) || \
+    (CFQL_SEEK_OUTER_DEFAULT < -CFQL_SPEED_LIMIT) || \
     (CFQL_SEEK_BRIGHT_LOW_DEFAULT > CFQL_SEEK_BRIGHT_HIGH_DEFAULT)
 #error "CFQL_SEEK_*_DEFAULT: outside the ranges of the search target's parameters"
 #endif
