@@ -152,8 +152,8 @@ def _findings(result: dict[str, Any]) -> list[Block]:
         Para("The whole controller on the ATtiny45 (4096 B flash, 256 B RAM with the stack), "
              "built with the size profile and the behaviours' parameters fixed at compile time "
              "(the same outputs) and linked with -flto, for the configurations that learn: "
-             f"{names('attiny45_controller_fits')}; the one that learns best relative to the "
-             f"default: {describe(f['attiny45_pick'])}"
+             f"{names('attiny45_controller_fits')}; the smallest of them (state, then flash) "
+             f"within {100 - WITHIN * 100:.0f} % of the default: {describe(f['attiny45_pick'])}"
              + (f"; its ATtiny45 build: {_tiny(rows[f['attiny45_pick']])}."
                 if f["attiny45_pick"] else ".")),
     ]

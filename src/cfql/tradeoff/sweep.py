@@ -241,10 +241,11 @@ def findings(rows: list[dict[str, Any]]) -> dict[str, Any]:
                                             r["cycles"]["max"]), default=None)
     small_state = [r for r in cfql if r["pareto"] and r["state_bytes"] <= 32]
     # The whole controller on the ATtiny45 (the configuration's build that fits it), among
-    # the configurations that learn; the pick learns best relative to the default.
+    # the configurations that learn; the pick is the smallest of them within 5 % of the default.
     tiny = [r for r in cfql if r["learns"] and r.get("attiny45_build", {}).get("fits")]
-    tiny_pick = max(tiny, key=lambda r: ((r["vs_default"] or {}).get("ratio") or 0.0,
-                                         -r["attiny45_build"]["flash_bytes"]), default=None)
+    tiny_pick = min((r for r in tiny if within(r, "vs_default")),
+                    key=lambda r: (r["state_bytes"], r["attiny45_build"]["flash_bytes"],
+                                   r["attiny45_build"]["learner_cycles"]["max"]), default=None)
 
     def shown(r: dict[str, Any], key: str) -> bool:
         return bool(r.get(key) and r[key]["verdict"] == "shown")
