@@ -573,7 +573,8 @@ def main(argv: list[str] | None = None) -> int:
                                                "option set its own)")
     ap.add_argument("--json", type=Path, help="with --names: write the MCU figures here only")
     ap.add_argument("--lto", action="store_true",
-                    help="with --names: link the images with -flto, as the Arduino IDE does")
+                    help="link every image with -flto, as the Arduino IDE does (the committed "
+                         "figures are without it; use with --names or another --out)")
     args = ap.parse_args(argv)
     if args.build is not None:
         BUILD = args.build.resolve()
