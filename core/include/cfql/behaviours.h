@@ -53,14 +53,26 @@ typedef enum {
 
 /* ---- Wander (lowest priority) ---------------------------------------- */
 
-#ifndef CFQL_WANDER_SPEED_DEFAULT
 /* Wander's defaults (cfql_wander_default_params() says why). */
+#ifndef CFQL_WANDER_SPEED_DEFAULT
 #define CFQL_WANDER_SPEED_DEFAULT 80
+#endif
+#ifndef CFQL_WANDER_TURN_SPEED_DEFAULT
 #define CFQL_WANDER_TURN_SPEED_DEFAULT 20
+#endif
+#ifndef CFQL_WANDER_TURN_SHIFT_DEFAULT
 #define CFQL_WANDER_TURN_SHIFT_DEFAULT 5u
+#endif
+#ifndef CFQL_WANDER_TURN_BITS_DEFAULT
 #define CFQL_WANDER_TURN_BITS_DEFAULT 4u
+#endif
+#ifndef CFQL_WANDER_STUCK_STEPS_DEFAULT
 #define CFQL_WANDER_STUCK_STEPS_DEFAULT 64u
+#endif
+#ifndef CFQL_WANDER_STUCK_BAND_DEFAULT
 #define CFQL_WANDER_STUCK_BAND_DEFAULT 16u
+#endif
+#ifndef CFQL_WANDER_UNSTICK_STEPS_DEFAULT
 #define CFQL_WANDER_UNSTICK_STEPS_DEFAULT 48u
 #endif
 
@@ -162,14 +174,20 @@ typedef struct {
     uint8_t to_left;  /* 1 while the escape turns left. */
 } cfql_escape_t;
 
-#ifndef CFQL_ESCAPE_PATIENCE_DEFAULT
 /* Defaults (docs/controller.md): both IR > 200 (about 4 cm, inside the
  * OA reward's "near" zone) for 4 steps in a row, then a 64-step pivot at
  * speed 80 (about 2.4 rad, 2 s). Measured against 300 / 16 steps / speed 50:
  * navigation success up, OA learning unchanged within noise. */
+#ifndef CFQL_ESCAPE_LEVEL_DEFAULT
 #define CFQL_ESCAPE_LEVEL_DEFAULT 200u
+#endif
+#ifndef CFQL_ESCAPE_PATIENCE_DEFAULT
 #define CFQL_ESCAPE_PATIENCE_DEFAULT 4u
+#endif
+#ifndef CFQL_ESCAPE_STEPS_DEFAULT
 #define CFQL_ESCAPE_STEPS_DEFAULT 64u
+#endif
+#ifndef CFQL_ESCAPE_SPEED_DEFAULT
 #define CFQL_ESCAPE_SPEED_DEFAULT 80u
 #endif
 
@@ -203,11 +221,15 @@ cfql_wheels_t cfql_stop_output(void);
 #define CFQL_SEEK_LEVEL_DEFAULT 130u
 #endif
 
-#ifndef CFQL_SEEK_BRIGHT_LOW_DEFAULT
 /* The encoding's defaults: max(light) <= 150 is "dim" (level 0), above the
  * reward's "near" threshold is level 2; a left-right dead band of 4. */
+#ifndef CFQL_SEEK_BRIGHT_LOW_DEFAULT
 #define CFQL_SEEK_BRIGHT_LOW_DEFAULT 150u
+#endif
+#ifndef CFQL_SEEK_BRIGHT_HIGH_DEFAULT
 #define CFQL_SEEK_BRIGHT_HIGH_DEFAULT CFQL_LIGHT_NEAR_THRESHOLD
+#endif
+#ifndef CFQL_SEEK_DIFF_BAND_DEFAULT
 #define CFQL_SEEK_DIFF_BAND_DEFAULT 4u
 #endif
 
@@ -231,10 +253,12 @@ uint8_t cfql_seek_active(const cfql_sensors_t *s, const cfql_seek_params_t *p);
 void cfql_seek_encode(const cfql_sensors_t *s, const cfql_seek_params_t *p,
                       uint16_t in[2]);
 
-#ifndef CFQL_SEEK_INNER_DEFAULT
 /* Default seek wheel speeds: turns are arcs (inner, outer), forward is
  * (outer, outer), speed units (docs/controller.md). */
+#ifndef CFQL_SEEK_INNER_DEFAULT
 #define CFQL_SEEK_INNER_DEFAULT 32
+#endif
+#ifndef CFQL_SEEK_OUTER_DEFAULT
 #define CFQL_SEEK_OUTER_DEFAULT 80
 #endif
 
