@@ -281,10 +281,10 @@ def check_group(group: Group, mcu: str, work: str) -> dict:
             own |= _defined_functions(obj)
     elf = os.path.join(work, f"{group.name}.{mcu}.elf")
     _run(["avr-gcc", f"-mmcu={mcu}", *lto, "-Wl,--gc-sections", *objs, "-o", elf])
-    if group.lto:
-        own = {fn for fn, (kind, _) in _symbol_sizes(elf).items() if kind in "tT"}
 
     symbols = _symbol_sizes(elf)
+    if group.lto:
+        own = {fn for fn, (kind, _) in symbols.items() if kind in "tT"}
     violations = sorted(f"libgcc/float routine {s}" for s in symbols if FORBIDDEN_SYMBOL.match(s))
     if mcu == "atmega328p":
         for fn, insns in sorted(_insns_by_function(elf).items()):

@@ -46,17 +46,16 @@ cfql_wander_params_t cfql_wander_default_params(void)
     (CFQL_WANDER_SPEED_DEFAULT - CFQL_WANDER_TURN_SPEED_DEFAULT < -CFQL_SPEED_LIMIT)
 #error "CFQL_WANDER_*_DEFAULT: outside the ranges of cfql_wander_params_t"
 #endif
-/* The speeds, 2^turn_shift - 1 and 2^turn_bits - 1, constants. */
+/* 2^turn_shift - 1 and 2^turn_bits - 1, constants. */
 #define WANDER_START_MASK(w) ((((uint32_t)1u) << CFQL_WANDER_TURN_SHIFT_DEFAULT) - 1u)
 #define WANDER_LENGTH_MASK(w) ((uint8_t)((1u << CFQL_WANDER_TURN_BITS_DEFAULT) - 1u))
-#define WANDER_SPEED(w) ((int16_t)CFQL_WANDER_SPEED_DEFAULT)
-#define WANDER_TURN(w) ((int16_t)CFQL_WANDER_TURN_SPEED_DEFAULT)
 #else
-#define WANDER_SPEED(w) ((w)->p.speed)
-#define WANDER_TURN(w) ((w)->p.turn_speed)
 #define WANDER_START_MASK(w) ((w)->start_mask)
 #define WANDER_LENGTH_MASK(w) ((w)->length_mask)
 #endif
+/* The speeds of a step. */
+#define WANDER_SPEED(w) ((int16_t)CFQL_PARAM((w)->p.speed, WANDER_SPEED))
+#define WANDER_TURN(w) ((int16_t)CFQL_PARAM((w)->p.turn_speed, WANDER_TURN_SPEED))
 
 int cfql_wander_init(cfql_wander_t *w, const cfql_wander_params_t *p)
 {
