@@ -31,6 +31,7 @@ from typing import Any
 
 import numpy as np
 
+from cfql import rules
 from cfql.errors import InputError
 from cfql.fileio import atomic_write_bytes, read_regular_file
 
@@ -265,6 +266,11 @@ def c_header(policy: Policy, guard: str = "CFQL_POLICY_H") -> str:
         "",
         f'#define CFQL_POLICY_AGENT "{policy.agent}"',
     ]
+    if policy.agent == "cfql":  # The fixed point the integer tables were learned at.
+        lines.append(f"#define CFQL_POLICY_Q_SHIFT {rules.Q_SHIFT} /* reward 1 = 2^this */")
+    actions = policy.meta.get("actions")
+    if actions in ("fig8", "fig9"):  # fig8 turns on the spot: the CFQL learner's spin = 1.
+        lines.append(f"#define CFQL_POLICY_SPIN {int(actions == 'fig8')} /* {actions} actions */")
     for name in sorted(policy.tables):
         dtype = DTYPES[policy.agent][name]
         table = np.asarray(policy.tables[name]).astype(dtype)

@@ -11,6 +11,9 @@
 #include <stddef.h>
 #include <stdint.h>
 
+/* The build's options, one file for C and C++ alike (it says why). */
+#include "cfql/options.h"
+
 #ifdef __cplusplus
 extern "C" {
 #endif

@@ -10,6 +10,12 @@ or ``python3 -m cfql.mcu.library --out build/arduino``)::
       src/*.c, src/*.h    the core (core/src/, its private headers included)
       examples/NAME/      every sketch of core/examples/
 
+``core/`` itself is a library folder too, as it is in the repository (point the Arduino IDE or
+PlatformIO at it, or link it into a sketchbook's ``libraries/``): ``core/src/cfql.h`` and
+``core/src/cfql/*.h`` are one-line headers that forward to ``core/include/``, since those tools
+put only ``src/`` on the include path. The assembled folder carries the real headers in their
+place, and no forwarder.
+
 ``cfql-VERSION.zip`` holds that folder, as *Sketch -> Include Library -> Add .ZIP Library*
 expects. Both are byte-for-byte reproducible (sorted entries, fixed timestamps).
 """
@@ -85,7 +91,8 @@ def library_files(root: Path = ROOT) -> dict[str, Path]:
     for h in sorted((core / "include" / "cfql").glob("*.h")):
         files[f"src/cfql/{h.name}"] = h
     for c in sorted((core / "src").glob("*.[ch]")):
-        files[f"src/{c.name}"] = c
+        if c.name != "cfql.h":  # core/src/cfql.h forwards to the real one, include/cfql.h.
+            files[f"src/{c.name}"] = c
     for f in sorted((core / "examples").rglob("*")):
         if f.is_file():
             files[f"examples/{f.relative_to(core / 'examples').as_posix()}"] = f
