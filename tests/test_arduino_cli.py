@@ -18,6 +18,14 @@ def test_writes_the_folder_and_the_zip_of_the_library(tmp_path: Path, capsys) ->
     names = zipfile.ZipFile(zip_path).namelist()
     assert "cfql/src/cfql.h" in names and "cfql/library.properties" in names
     assert any(n.startswith("cfql/examples/Navigation/") for n in names)
+    assert "cfql/examples/LearnedPolicy/policy.h" in names
+    # The options file and the options check are in the library; the ZIP's src/ holds the real
+    # headers, not the repository's forwarders to include/.
+    assert {"cfql/src/cfql/options.h", "cfql/src/options.c"} <= set(names)
+    core = library.core_dir()
+    assert (out / "cfql/src/cfql.h").read_bytes() == (core / "include/cfql.h").read_bytes()
+    for h in (core / "include/cfql").glob("*.h"):
+        assert (out / "cfql/src/cfql" / h.name).read_bytes() == h.read_bytes()
     for rel in library.library_files():
         assert (out / "cfql" / rel).read_bytes() == (ref_folder / rel).read_bytes()
 

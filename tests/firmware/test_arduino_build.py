@@ -297,3 +297,19 @@ def test_library_is_single_sourced() -> None:
     names = {Path(p).name for p in tracked if p.startswith("core/src/") and p.endswith(".c")}
     copies = [p for p in tracked if Path(p).name in names and not p.startswith("core/src/")]
     assert copies == []
+
+
+def test_the_docs_give_the_measured_attiny85_size_and_the_working_recipe() -> None:
+    """The library README gives the whole controller's ATtiny85 flash as bench/results/mcu.json
+    has it (it said "about 6.8 KB" where docs/firmware.md said 7150 B), and no page recommends
+    options in compiler.c.extra_flags alone (the recipe that built C and C++ differently)."""
+    mcu = json.loads((REPO / "bench" / "results" / "mcu.json").read_text())
+    flash = mcu["attiny85"]["controller_cfql"]["flash_bytes"]
+    readme = (REPO / "core" / "README.md").read_text()
+    tiny = readme[readme.index("### Wiring: Navigation on a bare ATtiny85"):]
+    tiny = tiny[:tiny.index("\n### ", 1)]
+    assert f"{flash} B" in tiny and "KB, more" not in tiny
+    pages = [REPO / "README.md", REPO / "core" / "README.md", *(REPO / "docs").glob("*.md")]
+    for page in pages:
+        text = page.read_text()
+        assert not re.search(r"compiler\.c\.extra_flags=-DCFQL", text), page.name
