@@ -71,13 +71,13 @@ static inline void share(int32_t n, int t, int nt, int32_t *lo, int32_t *hi)
 }
 #endif
 
-/* Machines with AVX2 get a second build of the vectorised loops, picked at
- * load time (glibc's ifunc); it makes the same IEEE operations in the same
- * order, four at a time, so the values are the same. Define
- * CFQL_SIM_NO_CLONES to build the portable version only. */
+/* Machines with AVX2 or AVX-512 get builds of their own of the vectorised loops, picked at
+ * load time (glibc's ifunc); they make the same IEEE operations in the same order, four or
+ * eight at a time (no contraction into fused multiply-adds: -ffp-contract=off), so the
+ * values are the same. Define CFQL_SIM_NO_CLONES to build the portable version only. */
 #if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && defined(__GLIBC__) \
     && !defined(CFQL_SIM_NO_CLONES)
-#define CFQL_SIM_CLONES __attribute__((target_clones("avx2", "default")))
+#define CFQL_SIM_CLONES __attribute__((target_clones("avx512f", "avx2", "default")))
 #else
 #define CFQL_SIM_CLONES
 #endif
@@ -94,6 +94,25 @@ static inline double select_bits(uint64_t mask, double a, double b)
     ub.d = b;
     r.u = (ua.u & mask) | (ub.u & ~mask);
     return r.d;
+}
+
+/* x with its sign flipped where mask is the sign bit (0 leaves it): -x exactly, without the
+ * branch on the sign that a 50/50 case would mispredict. */
+static inline double flip_sign(double x, uint64_t mask)
+{
+    union {
+        double d;
+        uint64_t u;
+    } b;
+    b.d = x;
+    b.u ^= mask;
+    return b.d;
+}
+
+/* The sign bit where x < 0, else 0 (the mask of flip_sign). */
+static inline uint64_t sign_if_negative(double x)
+{
+    return ((uint64_t)0 - (uint64_t)(x < 0.0)) & ((uint64_t)1 << 63);
 }
 
 /* The grid cell of a robot centre; centres outside the arena use the
@@ -140,6 +159,107 @@ static inline double lookup(const double *tab, const double *in, const double *i
     v = x >= in[rows - 1] ? tab[3 * rows - 2] : v;
     *noise = nz;
     return v;
+}
+
+/* Most interior rows of a table that lookup_block handles in its vectorised loop. */
+#define CFQL_SIM_LOOKUP_ROWS 16
+
+/* One interval of a lookup table as lookup_block's loop reads it: the input that starts it
+ * (at: NaN for the padding after the last interval, which nothing reaches), its first row's
+ * input, output and noise, the inverse width, and the differences to the next row. */
+typedef struct {
+    double at, x0, w, v0, n0, dv, dn;
+} lookup_row_t;
+
+/* lookup() of n inputs x at once, into v (outputs) and nz (noise entries), with the same
+ * operations in loops the compiler vectorises. The interval j, the number of interior rows
+ * with input <= x, is the last row whose input x reaches (the inputs increase strictly, so
+ * this is the interval lookup's search finds): each row of a table of up to
+ * CFQL_SIM_LOOKUP_ROWS interior rows is compared and selected in turn, without branches.
+ * The differences r1 - r0 are the same subtractions of the same rows as lookup's, made once.
+ * Longer tables are left to lookup(). A two-row table (the IR table) needs no search. */
+CFQL_SIM_CLONES static void lookup_block(const double *restrict tab, const double *restrict in,
+                                         const double *restrict inv_width,
+                                         const int16_t *restrict bin, int32_t rows, int32_t n,
+                                         const double *restrict x, double *restrict v,
+                                         double *restrict nz)
+{
+    const int32_t top = rows - 2;
+    if (top > CFQL_SIM_LOOKUP_ROWS) {
+        for (int32_t i = 0; i < n; i++) v[i] = lookup(tab, in, inv_width, bin, rows, x[i], nz + i);
+        return;
+    }
+    const double in_lo = in[0], in_hi = in[rows - 1];
+    const double v_lo = tab[1], nz_lo = tab[2], v_hi = tab[3 * rows - 2], nz_hi = tab[3 * rows - 1];
+    if (top <= 0) {
+        /* One interval: no search, and the same arithmetic with its row as constants. */
+        const double x0 = tab[0], w0 = inv_width[0];
+        const double dv = tab[4] - tab[1], dnz = tab[5] - tab[2];
+        for (int32_t i = 0; i < n; i++) {
+            double xi = x[i];
+            double f = (xi - x0) * w0;
+            double nzi = nz_lo + dnz * f;
+            double vi = v_lo + dv * f;
+            uint64_t below = (uint64_t)0 - (uint64_t)(xi <= in_lo);
+            uint64_t above = (uint64_t)0 - (uint64_t)(xi >= in_hi);
+            nz[i] = select_bits(above, nz_hi, select_bits(below, nz_lo, nzi));
+            v[i] = select_bits(above, v_hi, select_bits(below, v_lo, vi));
+        }
+        return;
+    }
+    lookup_row_t rw[CFQL_SIM_LOOKUP_ROWS + 1];
+    for (int32_t r = 0; r <= CFQL_SIM_LOOKUP_ROWS; r++) {
+        int32_t k = r <= top ? r : top;
+        const double *r0 = tab + 3 * k;
+        rw[r].at = r <= top ? in[k] : NAN;
+        rw[r].x0 = r0[0];
+        rw[r].w = inv_width[k];
+        rw[r].v0 = r0[1];
+        rw[r].n0 = r0[2];
+        rw[r].dv = r0[4] - r0[1];
+        rw[r].dn = r0[5] - r0[2];
+    }
+    for (int32_t i = 0; i < n; i++) {
+        double xi = x[i];
+        double x0 = rw[0].x0, w = rw[0].w, v0 = rw[0].v0, n0 = rw[0].n0;
+        double dv = rw[0].dv, dn = rw[0].dn;
+#pragma GCC unroll 16
+        for (int32_t r = 1; r <= CFQL_SIM_LOOKUP_ROWS; r++) {
+            uint64_t m = (uint64_t)0 - (uint64_t)(xi >= rw[r].at);
+            x0 = select_bits(m, rw[r].x0, x0);
+            w = select_bits(m, rw[r].w, w);
+            v0 = select_bits(m, rw[r].v0, v0);
+            n0 = select_bits(m, rw[r].n0, n0);
+            dv = select_bits(m, rw[r].dv, dv);
+            dn = select_bits(m, rw[r].dn, dn);
+        }
+        double f = (xi - x0) * w;
+        double nzi = n0 + dn * f;
+        double vi = v0 + dv * f;
+        uint64_t below = (uint64_t)0 - (uint64_t)(xi <= in_lo);
+        uint64_t above = (uint64_t)0 - (uint64_t)(xi >= in_hi);
+        nz[i] = select_bits(above, nz_hi, select_bits(below, nz_lo, nzi));
+        v[i] = select_bits(above, v_hi, select_bits(below, v_lo, vi));
+    }
+}
+
+/* n readings as the robot's ADC gives them, in a loop the compiler vectorises: relative
+ * Gaussian noise value * (1 + noise * z) as in Webots, rounded half up and clamped. The
+ * deviate z is finite, and 0 without noise, so the product is the value itself whenever the
+ * value, the noise entry or z is 0, and needs no test. Rounding: for v + 0.5 >= 1,
+ * truncation equals floor(), and anything below rounds to 0. */
+CFQL_SIM_CLONES static void adc_block(const cfql_sim_scene_t *restrict s, int32_t n,
+                                      const double *restrict value,
+                                      const double *restrict noise, const double *restrict z,
+                                      int32_t *restrict out)
+{
+    for (int32_t i = 0; i < n; i++) {
+        double v = value[i] * (1.0 + noise[i] * z[i]);
+        v = v + 0.5;
+        v = !(v >= 1.0) ? 0.0 : v;
+        v = v >= s->adc_max ? s->adc_max : v;
+        out[i] = (int32_t)v;
+    }
 }
 
 /* A uniform number in (0, 1) from 32 random bits (never 0 or 1). */
@@ -228,21 +348,6 @@ static void light_normals(int32_t m, const uint32_t *noise, double *z)
         double p = unit_from_bits(words[j]);
         if (in_tail(p)) z[j] = normal_tail(p);
     }
-}
-
-/* A reading as the robot's ADC gives it: relative Gaussian noise
- * value * (1 + noise * z) as in Webots, rounded half up and clamped. The
- * deviate z is finite, and 0 without noise, so the product is the value
- * itself whenever the value, the noise entry or z is 0, and needs no test.
- * Rounding: for v + 0.5 >= 1, truncation equals floor(), and anything below
- * rounds to 0. */
-static inline uint16_t adc(const cfql_sim_scene_t *s, double value, double noise, double z)
-{
-    double v = value * (1.0 + noise * z);
-    v = v + 0.5;
-    v = !(v >= 1.0) ? 0.0 : v;
-    v = v >= s->adc_max ? s->adc_max : v;
-    return (uint16_t)(int32_t)v;
 }
 
 /* Squared distance from (px, py) to segment row sg (a, e = b - a, 1/|e|^2). */
@@ -357,11 +462,10 @@ static double ray_cast(const cfql_sim_scene_t *s, int32_t j, double ox, double o
             double wx = sg[0] - ox, wy = sg[1] - oy;
             double tn = wx * sg[3] - wy * sg[2];
             double qn = wx * uy - wy * ux;
-            if (denom < 0.0) {
-                denom = -denom;
-                tn = -tn;
-                qn = -qn;
-            }
+            uint64_t neg = sign_if_negative(denom);
+            denom = flip_sign(denom, neg);
+            tn = flip_sign(tn, neg);
+            qn = flip_sign(qn, neg);
             if (tn >= 0.0 && qn >= 0.0 && qn <= denom) {
                 double t = tn / denom;
                 if (t < best) best = t;
@@ -388,12 +492,12 @@ static int occluded(const cfql_sim_scene_t *s, int32_t k, double px, double py, 
 {
     int32_t first = s->occ_start[k], last = s->occ_start[k + 1];
     double ex = s->light_x - px, ey = s->light_y - py;
+    double inv_len2 = 1.0 / d2;
     for (int32_t j = first; j < last; j++) {
         int32_t it = s->occ_items[j];
         if (it < 0) {
             /* A cylinder occludes when the segment passes inside it. */
             const double *c = s->circ + 3 * (-1 - it);
-            double inv_len2 = 1.0 / d2;
             double t = ((c[0] - px) * ex + (c[1] - py) * ey) * inv_len2;
             if (t < 0.0) t = 0.0;
             if (t > 1.0) t = 1.0;
@@ -408,11 +512,10 @@ static int occluded(const cfql_sim_scene_t *s, int32_t k, double px, double py, 
         double wx = sg[0] - px, wy = sg[1] - py;
         double un = wx * sg[3] - wy * sg[2];
         double qn = wx * ey - wy * ex;
-        if (denom < 0.0) {
-            denom = -denom;
-            un = -un;
-            qn = -qn;
-        }
+        uint64_t neg = sign_if_negative(denom);
+        denom = flip_sign(denom, neg);
+        un = flip_sign(un, neg);
+        qn = flip_sign(qn, neg);
         /* Both parameters un / denom and qn / denom in [0, 1]: they cross. */
         if (un >= 0.0 && un <= denom && qn >= 0.0 && qn <= denom) return 1;
     }
@@ -539,6 +642,44 @@ static void ir_block(const cfql_sim_scene_t *s, int32_t m, const double *pose, c
     }
 }
 
+/* The readings of m robots (rows of out) from their IR distances and light irradiances (two
+ * per robot, left then right) and their noise words (NULL: noise off): the lookups and ADC
+ * conversions of all of them in bulk. An IR deviate is only made for a non-zero reading with
+ * noise, which is rare, so those are listed (without branches) and made one by one; the
+ * light deviates are made in bulk (light_normals). Without a deviate z is 0 (adc_block). */
+static void readings_block(const cfql_sim_scene_t *s, int32_t m, const double *dist,
+                           const double *irr, const uint32_t *noise, uint16_t *out)
+{
+    double v[2 * CFQL_SIM_BLOCK], nz[2 * CFQL_SIM_BLOCK], z[2 * CFQL_SIM_BLOCK];
+    int32_t ir[2 * CFQL_SIM_BLOCK], light[2 * CFQL_SIM_BLOCK], todo[2 * CFQL_SIM_BLOCK], nt = 0;
+    lookup_block(s->ir_table, s->ir_in, s->ir_inv_width, s->ir_bin, s->ir_rows, 2 * m, dist, v,
+                 nz);
+    for (int32_t j = 0; j < 2 * m; j++) {
+        z[j] = 0.0;
+        todo[nt] = j;
+        nt += noise != NULL && v[j] != 0.0 && nz[j] != 0.0;
+    }
+    for (int32_t t = 0; t < nt; t++) {
+        int32_t j = todo[t];
+        z[j] = normal_from_bits(noise[4 * (j >> 1) + (j & 1)]);
+    }
+    adc_block(s, 2 * m, v, nz, z, ir);
+    lookup_block(s->light_table, s->light_in, s->light_inv_width, s->light_bin, s->light_rows,
+                 2 * m, irr, v, nz);
+    if (noise != NULL) {
+        light_normals(m, noise, z);
+    } else {
+        for (int32_t j = 0; j < 2 * m; j++) z[j] = 0.0;
+    }
+    adc_block(s, 2 * m, v, nz, z, light);
+    for (int32_t i = 0; i < m; i++) {
+        out[4 * i] = (uint16_t)ir[2 * i];
+        out[4 * i + 1] = (uint16_t)ir[2 * i + 1];
+        out[4 * i + 2] = (uint16_t)light[2 * i];
+        out[4 * i + 3] = (uint16_t)light[2 * i + 1];
+    }
+}
+
 /* Senses robots [lo, hi) block by block, in passes over the block: the
  * geometry of every robot first, then the deviates of the light words, then
  * the lookups and ADC conversions. The robots of a pass are independent, so
@@ -547,7 +688,7 @@ static void ir_block(const cfql_sim_scene_t *s, int32_t m, const double *pose, c
 static void sense_range(const cfql_sim_scene_t *s, int32_t lo, int32_t hi, const double *pose,
                         const double *cs, const uint32_t *noise, uint16_t *out)
 {
-    double zl[2 * CFQL_SIM_BLOCK], dist[2 * CFQL_SIM_BLOCK], irr[2 * CFQL_SIM_BLOCK];
+    double dist[2 * CFQL_SIM_BLOCK], irr[2 * CFQL_SIM_BLOCK];
     int32_t cell[CFQL_SIM_BLOCK];
     light_block_t lb;
     double range = s->ir_in[s->ir_rows - 1];
@@ -572,21 +713,7 @@ static void sense_range(const cfql_sim_scene_t *s, int32_t lo, int32_t hi, const
             lb.lit[j] = !occluded(s, cell[j >> 1], lb.px[j], lb.py[j], lb.d2[j]);
         }
         light_irradiance(s, 2 * m, &lb, irr);
-        if (noisy) light_normals(m, noise + 4 * b, zl);
-        for (int32_t j = 0; j < 2 * m; j++) {
-            /* IR: a deviate is only made for a non-zero reading with noise,
-             * which is rare, so it is made here rather than in bulk. */
-            double nz, v = lookup(s->ir_table, s->ir_in, s->ir_inv_width, s->ir_bin, s->ir_rows,
-                                  dist[j], &nz);
-            int use = noisy && v != 0.0 && nz != 0.0;
-            double z = use ? normal_from_bits(noise[4 * (b + (j >> 1)) + (j & 1)]) : 0.0;
-            out[4 * (b + (j >> 1)) + (j & 1)] = adc(s, v, nz, z);
-        }
-        for (int32_t j = 0; j < 2 * m; j++) {
-            double nz, v = lookup(s->light_table, s->light_in, s->light_inv_width, s->light_bin,
-                                  s->light_rows, irr[j], &nz);
-            out[4 * (b + (j >> 1)) + 2 + (j & 1)] = adc(s, v, nz, noisy ? zl[j] : 0.0);
-        }
+        readings_block(s, m, dist, irr, noisy ? noise + 4 * b : NULL, out + 4 * b);
     }
 }
 
