@@ -41,7 +41,6 @@ from __future__ import annotations
 import dataclasses
 import hashlib
 import json
-import os
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -319,11 +318,10 @@ def _candidates(kind: str, candidates: np.ndarray | None) -> np.ndarray:
 
 def cache_root() -> Path:
     """``$CFQL_CACHE_DIR``, else ``$XDG_CACHE_HOME/cfql``, else ``~/.cache/cfql`` (the
-    package's one cache rule, as for the firmware builds)."""
-    if os.environ.get("CFQL_CACHE_DIR"):
-        return Path(os.environ["CFQL_CACHE_DIR"])
-    base = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
-    return Path(base) / "cfql"
+    package's one cache rule, :func:`cfql.mcu.cache.cache_root`, as for the firmware builds)."""
+    from cfql.mcu.cache import cache_root as root
+
+    return root()
 
 
 def cache_path(key: str, cache_dir: str | Path | None = None) -> Path:
@@ -337,10 +335,19 @@ def _payload_digest(result: dict[str, Any]) -> str:
     return hashlib.sha256(dumps_json(result)).hexdigest()
 
 
+#: Largest cached search result read, bytes (a full table search's entry is about 230 KB).
+MAX_CACHE_BYTES = 64 << 20
+
+
 def _load_valid(path: Path, key: str) -> dict[str, Any] | None:
-    """The cached result at ``path`` when it is whole and consistent, else None."""
+    """The cached result at ``path`` when it is whole and consistent, else None.
+
+    Read with the caches' one reader (:func:`cfql.mcu.cache.read_regular`): a FIFO, a
+    directory, a symlink or an oversized file in its place is never read, only recomputed."""
+    from cfql.mcu.cache import read_regular
+
     try:
-        doc = json.loads(path.read_bytes())
+        doc = json.loads(read_regular(path, MAX_CACHE_BYTES))
         result = doc["result"]
         ok = (doc["key"] == key == result["key"]
               and doc["payload_sha256"] == _payload_digest(result) and _consistent(result))

@@ -22,12 +22,19 @@ Only the CFQL robot runs on the MCU: it is integer only, so the MCU and the host
 bits; the QL and FQL robots use float, which the MCU computes differently.
 
 Builds are cached under ``$CFQL_CACHE_DIR`` (default ``~/.cache/cfql``), keyed by the hash of
-every input (sources, board, clock, tool versions).
+every input (sources, board, clock, tool versions). Nothing cached is trusted
+(:mod:`cfql.mcu.cache`): every file is read only if it is a regular file, the firmware must be
+a whole AVR ELF image and the harness a whole host ELF library, and each must have the SHA-256
+recorded when it was built; a bad entry is rebuilt. libsimavr then loads a private copy of the
+checked bytes, with its output sent to a temporary file, so a stray line of it never reaches
+the terminal (it ends an error message instead, when the load fails).
 """
 
 from __future__ import annotations
 
+import contextlib
 import ctypes
+import dataclasses
 import functools
 import hashlib
 import json
@@ -36,7 +43,9 @@ import os
 import shutil
 import struct
 import subprocess
+import sys
 import tempfile
+from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -44,6 +53,7 @@ from typing import Any
 import numpy as np
 
 from cfql.mcu import arduino, library
+from cfql.mcu import cache as C
 from cfql.mcu import targets as T
 
 #: One control period of the sketch and the simulator, seconds.
@@ -66,12 +76,20 @@ class PilError(RuntimeError):
     """The tools are missing, a build failed, or the firmware misbehaved (one-line message)."""
 
 
+#: Largest firmware image accepted from the cache, bytes (the parts have at most 32 KB of
+#: flash; an ELF with symbols and debug sections stays well below this).
+MAX_ELF_BYTES = 4 << 20
+#: Largest harness library and firmware description accepted from the cache, bytes.
+MAX_SO_BYTES = 16 << 20
+MAX_META_BYTES = 64 << 10
+_FIRMWARE_FILES = {"firmware.elf": C.Spec(MAX_ELF_BYTES, C.EM_AVR),
+                   "firmware.json": C.Spec(MAX_META_BYTES)}
+_HARNESS_FILES = {"libcfql_pil.so": C.Spec(MAX_SO_BYTES, C.host_machine())}
+
+
 def cache_root() -> Path:
     """``$CFQL_CACHE_DIR``, else ``$XDG_CACHE_HOME/cfql``, else ``~/.cache/cfql``."""
-    if os.environ.get("CFQL_CACHE_DIR"):
-        return Path(os.environ["CFQL_CACHE_DIR"])
-    base = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
-    return Path(base) / "cfql"
+    return C.cache_root()
 
 
 def _tool_version(cmd: list[str]) -> str:
@@ -82,31 +100,24 @@ def _tool_version(cmd: list[str]) -> str:
     return (out.stdout + out.stderr).strip()
 
 
-def _cached_build(kind: str, key: str, build: Any) -> Path:
-    """``cache/kind/key/``, made by ``build(tmp_dir)`` in a temporary folder and renamed."""
-    final = cache_root() / kind / key
-    if (final / "done").is_file():
-        return final
-    final.parent.mkdir(parents=True, exist_ok=True)
-    tmp = Path(tempfile.mkdtemp(prefix=f".{key[:12]}.", dir=final.parent))
+def _cached_build(kind: str, key: str, specs: dict[str, C.Spec], build: Any
+                  ) -> tuple[Path, dict[str, bytes]]:
+    """``cache/kind/key/`` and its checked files, made by ``build(tmp_dir)`` when missing or
+    bad (:func:`cfql.mcu.cache.checked_entry`).
+
+    Raises:
+        PilError: The cache cannot be written or checked (the message names the cache).
+    """
     try:
-        build(tmp)
-        (tmp / "done").write_text("ok\n")
-        try:
-            tmp.rename(final)
-        except OSError:
-            # Another process finished the same build first (same key, same bytes): keep its
-            # copy; a folder without "done" is a crashed build's leftover, replaced here.
-            if not (final / "done").is_file():
-                shutil.rmtree(final, ignore_errors=True)
-                tmp.rename(final)
-    finally:
-        shutil.rmtree(tmp, ignore_errors=True)
-    return final
+        files = C.checked_entry(cache_root(), kind, key, specs, build)
+    except C.CacheError as exc:
+        raise PilError(str(exc)) from None
+    return cache_root() / kind / key, files
 
 
 def harness_library() -> Path:
-    """The compiled harness (a shared library on libsimavr), built once per source hash."""
+    """The compiled harness (a shared library on libsimavr), built once per source hash and
+    checked (a whole host ELF library with its recorded SHA-256) at every call."""
     src = _HARNESS_C.read_bytes()
     key = hashlib.sha256(src + _tool_version(["gcc", "--version"]).encode()).hexdigest()[:32]
     inc = ["-I/usr/include/simavr"]
@@ -127,7 +138,7 @@ def harness_library() -> Path:
             last = (proc.stderr.strip().splitlines() or ["?"])[-1]
             raise PilError(f"{_HARNESS_C}: build failed (needs libsimavr-dev, libelf-dev): {last}")
 
-    return _cached_build("pil-harness", key, build) / "libcfql_pil.so"
+    return _cached_build("pil-harness", key, _HARNESS_FILES, build)[0] / "libcfql_pil.so"
 
 
 @dataclass(frozen=True)
@@ -140,6 +151,9 @@ class Firmware:
     fqbn: str
     flash_bytes: int
     ram_bytes: int
+    #: The image's bytes as checked when it was taken from the cache (empty: check ``elf``
+    #: when it is loaded).
+    image: bytes = dataclasses.field(default=b"", repr=False, compare=False)
 
 
 def _tree_digest(files: dict[str, Path]) -> str:
@@ -203,19 +217,50 @@ def build_firmware(mcu: str, clock_hz: int | None = None, sketch: Path | None = 
         shutil.rmtree(libs, ignore_errors=True)
         shutil.rmtree(tmp / "sketch", ignore_errors=True)
 
-    where = _cached_build("pil-firmware", key, build)
-    meta = json.loads((where / "firmware.json").read_text())
+    specs = _FIRMWARE_FILES
+    where, files = _cached_build("pil-firmware", key, specs, build)
+    meta = _firmware_meta(files["firmware.json"])
+    if meta is None:
+        # Checked bytes that do not describe a build: written by something else. Rebuild once.
+        C.discard(where)
+        where, files = _cached_build("pil-firmware", key, specs, build)
+        meta = _firmware_meta(files["firmware.json"])
+        if meta is None:
+            raise PilError(f"firmware cache {where}: firmware.json does not describe the build")
     return Firmware(mcu, clock, where / "firmware.elf", meta["fqbn"], meta["flash_bytes"],
-                    meta["ram_bytes"])
+                    meta["ram_bytes"], files["firmware.elf"])
+
+
+def _firmware_meta(data: bytes) -> dict[str, Any] | None:
+    """``firmware.json``'s fields when they are what a build writes, else None."""
+    try:
+        meta = json.loads(data)
+    except ValueError:
+        return None
+    if not isinstance(meta, dict) or not isinstance(meta.get("fqbn"), str):
+        return None
+    sizes = [meta.get("flash_bytes"), meta.get("ram_bytes")]
+    if not all(type(v) is int and 0 <= v <= MAX_ELF_BYTES for v in sizes):
+        return None
+    return meta
 
 
 @functools.lru_cache(maxsize=1)
 def _load_harness() -> ctypes.CDLL:
     path = harness_library()
     try:
-        dll = ctypes.CDLL(str(path))
+        data = C.check_file(path, _HARNESS_FILES["libcfql_pil.so"])
+    except C.BadEntry as exc:
+        raise PilError(f"firmware cache {path.parent}: {exc}") from None
+    # The dynamic loader maps the file it is given: give it a private copy of the checked
+    # bytes, so a cache changed after the check cannot reach it.
+    copy = C.private_copy(data, ".so", "firmware", path.parent)
+    try:
+        dll = ctypes.CDLL(str(copy))
     except OSError as exc:
         raise PilError(f"{path}: cannot load the simavr harness ({exc})") from None
+    finally:
+        copy.unlink(missing_ok=True)
     dll.pil_open.restype = ctypes.c_void_p
     dll.pil_open.argtypes = [ctypes.c_char_p, ctypes.c_char_p, ctypes.c_uint32, ctypes.c_char_p,
                              ctypes.c_uint32]
@@ -247,15 +292,28 @@ class McuRobot:
     def __init__(self, firmware: Firmware, seeds: tuple[int, int, int]) -> None:
         self._dll = _load_harness()
         self.firmware = firmware
+        self._h = None
+        image = firmware.image
+        if not image:
+            try:
+                image = C.check_file(firmware.elf, _FIRMWARE_FILES["firmware.elf"])
+            except C.BadEntry as exc:
+                raise PilError(f"{firmware.elf.parent}: {exc}") from None
         ee = eeprom_record(seeds)
-        self._h = self._dll.pil_open(str(firmware.elf).encode(), firmware.mcu.encode(),
-                                     firmware.clock_hz, ee, len(ee))
+        copy = C.private_copy(image, ".elf", "firmware", firmware.elf.parent)
+        try:
+            with _quiet_fds() as said:
+                self._h = self._dll.pil_open(str(copy).encode(), firmware.mcu.encode(),
+                                             firmware.clock_hz, ee, len(ee))
+        finally:
+            copy.unlink(missing_ok=True)
         if not self._h:
             raise PilError("the simavr harness is out of memory")
-        err = self._dll.pil_error(self._h).decode()
+        err = self._dll.pil_error(self._h).decode().replace(str(copy), firmware.elf.name)
         if err:
             self.close()
-            raise PilError(f"{firmware.elf}: {err}")
+            extra = f" ({said[-1]})" if said else ""
+            raise PilError(f"{firmware.elf}: {err}{extra}")
         self._sensors = (ctypes.c_uint16 * 4)()
         self._wheels = (ctypes.c_int16 * 2)()
         self._behaviour = ctypes.c_uint8()
@@ -290,6 +348,45 @@ class McuRobot:
 
     def __exit__(self, *exc: object) -> None:
         self.close()
+
+
+@contextlib.contextmanager
+def _quiet_fds() -> Iterator[list[str]]:
+    """Send what C code writes to fd 1 and 2 to a temporary file for the block; yields a list
+    that then holds the non-empty lines written (libsimavr prints some load errors itself)."""
+    said: list[str] = []
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            stream.flush()
+        except (OSError, ValueError):
+            pass
+    with tempfile.TemporaryFile() as sink:
+        try:
+            saved = [os.dup(1), os.dup(2)]
+        except OSError:  # A closed fd 1 or 2: nothing to keep quiet.
+            yield said
+            return
+        try:
+            os.dup2(sink.fileno(), 1)
+            os.dup2(sink.fileno(), 2)
+            yield said
+        finally:
+            libc_flush()
+            os.dup2(saved[0], 1)
+            os.dup2(saved[1], 2)
+            for fd in saved:
+                os.close(fd)
+            sink.seek(0)
+            text = sink.read(1 << 16).decode(errors="replace")
+            said.extend(line.strip() for line in text.splitlines() if line.strip())
+
+
+def libc_flush() -> None:
+    """Flush C stdio buffers (a line printed by C code reaches its fd before it is restored)."""
+    try:
+        ctypes.CDLL(None).fflush(None)
+    except (OSError, AttributeError):
+        pass
 
 
 def _wrap(a: float) -> float:

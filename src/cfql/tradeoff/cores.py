@@ -4,7 +4,10 @@ Each option set is compiled once (cffi, the same sources and flags as ``cfql._co
 ``BUILD/cores/<key>/`` and loaded as its own extension module, so one process can run learners
 of several builds side by side. The build is atomic (a temporary folder renamed into place), so
 parallel workers that need the same build never see half of it; the first to finish wins and
-the others use its module.
+the others use its module. Nothing in the folder is trusted (:mod:`cfql.mcu.cache`): the module
+is loaded only when it is a regular file, a whole host ELF library and has the SHA-256 recorded
+when it was built; otherwise it is rebuilt, and it is loaded from a private copy of the checked
+bytes.
 """
 
 from __future__ import annotations
@@ -15,11 +18,11 @@ import importlib.machinery
 import importlib.util
 import os
 import shutil
-import tempfile
 from pathlib import Path
 from typing import Any
 
 from cfql.errors import InputError
+from cfql.mcu import cache as C
 
 #: The repository root of a source checkout (the sweep builds the core from ``core/``).
 ROOT = Path(__file__).resolve().parents[3]
@@ -64,48 +67,56 @@ def _module_name(key: str) -> str:
     return f"_cfql_core_{key}"
 
 
-def _find_so(folder: Path, name: str) -> Path | None:
-    hits = sorted(folder.glob(f"{name}*.so")) if folder.is_dir() else []
-    return hits[0] if hits else None
+#: Largest core module accepted from the build folder, bytes.
+MAX_SO_BYTES = 64 << 20
 
 
-def build_core(defines: dict[str, int]) -> Path:
-    """Compile the core with ``defines`` (once per option set and sources); the module's path."""
+def _specs(name: str) -> dict[str, C.Spec]:
+    return {f"{name}.so": C.Spec(MAX_SO_BYTES, C.host_machine())}
+
+
+def _built(defines: dict[str, int]) -> tuple[Path, bytes]:
+    """The module's path in the build folder and its checked bytes (built if missing or bad).
+
+    Raises:
+        InputError: The build folder cannot be written, or a fresh build fails its check.
+    """
     from cfql import _build_core
 
     key = core_key(defines)
-    folder = build_dir() / "cores" / key
     name = _module_name(key)
-    so = _find_so(folder, name)
-    if so is not None:
-        return so
-    folder.parent.mkdir(parents=True, exist_ok=True)
-    tmp = Path(tempfile.mkdtemp(prefix=f".{key}-", dir=folder.parent))
-    try:
+
+    def build(tmp: Path) -> None:
         ffi = _build_core.make_ffibuilder({k: str(v) for k, v in defines.items()}, module=name,
                                           relative=False)
-        built = Path(ffi.compile(tmpdir=str(tmp), verbose=False))
-        final = tmp / "final"
-        final.mkdir()
-        built.rename(final / built.name)
-        try:
-            os.rename(final, folder)  # Atomic; fails if another worker got there first.
-        except OSError:
-            if _find_so(folder, name) is None:
-                raise
-    finally:
-        shutil.rmtree(tmp, ignore_errors=True)
-    so = _find_so(folder, name)
-    assert so is not None
-    return so
+        work = tmp / "work"
+        built = Path(ffi.compile(tmpdir=str(work), verbose=False))
+        # One fixed file name: the loader needs the module name, not the file's.
+        built.rename(tmp / f"{name}.so")
+        shutil.rmtree(work, ignore_errors=True)
+
+    files = C.checked_entry(build_dir(), "cores", key, _specs(name), build, what="trade-off build")
+    return build_dir() / "cores" / key / f"{name}.so", files[f"{name}.so"]
+
+
+def build_core(defines: dict[str, int]) -> Path:
+    """Compile the core with ``defines`` (once per option set and sources); the module's path
+    (checked: a whole host library with its recorded SHA-256)."""
+    return _built(defines)[0]
 
 
 @functools.cache
-def _load(path: str, name: str) -> Any:
-    loader = importlib.machinery.ExtensionFileLoader(name, path)
-    spec = importlib.util.spec_from_file_location(name, path, loader=loader)
-    module = importlib.util.module_from_spec(spec)
-    loader.exec_module(module)
+def _load(defines: tuple[tuple[str, int], ...], name: str) -> Any:
+    path, data = _built(dict(defines))
+    # Load the checked bytes themselves (a private copy): the folder may change after the check.
+    copy = C.private_copy(data, ".so", "trade-off build", path.parent)
+    try:
+        loader = importlib.machinery.ExtensionFileLoader(name, str(copy))
+        spec = importlib.util.spec_from_file_location(name, str(copy), loader=loader)
+        module = importlib.util.module_from_spec(spec)
+        loader.exec_module(module)
+    finally:
+        copy.unlink(missing_ok=True)
     return module
 
 
@@ -118,4 +129,4 @@ def load_core(defines: dict[str, int]) -> Any:
         from cfql import _core
 
         return _core
-    return _load(str(build_core(defines)), _module_name(core_key(defines)))
+    return _load(tuple(sorted(defines.items())), _module_name(core_key(defines)))

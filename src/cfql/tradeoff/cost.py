@@ -29,6 +29,7 @@ import tempfile
 from pathlib import Path
 from typing import Any
 
+from cfql.mcu import cache as C
 from cfql.mcu import measure as bench
 from cfql.mcu import targets as T
 from cfql.tradeoff.cores import build_dir, source_root
@@ -62,10 +63,25 @@ def _mcu_figures(cfg: Config, tiny: bool = False) -> dict[str, Any]:
     ident = " ".join([cfg.agent, *build.defines, *build.mcus, "lto" if build.lto else ""])
     key = hashlib.sha256(ident.encode()).hexdigest()[:16]
     build = bench.Build(build_dir() / "mcu" / key, build.defines, build.lto, build.mcus)
+    # make trusts what is in the folder (its timestamps decide); the folder is kept only while
+    # it is exactly what the last successful benchmark left (:func:`cfql.mcu.cache.check_tree`).
+    C.check_tree(build.folder, _elf_machine, MAX_BUILD_FILE_BYTES)
     try:
-        return bench.mcu_bench(bench.DEFAULT_TRACE, STEPS[cfg.agent], build)
+        figures = bench.mcu_bench(bench.DEFAULT_TRACE, STEPS[cfg.agent], build)
     except bench.BenchError as exc:
         raise CostError(str(exc)) from None
+    C.record_tree(build.folder, _elf_machine, MAX_BUILD_FILE_BYTES)
+    return figures
+
+
+#: Largest file of a benchmark build folder, bytes.
+MAX_BUILD_FILE_BYTES = 64 << 20
+
+
+def _elf_machine(rel: str) -> int | None:
+    """What a file of a benchmark build folder must be: firmware images AVR ELF, the rest is
+    only hashed."""
+    return C.EM_AVR if rel.endswith(".elf") else None
 
 
 def _integer_proof(cfg: Config, work: Path) -> dict[str, Any]:
