@@ -33,7 +33,8 @@ extern "C" {
  * options it sees, so files that disagree do not link and the error names
  * the options. The reference sits in a section that is not loaded (no flash,
  * no RAM) and that the linker keeps, as it keeps debug sections; GNU
- * toolchains on ELF targets only (AVR, ARM, Linux hosts). */
+ * toolchains on ELF targets only (AVR, ARM, Linux hosts); defining
+ * CFQL_OPTIONS_NO_CHECK (for every file) leaves the check out. */
 #if CFQL_PROFILE_SIZE
 #define CFQL_OPTIONS_SIZE_ "1"
 #else
@@ -55,7 +56,7 @@ extern "C" {
     "cfql_options_size" CFQL_OPTIONS_SIZE_ "_fixed" CFQL_OPTIONS_FIXED_       \
     "_qbits" CFQL_OPTIONS_STR(CFQL_CFQL_Q_BITS)                               \
     "_qshift" CFQL_OPTIONS_STR(CFQL_Q_SHIFT) "_spin" CFQL_OPTIONS_SPIN_
-#if defined(__GNUC__) && defined(__ELF__)
+#if defined(__GNUC__) && defined(__ELF__) && !defined(CFQL_OPTIONS_NO_CHECK)
 #define CFQL_OPTIONS_CHECK 1
 __asm__(".pushsection .debug_cfql_options,\"\"\n\t.long " CFQL_OPTIONS_SIGNATURE
         "\n\t.popsection");

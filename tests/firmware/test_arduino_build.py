@@ -151,6 +151,29 @@ def test_c_and_cpp_files_that_disagree_on_the_options_do_not_link(
                                prefs)
 
 
+def test_the_options_check_costs_no_flash_and_no_ram(
+    sketchbook_libraries: Path, tmp_path: Path
+) -> None:
+    """The whole robot builds to the same flash and RAM with the options check as without it
+    (CFQL_OPTIONS_NO_CHECK), and the check is in the image's symbols but in no loaded section."""
+    sketch = sketchbook_libraries / "cfql" / "examples" / "Navigation"
+    with_check = arduino.compile_sketch(sketch, "arduino:avr:uno", sketchbook_libraries,
+                                        tmp_path / "with")
+    without = arduino.compile_sketch(sketch, "arduino:avr:uno", sketchbook_libraries,
+                                     tmp_path / "without", defines=("CFQL_OPTIONS_NO_CHECK",))
+    assert (with_check.flash_bytes, with_check.ram_bytes) == (without.flash_bytes,
+                                                              without.ram_bytes)
+    symbols = subprocess.run(["avr-nm", str(with_check.elf)], capture_output=True, text=True,
+                             check=True).stdout
+    assert " A cfql_options_size0_fixed0_qbits16_qshift10_spin1" in symbols
+    assert "cfql_options_" not in subprocess.run(
+        ["avr-nm", str(without.elf)], capture_output=True, text=True, check=True).stdout
+    sections = subprocess.run(["avr-objdump", "-h", str(with_check.elf)], capture_output=True,
+                              text=True, check=True).stdout
+    flags = sections[sections.index(".debug_cfql_options"):].splitlines()[1]
+    assert "ALLOC" not in flags and "LOAD" not in flags
+
+
 def _policy_rows() -> dict[str, list[list[int]]]:
     """The tables of the LearnedPolicy example's policy.h, as ``cfql export`` wrote them."""
     text = (REPO / "core" / "examples" / "LearnedPolicy" / "policy.h").read_text()

@@ -18,7 +18,8 @@
  * does not link: the error names the options the file including cfql.h
  * saw, e.g. "undefined reference to
  * `cfql_options_size1_fixed1_qbits16_qshift10_spin1'"
- * (cfql.h explains the name). It costs no flash and no RAM.
+ * (cfql.h explains the name). It costs no flash and no RAM; define
+ * CFQL_OPTIONS_NO_CHECK (for every file) to leave it out.
  *
  * Every option's meaning and range is documented where its default is
  * (cfql/common.h, cfql/behaviours.h, cfql/cfql.h, cfql/fixed.h); values must
