@@ -184,6 +184,20 @@ def _policy_rows() -> dict[str, list[list[int]]]:
     return tables
 
 
+def test_the_shipped_policy_is_what_cfql_export_writes() -> None:
+    """LearnedPolicy's policy.h is byte for byte the header `cfql export` writes for its tables
+    (a CFQL policy learned with the fig8 actions): the sketch reads the exporter's format, with
+    its fixed point (CFQL_POLICY_Q_SHIFT) and action set (CFQL_POLICY_SPIN)."""
+    import numpy as np
+
+    from cfql.policy import Policy, c_header
+
+    text = (REPO / "core" / "examples" / "LearnedPolicy" / "policy.h").read_text()
+    tables = {k: np.array(v, dtype=np.uint16) for k, v in _policy_rows().items()}
+    assert c_header(Policy("cfql", tables, {"actions": "fig8"})) == text
+    assert "#define CFQL_POLICY_Q_SHIFT 10" in text and "#define CFQL_POLICY_SPIN 1" in text
+
+
 def test_learned_policy_loads_from_flash_at_every_q_value_width(
     sketchbook_libraries: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
