@@ -28,8 +28,8 @@ from cfql._optional import DependencyNotInstalled
 from cfql.errors import InputError, one_line
 
 # Sub-command modules, in the order ``cfql --help`` lists them.
-COMMANDS = ("arena", "learn", "evaluate", "navigate", "export", "reproduce", "tradeoff", "faults",
-            "arduino", "schema")
+COMMANDS = ("arena", "learn", "evaluate", "navigate", "export", "reproduce", "tradeoff", "adapt",
+            "faults", "arduino", "schema")
 
 # reStructuredText markup that docstrings use and a terminal should not show.
 _ROLE = re.compile(r":(?:class|func|meth|mod|attr|data|obj):`~?([^`]+)`")

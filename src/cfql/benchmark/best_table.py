@@ -133,8 +133,8 @@ def _wheels_of(kind: str, candidates: np.ndarray, actions: str) -> WheelsOf:
 
 def candidate_scores(arenas: Sequence[Any], n_candidates: int, wheels_of: WheelsOf, poses: int,
                      steps: int, seed: int | Sequence[int], params: Any = None,
-                     threads: int = 1, starts: Sequence[np.ndarray] | None = None
-                     ) -> np.ndarray:
+                     threads: int = 1, starts: Sequence[np.ndarray] | None = None,
+                     robot: Any = None) -> np.ndarray:
     """Training score of each of ``n_candidates`` batched policies, ``(n_candidates,)`` float64.
 
     Args:
@@ -149,11 +149,13 @@ def candidate_scores(arenas: Sequence[Any], n_candidates: int, wheels_of: Wheels
         params: Simulator parameters (default :class:`~cfql.sim.SimParams`).
         threads: Kernel threads (results are identical for any value).
         starts: Collision-free ``(poses, 3)`` start poses per arena instead of random ones.
+        robot: The robot variant the candidates drive (:mod:`cfql.sim.robot`; None: nominal).
 
     Returns:
         Each candidate's progress reward summed over ``steps``, averaged over arenas and poses.
     """
-    from cfql.sim import SimParams, World
+    from cfql.sim import SimParams
+    from cfql.sim.engines import make_world
 
     if n_candidates < 1 or poses < 1 or steps < 1 or not arenas:
         raise ValueError(f"need candidates, poses, steps >= 1 and an arena (got {n_candidates}, "
@@ -164,15 +166,15 @@ def candidate_scores(arenas: Sequence[Any], n_candidates: int, wheels_of: Wheels
     streams = np.random.SeedSequence(seed).spawn(len(arenas))
     for j, (arena, stream) in enumerate(zip(arenas, streams, strict=True)):
         pose_seq, sim_seq = stream.spawn(2)
-        world = World(arena, n_robots=len(cand), params=params,
-                      rng=np.random.default_rng(sim_seq), threads=threads)
+        world = make_world("cfql", arena, len(cand), params, np.random.default_rng(sim_seq),
+                           threads, robot=robot)
         start = (random_poses(world, poses, np.random.default_rng(pose_seq)) if starts is None
                  else np.asarray(starts[j], dtype=np.float64).reshape(poses, 3))
         # The poses are collision-free (random_poses checked each once): place them without
         # World.reset's per-robot check, which would dominate a short search.
         world.place(np.arange(len(cand)), np.tile(start, (n_candidates, 1)))
         levels = np.zeros(len(cand), dtype=np.int64)
-        step_m, pose, sensors = forward_step_m(params), world.poses, world.sense()
+        step_m, pose, sensors = forward_step_m(world.params), world.poses, world.sense()
         for _ in range(steps):
             wheels = np.ascontiguousarray(wheels_of(cand, sensors), dtype=np.int16)
             collided, sensors = world.step_sense(wheels)
@@ -197,8 +199,11 @@ def _arena_text(arena: Any) -> str:
 
 
 def search_key(kind: str, candidates: np.ndarray, arenas: Sequence[Any],
-               rounds: Sequence[Round], seed: int, actions: str, params: Any) -> str:
-    """SHA-256 (hex) of everything that determines a search's result."""
+               rounds: Sequence[Round], seed: int, actions: str, params: Any,
+               robot: Any = None) -> str:
+    """SHA-256 (hex) of everything that determines a search's result (a robot variant's
+    description included; the nominal robot adds nothing, so its keys are what they were)."""
+    from cfql.sim.robot import load_robot
     doc = {
         "code_version": CODE_VERSION, "kind": kind, "reward": "progress",
         "candidates": hashlib.sha256(np.ascontiguousarray(candidates).tobytes()).hexdigest(),
@@ -208,6 +213,9 @@ def search_key(kind: str, candidates: np.ndarray, arenas: Sequence[Any],
         "actions": action_pairs(actions).tolist(), "thresholds": list(ql_thresholds()),
         "kernel": _kernel_digest(),
     }
+    variant = load_robot(robot)
+    if not variant.is_nominal:
+        doc["robot"] = repr(dataclasses.replace(variant, name="variant"))
     return hashlib.sha256(json.dumps(doc, sort_keys=True).encode()).hexdigest()
 
 
@@ -235,7 +243,7 @@ def _check_rounds(rounds: Sequence[Round], n: int) -> None:
 
 def search(kind: str, arenas: Sequence[Any], rounds: Sequence[Round], seed: int,
            actions: str = "fig8", params: Any = None, candidates: np.ndarray | None = None,
-           threads: int = 1) -> dict[str, Any]:
+           threads: int = 1, robot: Any = None) -> dict[str, Any]:
     """Score every candidate on ``arenas``, re-score the best in later rounds, pick the best
     (no cache).
 
@@ -251,7 +259,7 @@ def search(kind: str, arenas: Sequence[Any], rounds: Sequence[Round], seed: int,
         rounds: The rounds (:class:`Round`); the first has ``keep = 0``.
         seed: Seed of every round's poses and noise.
         actions: Action set of the tables (``"fig8"`` or ``"fig9"``).
-        params, threads: As in :func:`candidate_scores`.
+        params, threads, robot: As in :func:`candidate_scores`.
         candidates: The candidate rows (default: :func:`all_tables` or :func:`constant_grid`).
 
     Returns:
@@ -269,7 +277,8 @@ def search(kind: str, arenas: Sequence[Any], rounds: Sequence[Round], seed: int,
         if r:
             idx = _survivors(idx, scores, rd.keep)
         scores = candidate_scores(arenas, len(idx), _wheels_of(kind, cands[idx], actions),
-                                  rd.poses, rd.steps, [seed, r], params, threads)
+                                  rd.poses, rd.steps, [seed, r], params, threads,
+                                  robot=robot)
         if r == 0:
             first = scores
         else:
@@ -359,7 +368,7 @@ def _load_valid(path: Path, key: str) -> dict[str, Any] | None:
 def cached_search(kind: str, arenas: Sequence[Any], rounds: Sequence[Round], seed: int,
                   actions: str = "fig8", params: Any = None,
                   candidates: np.ndarray | None = None, threads: int = 1,
-                  cache_dir: str | Path | None = None) -> dict[str, Any]:
+                  cache_dir: str | Path | None = None, robot: Any = None) -> dict[str, Any]:
     """:func:`search` plus ``key``, loaded from the cache when a valid entry exists, else run
     and stored.
 
@@ -373,12 +382,12 @@ def cached_search(kind: str, arenas: Sequence[Any], rounds: Sequence[Round], see
 
     params = params or SimParams()
     cands = _candidates(kind, candidates)
-    key = search_key(kind, cands, arenas, rounds, seed, actions, params)
+    key = search_key(kind, cands, arenas, rounds, seed, actions, params, robot)
     path = cache_path(key, cache_dir)
     hit = _load_valid(path, key)
     if hit is not None:
         return hit
-    result = {**search(kind, arenas, rounds, seed, actions, params, candidates, threads),
+    result = {**search(kind, arenas, rounds, seed, actions, params, candidates, threads, robot),
               "key": key}
     try:
         path.parent.mkdir(parents=True, exist_ok=True)

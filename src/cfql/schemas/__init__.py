@@ -13,6 +13,7 @@ eval      ``eval.json`` written by ``cfql evaluate``
 metrics   ``metrics.json`` written by ``cfql reproduce``
 policy    the policy file (``policy.json``) written by ``cfql learn``
 tradeoff  ``tradeoff.json`` written by ``cfql tradeoff``
+adapt     ``adapt.json`` written by ``cfql adapt``
 ========  ==============================================================
 
 Example::
@@ -33,7 +34,7 @@ from importlib import resources
 from typing import Any
 
 #: Every shipped schema, in the order ``cfql schema --list`` prints them.
-NAMES = ("arena", "robot", "learn", "run", "eval", "metrics", "policy", "tradeoff")
+NAMES = ("arena", "robot", "learn", "run", "eval", "metrics", "policy", "tradeoff", "adapt")
 
 
 @cache
