@@ -161,8 +161,18 @@ static inline double lookup(const double *tab, const double *in, const double *i
     return v;
 }
 
-/* Most interior rows of a table that lookup_block handles in its vectorised loop. */
+/* Most interior rows of a table that lookup_block handles in its vectorised loops: one loop
+ * for up to CFQL_SIM_LOOKUP_FEW (the default light table's 9), one for up to
+ * CFQL_SIM_LOOKUP_ROWS; every row a loop has is tested, so the shorter loop is faster. */
+#define CFQL_SIM_LOOKUP_FEW 9
 #define CFQL_SIM_LOOKUP_ROWS 16
+
+/* Inlined into each caller, so that a loop bound it is given as a constant unrolls. */
+#if defined(__GNUC__)
+#define CFQL_SIM_INLINE static inline __attribute__((always_inline))
+#else
+#define CFQL_SIM_INLINE static inline
+#endif
 
 /* One interval of a lookup table as lookup_block's loop reads it: the input that starts it
  * (at: NaN for the padding after the last interval, which nothing reaches), its first row's
@@ -170,6 +180,39 @@ static inline double lookup(const double *tab, const double *in, const double *i
 typedef struct {
     double at, x0, w, v0, n0, dv, dn;
 } lookup_row_t;
+
+/* The compare-and-select loop of lookup_block over rows 1 .. nrows of rw (nrows a
+ * constant where it is inlined, so that the row loop unrolls and the loop over the inputs
+ * vectorises). */
+CFQL_SIM_INLINE void lookup_select(const lookup_row_t *restrict rw, int32_t nrows, int32_t n,
+                                   const double *restrict x, const double *restrict edge,
+                                   double *restrict v, double *restrict nz)
+{
+    const double in_lo = edge[0], in_hi = edge[1];
+    const double v_lo = edge[2], nz_lo = edge[3], v_hi = edge[4], nz_hi = edge[5];
+    for (int32_t i = 0; i < n; i++) {
+        double xi = x[i];
+        double x0 = rw[0].x0, w = rw[0].w, v0 = rw[0].v0, n0 = rw[0].n0;
+        double dv = rw[0].dv, dn = rw[0].dn;
+#pragma GCC unroll 16
+        for (int32_t r = 1; r <= nrows; r++) {
+            uint64_t m = (uint64_t)0 - (uint64_t)(xi >= rw[r].at);
+            x0 = select_bits(m, rw[r].x0, x0);
+            w = select_bits(m, rw[r].w, w);
+            v0 = select_bits(m, rw[r].v0, v0);
+            n0 = select_bits(m, rw[r].n0, n0);
+            dv = select_bits(m, rw[r].dv, dv);
+            dn = select_bits(m, rw[r].dn, dn);
+        }
+        double f = (xi - x0) * w;
+        double nzi = n0 + dn * f;
+        double vi = v0 + dv * f;
+        uint64_t below = (uint64_t)0 - (uint64_t)(xi <= in_lo);
+        uint64_t above = (uint64_t)0 - (uint64_t)(xi >= in_hi);
+        nz[i] = select_bits(above, nz_hi, select_bits(below, nz_lo, nzi));
+        v[i] = select_bits(above, v_hi, select_bits(below, v_lo, vi));
+    }
+}
 
 /* lookup() of n inputs x at once, into v (outputs) and nz (noise entries), with the same
  * operations in loops the compiler vectorises. The interval j, the number of interior rows
@@ -219,27 +262,11 @@ CFQL_SIM_CLONES static void lookup_block(const double *restrict tab, const doubl
         rw[r].dv = r0[4] - r0[1];
         rw[r].dn = r0[5] - r0[2];
     }
-    for (int32_t i = 0; i < n; i++) {
-        double xi = x[i];
-        double x0 = rw[0].x0, w = rw[0].w, v0 = rw[0].v0, n0 = rw[0].n0;
-        double dv = rw[0].dv, dn = rw[0].dn;
-#pragma GCC unroll 16
-        for (int32_t r = 1; r <= CFQL_SIM_LOOKUP_ROWS; r++) {
-            uint64_t m = (uint64_t)0 - (uint64_t)(xi >= rw[r].at);
-            x0 = select_bits(m, rw[r].x0, x0);
-            w = select_bits(m, rw[r].w, w);
-            v0 = select_bits(m, rw[r].v0, v0);
-            n0 = select_bits(m, rw[r].n0, n0);
-            dv = select_bits(m, rw[r].dv, dv);
-            dn = select_bits(m, rw[r].dn, dn);
-        }
-        double f = (xi - x0) * w;
-        double nzi = n0 + dn * f;
-        double vi = v0 + dv * f;
-        uint64_t below = (uint64_t)0 - (uint64_t)(xi <= in_lo);
-        uint64_t above = (uint64_t)0 - (uint64_t)(xi >= in_hi);
-        nz[i] = select_bits(above, nz_hi, select_bits(below, nz_lo, nzi));
-        v[i] = select_bits(above, v_hi, select_bits(below, v_lo, vi));
+    const double edge[6] = {in_lo, in_hi, v_lo, nz_lo, v_hi, nz_hi};
+    if (top <= CFQL_SIM_LOOKUP_FEW) {
+        lookup_select(rw, CFQL_SIM_LOOKUP_FEW, n, x, edge, v, nz);
+    } else {
+        lookup_select(rw, CFQL_SIM_LOOKUP_ROWS, n, x, edge, v, nz);
     }
 }
 
