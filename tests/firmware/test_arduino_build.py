@@ -174,6 +174,31 @@ def test_the_options_check_costs_no_flash_and_no_ram(
     assert "ALLOC" not in flags and "LOAD" not in flags
 
 
+SETS_A_FIXED_FIELD = """#include <cfql.h>
+cfql_robot_cfql_t robot;
+void setup() {
+    cfql_robot_cfql_params_t p = cfql_robot_cfql_default_params();
+    p.avoid_level = 60;  /* A behaviour parameter: compile-time with CFQL_FIXED_BEHAVIOURS. */
+    cfql_robot_cfql_init(&robot, &p);
+}
+void loop() {}
+"""
+
+
+def test_a_fixed_field_cannot_be_set_when_the_options_file_fixes_it(tmp_path: Path) -> None:
+    """With CFQL_FIXED_BEHAVIOURS in cfql/options.h the sketch sees the core's params type, so
+    setting a fixed field is a compile error (with the old recipe it compiled and was ignored);
+    the same sketch compiles with the default options."""
+    sketch = tmp_path / "SetsAFixedField"
+    sketch.mkdir()
+    (sketch / "SetsAFixedField.ino").write_text(SETS_A_FIXED_FIELD)
+    default = copied_library(tmp_path / "default", "")
+    arduino.compile_sketch(sketch, "arduino:avr:uno", default, tmp_path / "b0")
+    fixed = copied_library(tmp_path / "fixed", "#define CFQL_FIXED_BEHAVIOURS 1")
+    with pytest.raises(arduino.ArduinoBuildError, match=r"p\.avoid_level = 60"):
+        arduino.compile_sketch(sketch, "arduino:avr:uno", fixed, tmp_path / "b1")
+
+
 def _policy_rows() -> dict[str, list[list[int]]]:
     """The tables of the LearnedPolicy example's policy.h, as ``cfql export`` wrote them."""
     text = (REPO / "core" / "examples" / "LearnedPolicy" / "policy.h").read_text()
