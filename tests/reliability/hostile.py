@@ -35,9 +35,10 @@ class Measured:
 
 
 def run_measured(*args: str, fsize: int | None = None, timeout: float = 60,
-                 cwd: Path | None = None) -> Measured:
-    """``python -m cfql ARGS``; ``fsize`` sets ``ulimit -f`` (bytes) for the child."""
-    env = dict(os.environ)
+                 cwd: Path | None = None, env_extra: dict[str, str] | None = None) -> Measured:
+    """``python -m cfql ARGS``; ``fsize`` sets ``ulimit -f`` (bytes) for the child;
+    ``env_extra`` adds environment variables (e.g. a private ``CFQL_CACHE_DIR``)."""
+    env = {**os.environ, **(env_extra or {})}
     env["PYTHONPATH"] = str(REPO / "src") + os.pathsep + env.get("PYTHONPATH", "")
 
     def limits() -> None:

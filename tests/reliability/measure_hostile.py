@@ -165,7 +165,45 @@ def round2_cases(tmp: Path, arena: Callable[[str, str], str]) -> list[tuple[str,
          ["arena", "generate", "--density", "low", "--size-m", "0.5", "--out",
           str(tmp / "g.toml")], {}),
         ("R2.8 evaluate a seek-learned policy", ["evaluate", "--policy", seek, *ev], {}),
+        *cache_cases(tmp),
     ]
+
+
+def cache_cases(tmp: Path) -> list[tuple[str, list[str], dict]]:
+    """Round 2's cache cases (R2.9): the firmware cache spoiled before ``navigate --mcu`` (a
+    first run fills a private cache, then its entry is spoiled), and a cache that is a file."""
+    import shutil
+
+    from cfql.mcu.pil import build_firmware
+
+    nav = ["navigate", "--mcu", "atmega328p", "--arena", REF, "--start", "0", "--seed", "0",
+           "--max-steps", "20"]
+    out = []
+    for name, spoil in (("foreign ELF (/bin/true)", "true"), ("FIFO", "fifo")):
+        cache = tmp / f"r2-cache-{spoil}"
+        old = os.environ.get("CFQL_CACHE_DIR")
+        os.environ["CFQL_CACHE_DIR"] = str(cache)
+        try:
+            elf = build_firmware("atmega328p").elf
+        finally:
+            if old is None:
+                del os.environ["CFQL_CACHE_DIR"]
+            else:
+                os.environ["CFQL_CACHE_DIR"] = old
+        elf.unlink()
+        if spoil == "true":
+            shutil.copyfile("/bin/true", elf)
+        else:
+            os.mkfifo(elf)
+        out.append((f"R2.9 navigate --mcu, {name} as the cached firmware (rebuilt)",
+                    [*nav, "--out", str(tmp / f"r2-nav-{spoil}")],
+                    {"env_extra": {"CFQL_CACHE_DIR": str(cache)}}))
+    plain = tmp / "r2-cache-file"
+    plain.write_text("a file where the cache should be")
+    out.append(("R2.9 navigate --mcu, CFQL_CACHE_DIR a file",
+                [*nav, "--out", str(tmp / "r2-nav-file")],
+                {"env_extra": {"CFQL_CACHE_DIR": str(plain)}}))
+    return out
 
 
 def main() -> int:

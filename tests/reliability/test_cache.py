@@ -373,3 +373,26 @@ def test_navigate_mcu_with_an_unusable_cache_is_one_line_naming_it(tmp_path: Pat
     assert str(cache) in lines[0] and "cache" in lines[0]
     assert "--out" not in lines[0] and "Traceback" not in proc.stderr
     assert not out.exists()
+
+
+@pytest.mark.mcu
+def test_trade_off_mcu_build_folder_tampered_is_rebuilt_not_run(
+        tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """``cfql tradeoff``'s benchmark firmware: make would take a planted image for up to date
+    and the harness would run it; the folder is rebuilt and gives the same figures."""
+    from cfql.tradeoff import cost
+    from cfql.tradeoff.grid import Config
+
+    monkeypatch.setenv("CFQL_TRADEOFF_BUILD", str(tmp_path))
+    cfg = Config("default")
+    first = cost._mcu_figures(cfg)
+    (elf,) = (tmp_path / "mcu").glob("*/avr/atmega328p/fw_cfql.elf")
+    shutil.copyfile("/bin/true", elf)
+    again = cost._mcu_figures(cfg)
+    assert C.elf_problem(elf.read_bytes(), C.EM_AVR, cost.MAX_BUILD_FILE_BYTES) is None
+    for mcu in ("atmega328p",):
+        for name in ("cfql", "controller_cfql"):
+            a, b = first[mcu][name], again[mcu][name]
+            assert b["host_bit_exact"] is True
+            assert (a["cycles_per_step_max"], a["flash_bytes"]) == (
+                b["cycles_per_step_max"], b["flash_bytes"])

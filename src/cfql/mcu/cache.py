@@ -272,7 +272,8 @@ def discard(path: Path) -> None:
 
 def _cache_error(what: str, where: Path, exc: BaseException) -> CacheError:
     reason = exc.strerror if isinstance(exc, OSError) and exc.strerror else str(exc)
-    return CacheError(f"{what} cache {where}: {reason}")
+    return CacheError(f"{what} cache {where}: cannot be read or rebuilt ({reason}); remove it "
+                      "or set CFQL_CACHE_DIR (or CFQL_TRADEOFF_BUILD) to a writable folder")
 
 
 def checked_entry(root: Path, kind: str, key: str, specs: Mapping[str, Spec],
