@@ -7,7 +7,10 @@ so threads give bit-identical results. ``-ffp-contract=off`` keeps the
 arithmetic exactly as written, which the plain-Python reference in
 ``tests/sim/reference.py`` relies on; ``-fno-math-errno`` only drops the
 errno bookkeeping of ``sqrt`` (its values are IEEE-exact either way), so
-loops with square roots can be vectorised.
+loops with square roots can be vectorised. ``-fno-wrapv`` undoes the
+``-fwrapv`` of Python's own flags, which keeps GCC from vectorising loops that
+mix index arithmetic with doubles; the kernel's integers never overflow (the
+fuzz harness runs it under UBSan), so no value changes.
 """
 
 from __future__ import annotations
@@ -59,7 +62,7 @@ ffibuilder.set_source(
     sources=[_rel(os.path.join(HERE, "kernel.c"))],
     include_dirs=[_rel(HERE)],
     extra_compile_args=["-std=c99", "-O3", "-ffp-contract=off", "-fno-fast-math",
-                        "-fno-math-errno", "-Wall", "-Wextra", *_omp],
+                        "-fno-math-errno", "-fno-wrapv", "-Wall", "-Wextra", *_omp],
     extra_link_args=[*_omp],
     libraries=["m"],
 )

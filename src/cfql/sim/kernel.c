@@ -614,6 +614,59 @@ CFQL_SIM_CLONES static void light_irradiance(const cfql_sim_scene_t *s, int32_t 
     }
 }
 
+/* The grid cells of m robots and the origins of their IR sensors, on the rim where each
+ * sensor's axis leaves the body (left, right), in a loop the compiler vectorises. Local
+ * copies of the constants let it know that the stores cannot change them; the cell is
+ * cell_of's. */
+CFQL_SIM_CLONES static void ir_origins(const cfql_sim_scene_t *s, int32_t m,
+                                       const double *restrict pose, const double *restrict cs,
+                                       int32_t *restrict cell, double *restrict ox,
+                                       double *restrict oy)
+{
+    const double a0 = s->ir_axis[0], a1 = s->ir_axis[1], a2 = s->ir_axis[2], a3 = s->ir_axis[3];
+    const double r = s->radius, g = s->grid_inv_cell;
+    const double mx = (double)(s->grid_nx - 1), my = (double)(s->grid_ny - 1);
+    const int32_t nx = s->grid_nx;
+    for (int32_t i = 0; i < m; i++) {
+        double x = pose[3 * i], y = pose[3 * i + 1], c = cs[2 * i], sn = cs[2 * i + 1];
+        double fx = x * g, fy = y * g;
+        fx = fx > 0.0 ? fx : 0.0;
+        fx = fx < mx ? fx : mx;
+        fy = fy > 0.0 ? fy : 0.0;
+        fy = fy < my ? fy : my;
+        cell[i] = (int32_t)fy * nx + (int32_t)fx;
+        double lx = c * a0 - sn * a1, ly = sn * a0 + c * a1;
+        double rx = c * a2 - sn * a3, ry = sn * a2 + c * a3;
+        ox[2 * i] = x + r * lx;
+        oy[2 * i] = y + r * ly;
+        ox[2 * i + 1] = x + r * rx;
+        oy[2 * i + 1] = y + r * ry;
+    }
+}
+
+/* The directions of ray r of both IR sensors of m robots and their ray lists (see
+ * kernel.h), in a loop the compiler vectorises. */
+CFQL_SIM_CLONES static void ir_directions(const cfql_sim_scene_t *s, int32_t m, int32_t r,
+                                          const double *restrict cs,
+                                          const int32_t *restrict cell, double *restrict ux,
+                                          double *restrict uy, int32_t *restrict list)
+{
+    const int32_t nr = s->ir_rays, base = r * s->grid_nx * s->grid_ny;
+    const double l0 = s->ir_dir[2 * r], l1 = s->ir_dir[2 * r + 1];
+    const double r0 = s->ir_dir[2 * (nr + r)], r1 = s->ir_dir[2 * (nr + r) + 1];
+    for (int32_t i = 0; i < m; i++) {
+        double c = cs[2 * i], sn = cs[2 * i + 1];
+        double lu = c * l0 - sn * l1, lv = sn * l0 + c * l1;
+        double ru = c * r0 - sn * r1, rv = sn * r0 + c * r1;
+        ux[2 * i] = lu;
+        uy[2 * i] = lv;
+        ux[2 * i + 1] = ru;
+        uy[2 * i + 1] = rv;
+        list[2 * i] = 8 * (base + cell[i]) + octant(lu, lv);
+        list[2 * i + 1] = 8 * (base + cell[i]) + octant(ru, rv);
+    }
+}
+
 /* The IR distances of m robots, and their grid cells. Ray by ray (the r-th
  * ray of both sensors of every robot), the rays are set up and those whose
  * list is not empty are listed (without branches); only those are cast, the
@@ -625,37 +678,17 @@ static void ir_block(const cfql_sim_scene_t *s, int32_t m, const double *pose, c
     double ox[2 * CFQL_SIM_BLOCK], oy[2 * CFQL_SIM_BLOCK];
     double ux[2 * CFQL_SIM_BLOCK], uy[2 * CFQL_SIM_BLOCK], d[2 * CFQL_SIM_BLOCK];
     int32_t list[2 * CFQL_SIM_BLOCK], todo[2 * CFQL_SIM_BLOCK];
-    int32_t nr = s->ir_rays, ncell = s->grid_nx * s->grid_ny;
-    for (int32_t i = 0; i < m; i++) {
-        double x = pose[3 * i], y = pose[3 * i + 1], c = cs[2 * i], sn = cs[2 * i + 1];
-        cell[i] = cell_of(s, x, y);
-        for (int32_t side = 0; side < 2; side++) {
-            /* The sensor on the rim, where its axis leaves the body. */
-            const double *axis = s->ir_axis + 2 * side;
-            double ax = c * axis[0] - sn * axis[1];
-            double ay = sn * axis[0] + c * axis[1];
-            ox[2 * i + side] = x + s->radius * ax;
-            oy[2 * i + side] = y + s->radius * ay;
-            dist[2 * i + side] = 0.0;
-        }
-    }
+    int32_t nr = s->ir_rays;
+    ir_origins(s, m, pose, cs, cell, ox, oy);
+    for (int32_t j = 0; j < 2 * m; j++) dist[j] = 0.0;
     for (int32_t r = 0; r < nr; r++) {
         int32_t nt = 0;
-        for (int32_t i = 0; i < m; i++) {
-            double c = cs[2 * i], sn = cs[2 * i + 1];
-            for (int32_t side = 0; side < 2; side++) {
-                const double *dir = s->ir_dir + 2 * (nr * side + r);
-                int32_t j = 2 * i + side;
-                double u = c * dir[0] - sn * dir[1];
-                double v = sn * dir[0] + c * dir[1];
-                int32_t l = 8 * (r * ncell + cell[i]) + octant(u, v);
-                ux[j] = u;
-                uy[j] = v;
-                list[j] = l;
-                d[j] = range;
-                todo[nt] = j;
-                nt += s->ray_start[l] != s->ray_start[l + 1];
-            }
+        ir_directions(s, m, r, cs, cell, ux, uy, list);
+        for (int32_t j = 0; j < 2 * m; j++) {
+            int32_t l = list[j];
+            d[j] = range;
+            todo[nt] = j;
+            nt += s->ray_start[l] != s->ray_start[l + 1];
         }
         for (int32_t t = 0; t < nt; t++) {
             int32_t j = todo[t];
