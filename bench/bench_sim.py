@@ -21,7 +21,8 @@ Usage::
 
     python bench/bench_sim.py [--arena arenas/reference.toml] [--repeats 9] [--min-time 0.5]
                               [--rays 1 3 5] [--contact-arena arenas/cluttered.toml]
-                              [--compare-kernel OTHER_KERNEL.so] [--json OUT]
+                              [--compare-kernel OTHER_KERNEL.so | --compare-commit REV]
+                              [--json OUT]
 """
 
 from __future__ import annotations
@@ -195,6 +196,31 @@ def load_kernel(path: str) -> Any:
     return mod
 
 
+def build_kernel_at(rev: str, out_dir: str) -> str:
+    """The kernel of git revision ``rev`` (its kernel.c, kernel.h and _build_kernel.py, so its
+    own compiler flags), built in ``out_dir``; returns the path of the built module."""
+    import glob
+    import subprocess
+
+    root = os.path.normpath(os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
+    sim = os.path.join(out_dir, "src", "cfql", "sim")
+    os.makedirs(sim, exist_ok=True)
+    for name in ("kernel.c", "kernel.h", "_build_kernel.py"):
+        text = subprocess.run(["git", "-C", root, "show", f"{rev}:src/cfql/sim/{name}"],
+                              capture_output=True, check=True).stdout
+        with open(os.path.join(sim, name), "wb") as f:
+            f.write(text)
+    # The build script's source paths are relative to the tree it sits in: build from there.
+    code = ("import importlib.util as u; s = u.spec_from_file_location('b', "
+            "'src/cfql/sim/_build_kernel.py'); m = u.module_from_spec(s); "
+            "s.loader.exec_module(m); m.ffibuilder.compile(tmpdir='.')")
+    subprocess.run([sys.executable, "-c", code], cwd=out_dir, check=True, capture_output=True)
+    built = glob.glob(os.path.join(out_dir, "cfql", "sim", "_kernel*.so"))
+    if not built:
+        raise RuntimeError(f"building the kernel of {rev} gave no module")
+    return built[0]
+
+
 def compare_kernels(other: Any, timed: dict[str, Any], repeats: int
                     ) -> dict[str, dict[str, float]]:
     """Each timed figure with the installed kernel and with ``other``, alternating repeat by
@@ -340,6 +366,9 @@ def main(argv: list[str] | None = None) -> int:
                     "from another commit) against the installed one, alternating in one "
                     "process: batch of --batch robots, noise on, 1 thread, on the reference "
                     "arena and in contacts on --contact-arena")
+    ap.add_argument("--compare-commit", metavar="REV",
+                    help="like --compare-kernel, with the kernel of git revision REV built "
+                    "into a temporary folder (its own sources and compiler flags)")
     ap.add_argument("--json", help="also write the figures to this JSON file")
     args = ap.parse_args(argv)
     arena = load_arena(args.arena)
@@ -396,6 +425,10 @@ def main(argv: list[str] | None = None) -> int:
     for rays in args.rays:
         res[f"blind_contacts_ir_rays{rays}"] = blind_contacts(
             arena, replace(noisy, ir_rays=rays), args.batch, args.blind_steps)
+    build_dir = None
+    if args.compare_commit:
+        build_dir = tempfile.TemporaryDirectory()
+        args.compare_kernel = build_kernel_at(args.compare_commit, build_dir.name)
     if args.compare_kernel:
         other = load_kernel(args.compare_kernel)
 
@@ -406,9 +439,9 @@ def main(argv: list[str] | None = None) -> int:
             bench_batch(arena, noisy, args.batch, args.batch_steps, 1, 1, min_time=mt)
             return bench_batch.last_cpu_rate  # type: ignore[attr-defined]
 
-        res["compare_kernel"] = {"path": args.compare_kernel, **compare_kernels(
-            other, {"batch_per_cpu_s": batch_rate, "contacts_per_cpu_s": contact_rate},
-            args.repeats)}
+        timed = {"batch_per_cpu_s": batch_rate, "contacts_per_cpu_s": contact_rate}
+        res["compare_kernel"] = {"path": args.compare_commit or args.compare_kernel,
+                                 **compare_kernels(other, timed, args.repeats)}
     res["load_average"] = os.getloadavg()[0] if hasattr(os, "getloadavg") else None
     res["irsim_steps_per_s"] = bench_irsim(arena, noisy, args.irsim_steps, args.repeats)
 

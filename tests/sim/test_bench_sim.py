@@ -46,3 +46,51 @@ def test_bench_sim_reports_every_figure(tmp_path: Path, capsys) -> None:
     assert "installed kernel against" in text
     zero, far, total = res["blind_contacts_ir_rays3"]
     assert 0 <= zero <= far <= 1 and total > 0
+
+
+def test_kernel_built_from_a_commit_gives_the_installed_kernels_bits(tmp_path: Path) -> None:
+    """--compare-commit builds a revision's kernel with its own sources and flags: built at
+    HEAD it gives the installed kernel's readings and poses, when the working tree's kernel
+    sources are HEAD's (else, while they are being edited, it is only run)."""
+    import subprocess
+
+    import numpy as np
+
+    from cfql.sim import SimParams, World, load_arena
+
+    root = BENCH.parents[1]
+    if subprocess.run(["git", "-C", str(root), "rev-parse", "HEAD"],
+                      capture_output=True).returncode != 0:
+        import pytest
+
+        pytest.skip("not a git checkout")
+    spec = importlib.util.spec_from_file_location("bench_sim", BENCH)
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    other = mod.load_kernel(mod.build_kernel_at("HEAD", str(tmp_path)))
+    arena = load_arena(root / "arenas" / "cluttered.toml")
+
+    def run(kernel: object | None) -> bytes:
+        import sys
+
+        saved = sys.modules["cfql.sim._kernel"]
+        if kernel is not None:
+            sys.modules["cfql.sim._kernel"] = kernel
+        try:
+            world = World(arena, 256, SimParams(), rng=np.random.default_rng(2))
+        finally:
+            sys.modules["cfql.sim._kernel"] = saved
+        world.reset_to_start(np.arange(256) % len(arena.starts))
+        rng, out = np.random.default_rng(3), []
+        for _ in range(40):
+            out.append(world.sense().tobytes())
+            out.append(world.step(rng.integers(-100, 101, size=(256, 2))).tobytes())
+        return b"".join(out) + world.poses.tobytes()
+
+    same_sources = subprocess.run(
+        ["git", "-C", str(root), "diff", "--quiet", "HEAD", "--", "src/cfql/sim/kernel.c",
+         "src/cfql/sim/kernel.h", "src/cfql/sim/_build_kernel.py"]).returncode == 0
+    theirs = run(other)
+    assert len(theirs) == len(run(None))
+    if same_sources:
+        assert theirs == run(None)
