@@ -328,6 +328,22 @@ def test_a_foreign_image_given_directly_is_refused_not_loaded(tmp_path: Path,
 
 
 @pytest.mark.mcu
+def test_an_image_for_a_bigger_part_is_refused_not_loaded(pil_env: Path) -> None:
+    """The ATmega328P's image given as the ATtiny85's made libsimavr abort (SIGABRT)."""
+    import dataclasses
+
+    from cfql.controller import component_seeds
+    from cfql.mcu.pil import McuRobot, PilError, build_firmware
+
+    big = build_firmware("atmega328p")
+    wrong = dataclasses.replace(build_firmware("attiny85"), image=big.image)
+    if C.avr_footprint(big.image)[0] <= 8192:
+        pytest.skip("the ATmega328P image fits the ATtiny85's flash")
+    with pytest.raises(PilError, match="more than the attiny85's"):
+        McuRobot(wrong, component_seeds(0))
+
+
+@pytest.mark.mcu
 def test_a_corrupted_harness_library_is_rebuilt(pil_env: Path) -> None:
     from cfql.mcu import pil
 

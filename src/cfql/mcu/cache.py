@@ -182,6 +182,25 @@ def _sections_problem(data: bytes, end: str, cls: int, shoff: int, shentsize: in
     return None
 
 
+def avr_footprint(data: bytes) -> tuple[int, int, int]:
+    """``(flash, static RAM, highest flash address + 1)`` of an AVR image that passed
+    :func:`elf_problem`, bytes: ``.text + .data``, ``.data + .bss``, and the end of the
+    highest section placed in flash (addresses below ``0x800000``)."""
+    shoff, = struct.unpack_from("<I", data, 32)
+    shentsize, shnum, shstrndx = struct.unpack_from("<HHH", data, 46)
+    secs = [struct.unpack_from("<10I", data, shoff + i * shentsize) for i in range(shnum)]
+    names_off = secs[shstrndx][4]
+    sizes: dict[str, int] = {}
+    flash_end = 0
+    for name, typ, flags, addr, _off, size, *_ in secs:
+        end = data.index(b"\0", names_off + name)
+        sizes[data[names_off + name:end].decode("latin-1")] = size
+        if flags & 2 and typ != _SHT_NOBITS and addr < 0x800000:  # SHF_ALLOC, in flash
+            flash_end = max(flash_end, addr + size)
+    text, dat, bss = (sizes.get(k, 0) for k in (".text", ".data", ".bss"))
+    return text + dat, dat + bss, max(flash_end, text + dat)
+
+
 @dataclass(frozen=True)
 class Spec:
     """What one file of a cache entry must be: its size limit and, for an ELF image, the

@@ -294,11 +294,22 @@ class McuRobot:
         self.firmware = firmware
         self._h = None
         image = firmware.image
-        if not image:
-            try:
+        try:
+            if not image:
                 image = C.check_file(firmware.elf, _FIRMWARE_FILES["firmware.elf"])
-            except C.BadEntry as exc:
-                raise PilError(f"{firmware.elf.parent}: {exc}") from None
+            elif why := C.elf_problem(image, C.EM_AVR, MAX_ELF_BYTES):
+                raise C.BadEntry(f"{firmware.elf.name}: {why}")
+        except C.BadEntry as exc:
+            raise PilError(f"{firmware.elf.parent}: {exc}") from None
+        part = T.MCUS[firmware.mcu] if firmware.mcu in TARGETS else None
+        if part is None:
+            raise PilError(f"no MCU target {firmware.mcu!r} (choose from {', '.join(TARGETS)})")
+        flash, ram, flash_end = C.avr_footprint(image)
+        if flash_end > part.flash_bytes or ram > part.ram_bytes:
+            # libsimavr aborts or crashes on an image built for a bigger part.
+            raise PilError(f"{firmware.elf}: needs {max(flash, flash_end)} B flash and {ram} B "
+                           f"static RAM, more than the {firmware.mcu}'s {part.flash_bytes} / "
+                           f"{part.ram_bytes} B (an image for another MCU?)")
         ee = eeprom_record(seeds)
         copy = C.private_copy(image, ".elf", "firmware", firmware.elf.parent)
         try:
