@@ -343,6 +343,24 @@ def test_an_image_for_a_bigger_part_is_refused_not_loaded(pil_env: Path) -> None
         McuRobot(wrong, component_seeds(0))
 
 
+def test_what_c_code_prints_during_the_load_is_captured(capfd: pytest.CaptureFixture[str]
+                                                       ) -> None:
+    """libsimavr's loader reports some failures itself with perror() (``empty.elf: Success``):
+    the load runs with fd 1 and 2 sent to a temporary file, the lines kept for the error."""
+    import ctypes
+
+    from cfql.mcu.pil import _quiet_fds
+
+    libc = ctypes.CDLL(None)
+    with _quiet_fds() as said:
+        libc.perror(b"empty.elf")
+        os.write(1, b"stray line on stdout\n")
+    print("after")
+    out, err = capfd.readouterr()
+    assert out == "after\n" and err == ""
+    assert said[0].startswith("empty.elf:") and said[1] == "stray line on stdout"
+
+
 @pytest.mark.mcu
 def test_a_corrupted_harness_library_is_rebuilt(pil_env: Path) -> None:
     from cfql.mcu import pil
