@@ -347,16 +347,30 @@ def checked_entry(root: Path, kind: str, key: str, specs: Mapping[str, Spec],
         shutil.rmtree(tmp, ignore_errors=True)
 
 
-def private_copy(data: bytes, suffix: str, what: str, where: Path) -> Path:
+def private_copy(data: bytes, suffix: str, what: str, where: Path,
+                 beside: Path | None = None) -> Path:
     """``data`` (already checked) in a fresh private temporary file, so what is loaded is
-    exactly what was checked, even if the cache changes meanwhile. The caller unlinks it."""
-    try:
-        fd, name = tempfile.mkstemp(prefix="cfql-", suffix=suffix)
-        with os.fdopen(fd, "wb") as f:
-            f.write(data)
-    except OSError as exc:
-        raise _cache_error(what, where, exc) from None
-    return Path(name)
+    exactly what was checked, even if the cache changes meanwhile. The caller unlinks it.
+
+    ``beside``: a folder to make it in first (for a shared library: the cache's own folder,
+    which can map code, where the system's temporary folder may be mounted ``noexec``); the
+    system's temporary folder when that fails."""
+    last: OSError | None = None
+    for folder in ([str(beside)] if beside is not None else []) + [None]:
+        try:
+            fd, name = tempfile.mkstemp(prefix=".cfql-load-", suffix=suffix, dir=folder)
+        except OSError as exc:
+            last = exc
+            continue
+        try:
+            with os.fdopen(fd, "wb") as f:
+                f.write(data)
+        except OSError as exc:
+            os.unlink(name)
+            raise _cache_error(what, where, exc) from None
+        return Path(name)
+    assert last is not None
+    raise _cache_error(what, where, last) from None
 
 
 def tree_specs(folder: Path, elf_machine: Callable[[str], int | None],

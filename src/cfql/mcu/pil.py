@@ -254,7 +254,7 @@ def _load_harness() -> ctypes.CDLL:
         raise PilError(f"firmware cache {path.parent}: {exc}") from None
     # The dynamic loader maps the file it is given: give it a private copy of the checked
     # bytes, so a cache changed after the check cannot reach it.
-    copy = C.private_copy(data, ".so", "firmware", path.parent)
+    copy = C.private_copy(data, ".so", "firmware", path.parent, beside=path.parent.parent)
     try:
         dll = ctypes.CDLL(str(copy))
     except OSError as exc:

@@ -109,7 +109,8 @@ def build_core(defines: dict[str, int]) -> Path:
 def _load(defines: tuple[tuple[str, int], ...], name: str) -> Any:
     path, data = _built(dict(defines))
     # Load the checked bytes themselves (a private copy): the folder may change after the check.
-    copy = C.private_copy(data, ".so", "trade-off build", path.parent)
+    copy = C.private_copy(data, ".so", "trade-off build", path.parent,
+                          beside=path.parent.parent)
     try:
         loader = importlib.machinery.ExtensionFileLoader(name, str(copy))
         spec = importlib.util.spec_from_file_location(name, str(copy), loader=loader)
