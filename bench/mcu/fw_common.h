@@ -48,6 +48,15 @@ static inline void bench_cfql_params(cfql_cfql_params_t *p)
 #ifdef BENCH_CFQL_SPIN
     p->spin = BENCH_CFQL_SPIN;
 #endif
+#ifdef BENCH_CFQL_DECAY_PERIOD
+    p->decay_period = BENCH_CFQL_DECAY_PERIOD;
+#endif
+#ifdef BENCH_CFQL_EPSILON_MIN
+    p->epsilon_min = BENCH_CFQL_EPSILON_MIN;
+#endif
+#ifdef BENCH_CFQL_ALPHA_SHIFT_MAX
+    p->alpha_shift_max = BENCH_CFQL_ALPHA_SHIFT_MAX;
+#endif
     (void)p;
 }
 #endif

@@ -7,8 +7,9 @@
  *
  * Invariants (abort on violation):
  *  - init() returns 0 or a negative status, rejects alpha_shift or
- *    gamma_shift > 15, speed outside 1..min(CFQL_SPEED_LIMIT, 127) and spin
- *    above CFQL_CFQL_SPIN, accepts the rest;
+ *    gamma_shift > 15, speed outside 1..min(CFQL_SPEED_LIMIT, 127), spin
+ *    above CFQL_CFQL_SPIN and a schedule's epsilon_min or alpha_shift_max
+ *    above 15, accepts the rest;
  *  - every wheel command lies in 0..speed (Fig. 9), or in -speed..speed
  *    with the spin option (Fig. 8), so within +-CFQL_SPEED_LIMIT;
  *  - greedy() changes nothing, act() no q-value, learn() forgets the act();
@@ -45,6 +46,11 @@ static void read_params(cfql_fz_t *f, cfql_cfql_params_t *p)
     }
     if (mask & 32u) {
         p->q_init = cfql_fz_u16(f);
+    }
+    if (mask & 128u) { /* a decay schedule */
+        p->decay_period = cfql_fz_u16(f);
+        p->epsilon_min = cfql_fz_u8(f);
+        p->alpha_shift_max = cfql_fz_u8(f);
     }
     if (mask & 64u) {
         p->spin = cfql_fz_u8(f);
@@ -148,7 +154,9 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     rc = cfql_cfql_init(&s, &p);
     CFQL_FZ_CHECK_STATUS(rc);
     valid = p.alpha_shift <= 15u && p.gamma_shift <= 15u && p.speed >= 1u &&
-            p.speed <= CFQL_SPEED_LIMIT && p.speed <= 127u && p.spin <= (uint8_t)CFQL_CFQL_SPIN;
+            p.speed <= CFQL_SPEED_LIMIT && p.speed <= 127u && p.spin <= (uint8_t)CFQL_CFQL_SPIN &&
+            p.epsilon_min <= 15u && p.alpha_shift_max <= 15u &&
+            (CFQL_CFQL_SCHEDULE || p.decay_period == 0u);
     CFQL_FZ_CHECK(valid ? rc == 0 : rc < 0,
                   "init returned %d for alpha_shift %u gamma_shift %u speed %u spin %u", rc,
                   p.alpha_shift, p.gamma_shift, p.speed, p.spin);

@@ -27,7 +27,7 @@ extern "C" {
 #endif
 
 /* The build's options in one symbol name (cfql/options.h says why), e.g.
- * cfql_options_size0_fixed0_qbits16_qshift10_spin1 in the default build:
+ * cfql_options_size0_fixed0_qbits16_qshift10_spin1_sched1 in the default build:
  * core/src/options.c defines it with the options the core was compiled
  * with, and every file that includes this header refers to it with the
  * options it sees, so files that disagree do not link and the error names
@@ -50,12 +50,18 @@ extern "C" {
 #else
 #define CFQL_OPTIONS_SPIN_ "0"
 #endif
+#if CFQL_CFQL_SCHEDULE
+#define CFQL_OPTIONS_SCHED_ "1"
+#else
+#define CFQL_OPTIONS_SCHED_ "0"
+#endif
 #define CFQL_OPTIONS_STR_(x) #x
 #define CFQL_OPTIONS_STR(x) CFQL_OPTIONS_STR_(x)
 #define CFQL_OPTIONS_SIGNATURE                                                \
     "cfql_options_size" CFQL_OPTIONS_SIZE_ "_fixed" CFQL_OPTIONS_FIXED_       \
     "_qbits" CFQL_OPTIONS_STR(CFQL_CFQL_Q_BITS)                               \
-    "_qshift" CFQL_OPTIONS_STR(CFQL_Q_SHIFT) "_spin" CFQL_OPTIONS_SPIN_
+    "_qshift" CFQL_OPTIONS_STR(CFQL_Q_SHIFT) "_spin" CFQL_OPTIONS_SPIN_       \
+    "_sched" CFQL_OPTIONS_SCHED_
 #if defined(__GNUC__) && defined(__ELF__) && !defined(CFQL_OPTIONS_NO_CHECK)
 #define CFQL_OPTIONS_CHECK 1
 __asm__(".pushsection .debug_cfql_options,\"\"\n\t.long " CFQL_OPTIONS_SIGNATURE

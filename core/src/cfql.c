@@ -49,6 +49,9 @@ cfql_cfql_params_t cfql_cfql_default_params(void)
      * the shifted reward 1, i.e. FQL's q = 0 after the +1 shift. With the
      * default gamma_shift 3 this is 2^(CFQL_Q_SHIFT + 3) <= 2^15. */
     p.q_init = (uint16_t)(1u << (CFQL_Q_SHIFT + 3));
+    p.decay_period = 0u;
+    p.epsilon_min = 0u;
+    p.alpha_shift_max = 0u;
     return p;
 }
 
@@ -60,9 +63,15 @@ int cfql_cfql_init(cfql_cfql_t *s, const cfql_cfql_params_t *p)
         return CFQL_ERR_NULL;
     }
     if ((p->alpha_shift > 15u) || (p->gamma_shift > 15u) || (p->speed == 0u) ||
-        (p->speed > CFQL_CFQL_SPEED_MAX) || (p->spin > (uint8_t)CFQL_CFQL_SPIN)) {
+        (p->speed > CFQL_CFQL_SPEED_MAX) || (p->spin > (uint8_t)CFQL_CFQL_SPIN) ||
+        ((uint8_t)(p->epsilon_min | p->alpha_shift_max) > 15u)) {
         return CFQL_ERR_PARAM;
     }
+#if !CFQL_CFQL_SCHEDULE
+    if (p->decay_period != 0u) {
+        return CFQL_ERR_PARAM;
+    }
+#endif
 #if CFQL_CFQL_Q_BITS < 16
     if (p->q_init > CFQL_CFQL_Q_MAX) {
         return CFQL_ERR_PARAM;
@@ -81,6 +90,11 @@ int cfql_cfql_init(cfql_cfql_t *s, const cfql_cfql_params_t *p)
     s->last_pos[0] = 0;
     s->last_pos[1] = 0;
     s->has_last = 0;
+#if CFQL_CFQL_SCHEDULE
+    s->decay_left = p->decay_period;
+    s->decay_period = p->decay_period;
+    s->decay_limits = (uint8_t)(p->epsilon_min | (uint8_t)(p->alpha_shift_max << 4));
+#endif
     return CFQL_OK;
 }
 
@@ -494,7 +508,8 @@ CFQL_INLINE uint16_t cfql_reward_fixed(uint8_t reward)
 /* learn() at the positions of x', in four steps:
  * 1. has_last is taken and cleared; every 2-bit slot of a remembered act()
  *    is 1..3, anything else (e.g. a caller wrote has_last = 1) is treated
- *    as nothing remembered;
+ *    as nothing remembered; a remembered act() counts as an update of the
+ *    decay schedule (cfql_decay());
  * 2. the target r + gamma V(x'), gamma V with gamma = 1 - 2^-gamma_shift as
  *    V - (V >> g), r in fixed point; the target saturates at
  *    CFQL_CFQL_Q_MAX like every q-value, so all of the update is 16-bit
@@ -508,6 +523,25 @@ CFQL_INLINE uint16_t cfql_reward_fixed(uint8_t reward)
  * One function, not four force-inlined steps: with the update as a step of
  * its own, the LTO image of the fixed profile's controller grows by an
  * instruction. */
+/* One decay step of the schedule (cfql_cfql_params_t): epsilon halves down
+ * to its floor, alpha_shift grows up to its ceiling, the countdown restarts.
+ * Only every decay_period-th update comes here; the others pay one 16-bit
+ * decrement and test. */
+#if CFQL_CFQL_SCHEDULE
+static void cfql_decay(cfql_cfql_t *s)
+{
+    uint8_t lowest = (uint8_t)(s->decay_limits & 15u);
+    uint8_t half = (uint8_t)(s->epsilon >> 1);
+    s->decay_left = s->decay_period;
+    if (s->epsilon > lowest) {
+        s->epsilon = (half < lowest) ? lowest : half;
+    }
+    if ((uint8_t)(s->shifts & 15u) < (uint8_t)(s->decay_limits >> 4)) {
+        s->shifts = (uint8_t)(s->shifts + 1u);
+    }
+}
+#endif
+
 static void cfql_learn_at(cfql_cfql_t *s, uint8_t reward, uint8_t pos0, uint8_t pos1)
 {
     cfql_cfql_q_t *row;
@@ -523,6 +557,11 @@ static void cfql_learn_at(cfql_cfql_t *s, uint8_t reward, uint8_t pos0, uint8_t 
     if ((uint8_t)((packed | (packed >> 1)) & 0x55u) != 0x55u) {
         return;
     }
+#if CFQL_CFQL_SCHEDULE
+    if ((s->decay_left != 0u) && (--s->decay_left == 0u)) {
+        cfql_decay(s);
+    }
+#endif
     target = cfql_value_at(s, pos0, pos1); /* 2. */
     target = (uint16_t)(target - cfql_shr_u16(target, (uint8_t)(s->shifts >> 4)));
 #if (65535 >> CFQL_Q_SHIFT) < 255

@@ -5,6 +5,7 @@
  */
 #include "cfql/fql.h"
 #include "cfql/cfql.h" /* CFQL_CFQL_MF_MEDIUM / _NEAR: the shared breakpoints. */
+#include "float_ops.h"
 
 cfql_fql_params_t cfql_fql_default_params(void)
 {
@@ -22,6 +23,9 @@ cfql_fql_params_t cfql_fql_default_params(void)
     p.actions[CFQL_ACTION_RIGHT][0] = CFQL_FQL_SPEED_DEFAULT;
     p.actions[CFQL_ACTION_RIGHT][1] = -CFQL_FQL_SPEED_DEFAULT;
     p.seed = 1u;
+    p.decay_period = 0u;
+    p.epsilon_min = 0.0f;
+    p.beta_min = 0.0f;
     return p;
 }
 
@@ -35,7 +39,8 @@ int cfql_fql_init(cfql_fql_t *s, const cfql_fql_params_t *p)
     /* The negated comparisons also reject NaN. */
     if (!(p->beta > 0.0f && p->beta <= 1.0f) || !(p->gamma >= 0.0f && p->gamma < 1.0f) ||
         !(p->epsilon >= 0.0f && p->epsilon <= 1.0f) || (p->mf_medium == 0u) ||
-        (p->mf_near <= p->mf_medium)) {
+        (p->mf_near <= p->mf_medium) || !(p->epsilon_min >= 0.0f && p->epsilon_min <= 1.0f) ||
+        !(p->beta_min >= 0.0f && p->beta_min <= 1.0f)) {
         return CFQL_ERR_PARAM;
     }
     for (k = 0; k < CFQL_ACTIONS; ++k) {
@@ -53,10 +58,11 @@ int cfql_fql_init(cfql_fql_t *s, const cfql_fql_params_t *p)
         s->last_choice[i] = 0;
     }
     s->p = *p;
-    s->epsilon_u32 = (p->epsilon >= 1.0f) ? UINT32_MAX : (uint32_t)(p->epsilon * 4294967296.0f);
+    s->epsilon_u32 = cfql_probability_u32(p->epsilon);
     cfql_rng_seed(&s->rng, p->seed);
     s->last_q = 0.0f;
     s->has_last = 0;
+    s->decay_left = p->decay_period;
     return CFQL_OK;
 }
 
@@ -244,12 +250,24 @@ float cfql_fql_value(const cfql_fql_t *s, uint16_t ir0, uint16_t ir1)
     return v;
 }
 
+/* One decay step of the schedule (cfql_fql_params_t). */
+static void cfql_fql_decay(cfql_fql_t *s)
+{
+    s->decay_left = s->p.decay_period;
+    s->p.beta = cfql_halve_floor(s->p.beta, s->p.beta_min);
+    s->p.epsilon = cfql_halve_floor(s->p.epsilon, s->p.epsilon_min);
+    s->epsilon_u32 = cfql_probability_u32(s->p.epsilon);
+}
+
 void cfql_fql_learn(cfql_fql_t *s, float reward, uint16_t ir0, uint16_t ir1)
 {
     float td_error;
     uint8_t i;
     if (!s->has_last) {
         return;
+    }
+    if ((s->decay_left != 0u) && (--s->decay_left == 0u)) {
+        cfql_fql_decay(s);
     }
     /* e = r + gamma V(x') - Q(x, A); q[i][k_i] += beta e phi_i(x). */
     td_error = reward + (s->p.gamma * cfql_fql_value(s, ir0, ir1)) - s->last_q;

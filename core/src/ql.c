@@ -2,16 +2,7 @@
  * ql.c - tabular Q-learning, paper eq. (1), float, epsilon-greedy.
  */
 #include "cfql/ql.h"
-
-/* Scales a probability 0..1 to the PRNG's range: a draw below the result has
- * that probability (1 maps to UINT32_MAX, i.e. 1 - 2^-32). */
-static uint32_t cfql_probability_u32(float p)
-{
-    if (p >= 1.0f) {
-        return UINT32_MAX;
-    }
-    return (uint32_t)(p * 4294967296.0f);
-}
+#include "float_ops.h"
 
 cfql_ql_params_t cfql_ql_default_params(uint16_t low, uint16_t high)
 {
@@ -22,6 +13,9 @@ cfql_ql_params_t cfql_ql_default_params(uint16_t low, uint16_t high)
     p.low = low;
     p.high = high;
     p.seed = 1u;
+    p.decay_period = 0u;
+    p.epsilon_min = 0.0f;
+    p.alpha_min = 0.0f;
     return p;
 }
 
@@ -34,7 +28,9 @@ int cfql_ql_init(cfql_ql_t *s, const cfql_ql_params_t *p)
     }
     /* The negated comparisons also reject NaN. */
     if (!(p->alpha > 0.0f && p->alpha <= 1.0f) || !(p->gamma >= 0.0f && p->gamma < 1.0f) ||
-        !(p->epsilon >= 0.0f && p->epsilon <= 1.0f) || (p->low > p->high)) {
+        !(p->epsilon >= 0.0f && p->epsilon <= 1.0f) || (p->low > p->high) ||
+        !(p->epsilon_min >= 0.0f && p->epsilon_min <= 1.0f) ||
+        !(p->alpha_min >= 0.0f && p->alpha_min <= 1.0f)) {
         return CFQL_ERR_PARAM;
     }
     for (i = 0; i < CFQL_STATES; ++i) {
@@ -48,6 +44,7 @@ int cfql_ql_init(cfql_ql_t *s, const cfql_ql_params_t *p)
     s->last_state = 0;
     s->last_action = 0;
     s->has_last = 0;
+    s->decay_left = p->decay_period;
     return CFQL_OK;
 }
 
@@ -144,6 +141,12 @@ void cfql_ql_learn(cfql_ql_t *s, float reward, uint16_t in0, uint16_t in1)
 {
     if (!s->has_last) {
         return;
+    }
+    if ((s->decay_left != 0u) && (--s->decay_left == 0u)) {
+        s->decay_left = s->p.decay_period;
+        s->p.alpha = cfql_halve_floor(s->p.alpha, s->p.alpha_min);
+        s->p.epsilon = cfql_halve_floor(s->p.epsilon, s->p.epsilon_min);
+        s->epsilon_u32 = cfql_probability_u32(s->p.epsilon);
     }
     cfql_ql_update(s, s->last_state, s->last_action, reward, cfql_ql_state(s, in0, in1));
     s->has_last = 0;

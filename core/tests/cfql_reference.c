@@ -30,7 +30,9 @@ int cfql_ref_init(cfql_cfql_t *s, const cfql_cfql_params_t *p)
         return CFQL_ERR_NULL;
     }
     if (p->alpha_shift > 15 || p->gamma_shift > 15 || p->speed < 1 || p->speed > 127 ||
-        p->speed > CFQL_SPEED_LIMIT || p->spin > CFQL_CFQL_SPIN || q_init > CFQL_CFQL_Q_MAX) {
+        p->speed > CFQL_SPEED_LIMIT || p->spin > CFQL_CFQL_SPIN || q_init > CFQL_CFQL_Q_MAX ||
+        p->epsilon_min > 15 || p->alpha_shift_max > 15 ||
+        (!CFQL_CFQL_SCHEDULE && p->decay_period != 0)) {
         return CFQL_ERR_PARAM;
     }
     for (i = 0; i < (int)(CFQL_RULES * CFQL_ACTIONS); ++i) {
@@ -45,6 +47,11 @@ int cfql_ref_init(cfql_cfql_t *s, const cfql_cfql_params_t *p)
     s->last_pos[0] = 0;
     s->last_pos[1] = 0;
     s->has_last = 0;
+#if CFQL_CFQL_SCHEDULE
+    s->decay_period = p->decay_period;
+    s->decay_left = p->decay_period;
+    s->decay_limits = (uint8_t)(p->epsilon_min + 16 * p->alpha_shift_max);
+#endif
     return CFQL_OK;
 }
 
@@ -254,6 +261,32 @@ static int32_t ref_clamp(int32_t x)
  * gamma V(x') - Q(x, A) in fixed point with the target clamped to the
  * q range, beta = 2^-alpha and gamma = 1 - 2^-gamma_shift as shifts. beta
  * |e| is split like the wheels' v; every q-value clamps. */
+/* The schedule: every decay_period-th update, before it, epsilon halves
+ * (floor epsilon_min) and alpha_shift grows by 1 (ceiling alpha_shift_max). */
+static void ref_decay(cfql_cfql_t *s)
+{
+#if CFQL_CFQL_SCHEDULE
+    int lowest = s->decay_limits % 16;
+    int highest = s->decay_limits / 16;
+    if (s->decay_period == 0) {
+        return;
+    }
+    s->decay_left = (uint16_t)(s->decay_left - 1);
+    if (s->decay_left != 0) {
+        return;
+    }
+    s->decay_left = s->decay_period;
+    if (s->epsilon > lowest) {
+        s->epsilon = (uint8_t)(s->epsilon / 2 < lowest ? lowest : s->epsilon / 2);
+    }
+    if (s->shifts % 16 < highest) {
+        s->shifts = (uint8_t)(s->shifts + 1);
+    }
+#else
+    (void)s;
+#endif
+}
+
 void cfql_ref_learn(cfql_cfql_t *s, uint8_t reward, uint16_t ir0, uint16_t ir1)
 {
     ref_input_t in0 = ref_input(s->last_pos[0]);
@@ -270,6 +303,7 @@ void cfql_ref_learn(cfql_cfql_t *s, uint8_t reward, uint16_t ir0, uint16_t ir1)
             return; /* nothing remembered (a code is k + 1, never 0) */
         }
     }
+    ref_decay(s);
     target -= target >> (s->shifts >> 4);
     target = ref_clamp(target + ((int32_t)reward << CFQL_Q_SHIFT));
     error = target - s->last_q;
@@ -303,5 +337,10 @@ int cfql_ref_same_state(const cfql_cfql_t *a, const cfql_cfql_t *b)
     }
     return a->rng == b->rng && a->last_q == b->last_q && a->epsilon == b->epsilon &&
            a->speed == b->speed && a->shifts == b->shifts && a->last_pos[0] == b->last_pos[0] &&
-           a->last_pos[1] == b->last_pos[1] && a->has_last == b->has_last;
+           a->last_pos[1] == b->last_pos[1] && a->has_last == b->has_last
+#if CFQL_CFQL_SCHEDULE
+           && a->decay_left == b->decay_left && a->decay_period == b->decay_period &&
+           a->decay_limits == b->decay_limits
+#endif
+        ;
 }

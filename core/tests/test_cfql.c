@@ -536,8 +536,61 @@ static void test_rng16(void)
     CHECK_EQ_INT(cfql_xorshift16_seed(0x12345678u), 0x1234u ^ 0x5678u);
 }
 
+/* The decay schedule: every decay_period-th update (that update itself
+ * included) epsilon halves down to epsilon_min and alpha_shift grows up to
+ * alpha_shift_max; an update with nothing remembered does not count. */
+static void test_schedule(void)
+{
+    cfql_cfql_t s;
+    cfql_cfql_params_t p = cfql_cfql_default_params();
+    uint8_t eps[8] = {100u, 50u, 25u, 12u, 7u, 7u, 7u, 7u};
+    uint8_t alpha[8] = {3u, 4u, 5u, 5u, 5u, 5u, 5u, 5u};
+    int i;
+    p.epsilon = 200u;
+    p.alpha_shift = 2u;
+    p.decay_period = 4u;
+    p.epsilon_min = 7u;
+    p.alpha_shift_max = 5u;
+#if CFQL_CFQL_SCHEDULE
+    CHECK_EQ_INT(cfql_cfql_init(&s, &p), CFQL_OK);
+    for (i = 0; i < 32; ++i) {
+        (void)cfql_cfql_act(&s, 200u, 300u);
+        cfql_cfql_learn(&s, 1u, 200u, 300u);
+        if ((i & 3) == 3) {
+            CHECK_EQ_INT(s.epsilon, eps[i >> 2]);
+            CHECK_EQ_INT(s.shifts & 15u, alpha[i >> 2]);
+        } else if (i < 3) {
+            CHECK_EQ_INT(s.epsilon, 200);
+            CHECK_EQ_INT(s.shifts & 15u, 2);
+        }
+    }
+    cfql_cfql_learn(&s, 1u, 200u, 300u); /* Nothing remembered: no count. */
+    CHECK_EQ_INT(s.decay_left, 4);
+    p.decay_period = 0u; /* No schedule: constant for ever. */
+    CHECK_EQ_INT(cfql_cfql_init(&s, &p), CFQL_OK);
+    for (i = 0; i < 300; ++i) {
+        (void)cfql_cfql_step(&s, 1u, 200u, 300u);
+    }
+    CHECK_EQ_INT(s.epsilon, 200);
+    CHECK_EQ_INT(s.shifts & 15u, 2);
+    p.epsilon_min = 16u;
+    CHECK_EQ_INT(cfql_cfql_init(&s, &p), CFQL_ERR_PARAM);
+    p.epsilon_min = 0u;
+    p.alpha_shift_max = 16u;
+    CHECK_EQ_INT(cfql_cfql_init(&s, &p), CFQL_ERR_PARAM);
+#else
+    (void)eps;
+    (void)alpha;
+    (void)i;
+    CHECK_EQ_INT(cfql_cfql_init(&s, &p), CFQL_ERR_PARAM);
+    p.decay_period = 0u;
+    CHECK_EQ_INT(cfql_cfql_init(&s, &p), CFQL_OK);
+#endif
+}
+
 int main(void)
 {
+    test_schedule();
     test_rng16();
     test_random_ties();
     test_step();

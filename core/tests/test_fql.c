@@ -214,8 +214,38 @@ static void test_random_ties(void)
     }
 }
 
+/* The decay schedule, as QL's: every decay_period-th update halves beta
+ * and epsilon, not below their floors. */
+static void test_schedule(void)
+{
+    cfql_fql_t s;
+    cfql_fql_params_t p = cfql_fql_default_params();
+    int i;
+    p.beta = 0.5f;
+    p.epsilon = 1.0f;
+    p.decay_period = 2u;
+    p.beta_min = 0.2f;
+    p.epsilon_min = 0.0f;
+    CHECK_EQ_INT(cfql_fql_init(&s, &p), CFQL_OK);
+    CHECK(s.epsilon_u32 == UINT32_MAX);
+    for (i = 1; i <= 6; ++i) {
+        (void)cfql_fql_act(&s, 200, 300);
+        cfql_fql_learn(&s, 1.0f, 200, 300);
+        if (i == 2) {
+            CHECK(s.p.beta == 0.25f && s.p.epsilon == 0.5f);
+            CHECK(s.epsilon_u32 == 2147483648u);
+        } else if (i == 4) {
+            CHECK(s.p.beta == 0.2f && s.p.epsilon == 0.25f);
+        }
+    }
+    CHECK(s.p.beta == 0.2f && s.p.epsilon == 0.125f);
+    p.beta_min = 1.5f;
+    CHECK_EQ_INT(cfql_fql_init(&s, &p), CFQL_ERR_PARAM);
+}
+
 int main(void)
 {
+    test_schedule();
     test_random_ties();
     test_act_choice();
     test_init_rejects();

@@ -132,8 +132,47 @@ static void test_random_ties(void)
     }
 }
 
+/* The decay schedule: every decay_period-th update halves alpha and
+ * epsilon, not below their floors; act() and update() do not count. */
+static void test_schedule(void)
+{
+    cfql_ql_t s;
+    cfql_ql_params_t p = cfql_ql_default_params(100, 500);
+    int i;
+    p.alpha = 0.5f;
+    p.epsilon = 0.4f;
+    p.decay_period = 3u;
+    p.alpha_min = 0.1f;
+    p.epsilon_min = 0.06f;
+    CHECK_EQ_INT(cfql_ql_init(&s, &p), CFQL_OK);
+    for (i = 1; i <= 12; ++i) {
+        cfql_ql_update(&s, 0, 0, 1.0f, 0); /* Not a schedule update. */
+        (void)cfql_ql_act(&s, 0, 0);
+        cfql_ql_learn(&s, 1.0f, 0, 0);
+        if (i == 2) {
+            CHECK(s.p.alpha == 0.5f && s.p.epsilon == 0.4f);
+        } else if (i == 3) {
+            CHECK(s.p.alpha == 0.25f && s.p.epsilon == 0.2f);
+            CHECK(s.epsilon_u32 == (uint32_t)(0.2f * 4294967296.0f));
+        } else if (i == 6) {
+            CHECK(s.p.alpha == 0.125f && s.p.epsilon == 0.1f);
+        } else if (i == 9) {
+            CHECK(s.p.alpha == 0.1f && s.p.epsilon == 0.06f); /* The floors. */
+        }
+    }
+    CHECK(s.p.alpha == 0.1f && s.p.epsilon == 0.06f);
+    cfql_ql_learn(&s, 1.0f, 0, 0); /* Nothing remembered: no update, no count. */
+    CHECK_EQ_INT((int)s.decay_left, 3);
+    p.alpha_min = -0.1f;
+    CHECK_EQ_INT(cfql_ql_init(&s, &p), CFQL_ERR_PARAM);
+    p.alpha_min = 0.0f;
+    p.epsilon_min = NAN;
+    CHECK_EQ_INT(cfql_ql_init(&s, &p), CFQL_ERR_PARAM);
+}
+
 int main(void)
 {
+    test_schedule();
     test_random_ties();
     test_init_rejects();
     test_state();

@@ -9,6 +9,7 @@ import numpy as np
 
 from cfql.benchmark import TRAIN_STEPS
 from cfql.benchmark.evaluate import _streams, random_poses
+from cfql.benchmark.schedules import learner_params
 from cfql.benchmark.study import BenchConfig
 from cfql.cli import main
 from cfql.runs import EVAL_SPAWN_KEY, TRAIN_SPAWN_KEY
@@ -22,8 +23,13 @@ def test_learn_defaults_are_the_benchmarks(tmp_path: Path, capsys) -> None:
     doc = json.loads((out / "learn.json").read_text())
     assert (doc["reward"], doc["steps"], doc["agent"], doc["behaviour"]) == (
         "progress", TRAIN_STEPS, "cfql", "avoid")
+    # The benchmark's schedule too, with the very parameters the study trains with.
+    assert doc["schedule"] == BenchConfig().schedule == "decay"
+    assert doc["learner_params"] == learner_params("cfql", BenchConfig().schedule)
+    assert doc["learner_params"]["decay_period"] > 0
     printed = capsys.readouterr().out
     assert "progress reward" in printed and f"{TRAIN_STEPS} steps" in printed
+    assert "decay schedule" in printed
 
 
 def test_paper_reward_keeps_the_papers_iterations(tmp_path: Path, capsys) -> None:

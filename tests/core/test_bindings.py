@@ -12,7 +12,7 @@ from cfql.learners import CFQL, DEGREE_ONE, FQL, Q_SHIFT, QL, CompactQL
 def test_defaults_are_the_documented_ones() -> None:
     assert QL().params | {"seed": 0} == {
         "alpha": 0.25, "gamma": 0.875, "epsilon": pytest.approx(0.05), "low": 100, "high": 500,
-        "seed": 0,
+        "seed": 0, "decay_period": 0, "epsilon_min": 0.0, "alpha_min": 0.0,
     }
     f = FQL().params
     assert (f["beta"], f["gamma"], f["mf_medium"], f["mf_near"]) == (0.125, 0.875, 128, 384)
@@ -21,12 +21,15 @@ def test_defaults_are_the_documented_ones() -> None:
     assert (c["alpha_shift"], c["gamma_shift"], c["epsilon"], c["speed"]) == (3, 3, 13, 50)
     assert c["spin"] == 0
     assert c["q_init"] == (1 << Q_SHIFT) << 3
+    # No decay schedule by default: the paper's constant rates.
+    assert (c["decay_period"], f["decay_period"]) == (0, 0)
     assert CompactQL().params["q_init"] == (2 << Q_SHIFT) << 3
 
 
 def test_state_sizes() -> None:
-    # 64 bytes on AVR; on the host the layout has no padding either (PRNG is 16-bit).
-    assert CFQL().state_size == 64
+    # 69 bytes on AVR (64 of the learner, 5 of its decay schedule); the host pads the odd size
+    # to the 16-bit alignment of the struct.
+    assert CFQL().state_size == 70
     assert CFQL().q.dtype == np.uint16 and FQL().q.dtype == np.float32
 
 

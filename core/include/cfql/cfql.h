@@ -70,6 +70,15 @@ extern "C" {
 #define CFQL_CFQL_SPIN 1
 #endif
 
+#ifndef CFQL_CFQL_SCHEDULE
+/* 1: the decay schedule of epsilon and alpha (decay_period in
+ * cfql_cfql_params_t) is compiled in: 5 bytes of state, about 150 B of
+ * flash on the AVR and one 16-bit countdown per update. 0: compiled out,
+ * the paper's constant rates and the 64-byte state; init() then rejects a
+ * decay_period other than 0. */
+#define CFQL_CFQL_SCHEDULE 1
+#endif
+
 #ifndef CFQL_CFQL_RANDOM_TIES
 /* 1: with epsilon > 0, act() draws a greedy choice uniformly among tied
  * maximal q-values (cfql_xorshift16_pick()); 0: the lowest index wins ties,
@@ -135,10 +144,22 @@ typedef struct {
                              of those actions; only this last step is signed,
                              the learning stays unsigned. An extension, not in
                              the paper: it lets CFQL turn on the spot. */
+    /* The decay schedule (an extension: the paper keeps epsilon and alpha
+     * constant). Every decay_period-th update (the update itself and all
+     * after it), epsilon halves, never below epsilon_min, and alpha_shift
+     * grows by 1, never above alpha_shift_max: exploration fades towards
+     * greedy and the learning rate halves. One countdown, a shift and two
+     * compares; no multiplication or division. */
+    uint16_t decay_period;   /* Updates between two decay steps; 0 (default):
+                                no decay, epsilon and alpha stay constant. */
+    uint8_t epsilon_min;     /* Floor of the decaying epsilon, 0..15 (/256). */
+    uint8_t alpha_shift_max; /* Ceiling of the growing alpha_shift, 0..15; at
+                                or below alpha_shift the rate stays constant. */
 } cfql_cfql_params_t;
 
-/* 64 bytes on AVR (no padding there): 54 of q-values, 2 of PRNG, 3 of
- * parameters, 5 of memory; 37 with CFQL_CFQL_Q_BITS 8 (27 of q-values). */
+/* 69 bytes on AVR (no padding there): 54 of q-values, 2 of PRNG, 3 of
+ * parameters, 5 of memory, 5 of the schedule; 42 with CFQL_CFQL_Q_BITS 8
+ * (27 of q-values); 5 bytes less with CFQL_CFQL_SCHEDULE 0. */
 typedef struct {
     cfql_cfql_q_t q[CFQL_RULES][CFQL_ACTIONS]; /* Fixed-point q-values. */
     uint16_t rng;         /* xorshift16 state (7, 9, 8), never 0: exploration. */
@@ -153,6 +174,11 @@ typedef struct {
      * bits 2j..2j+1), stored as k + 1 so the byte is never 0. Setting it to
      * 0 forgets the last act(). */
     uint8_t has_last;
+#if CFQL_CFQL_SCHEDULE
+    uint16_t decay_left;   /* Updates until the next decay step; 0: no decay. */
+    uint16_t decay_period; /* From the parameters. */
+    uint8_t decay_limits;  /* epsilon_min | alpha_shift_max << 4. */
+#endif
 } cfql_cfql_t;
 
 cfql_cfql_params_t cfql_cfql_default_params(void);

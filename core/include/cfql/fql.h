@@ -67,17 +67,25 @@ typedef struct {
                                          3 candidate actions, speed units,
                                          |value| <= CFQL_SPEED_LIMIT. */
     uint32_t seed;           /* PRNG seed for exploration. */
+    /* The decay schedule (an extension; CFQL's, cfql/cfql.h, in floats):
+     * every decay_period-th update (the update itself and all after it),
+     * epsilon halves, never below epsilon_min, and beta halves, never below
+     * beta_min. */
+    uint32_t decay_period;   /* Updates between two decay steps; 0 (default): none. */
+    float epsilon_min;       /* Floor of the decaying epsilon, 0..1 (default 0). */
+    float beta_min;          /* Floor of the decaying beta, 0..1 (default 0). */
 } cfql_fql_params_t;
 
 typedef struct {
     float q[CFQL_RULES][CFQL_ACTIONS];
-    cfql_fql_params_t p;
+    cfql_fql_params_t p;          /* With the current (decayed) beta and epsilon. */
     uint32_t epsilon_u32;
     cfql_rng_t rng;
     float last_phi[CFQL_RULES];   /* phi_i(x) of the last act(). */
     uint8_t last_choice[CFQL_RULES]; /* k_i of the last act(). */
     float last_q;                 /* Q(x, A) of the last act(). */
     uint8_t has_last;
+    uint32_t decay_left;          /* Updates until the next decay step; 0: no decay. */
 } cfql_fql_t;
 
 cfql_fql_params_t cfql_fql_default_params(void);
@@ -98,7 +106,8 @@ cfql_wheels_t cfql_fql_act_choice(cfql_fql_t *s, uint16_t ir0, uint16_t ir1,
 cfql_wheels_t cfql_fql_greedy(const cfql_fql_t *s, uint16_t ir0, uint16_t ir1);
 /* V(x) = sum_i phi_i(x) max_k q[i][k]. */
 float cfql_fql_value(const cfql_fql_t *s, uint16_t ir0, uint16_t ir1);
-/* The update on the remembered act(), with reward r observed in x'. */
+/* The update on the remembered act(), with reward r observed in x', and one
+ * update of the decay schedule. */
 void cfql_fql_learn(cfql_fql_t *s, float reward, uint16_t ir0, uint16_t ir1);
 
 #ifdef __cplusplus

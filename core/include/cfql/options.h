@@ -14,10 +14,10 @@
  *
  * A build whose C and C++ files disagree on the options that change the
  * layout or the meaning of the core's data (CFQL_PROFILE_SIZE,
- * CFQL_FIXED_BEHAVIOURS, CFQL_CFQL_Q_BITS, CFQL_Q_SHIFT, CFQL_CFQL_SPIN)
- * does not link: the error names the options the file including cfql.h
- * saw, e.g. "undefined reference to
- * `cfql_options_size1_fixed1_qbits16_qshift10_spin1'"
+ * CFQL_FIXED_BEHAVIOURS, CFQL_CFQL_Q_BITS, CFQL_Q_SHIFT, CFQL_CFQL_SPIN,
+ * CFQL_CFQL_SCHEDULE) does not link: the error names the options the file
+ * including cfql.h saw, e.g. "undefined reference to
+ * `cfql_options_size1_fixed1_qbits16_qshift10_spin1_sched1'"
  * (cfql.h explains the name). It costs no flash and no RAM; define
  * CFQL_OPTIONS_NO_CHECK (for every file) to leave it out.
  *
@@ -34,9 +34,13 @@
 /* The behaviours' parameters as compile-time constants (cfql/behaviours.h). */
 /* #define CFQL_FIXED_BEHAVIOURS 1 */
 
-/* 8-bit q-values (a 37-byte CFQL learner) need CFQL_Q_SHIFT <= 4
+/* 8-bit q-values (a 42-byte CFQL learner) need CFQL_Q_SHIFT <= 4
  * (cfql/cfql.h, cfql/fixed.h). */
 /* #define CFQL_CFQL_Q_BITS 8 */
 /* #define CFQL_Q_SHIFT 4 */
+
+/* No decay schedule: the paper's constant rates, 5 bytes of state and about
+ * 150 B of flash less (cfql/cfql.h). */
+/* #define CFQL_CFQL_SCHEDULE 0 */
 
 #endif /* CFQL_OPTIONS_H */

@@ -25,16 +25,24 @@ typedef struct {
     uint16_t low;   /* Inputs <= low are level 0. */
     uint16_t high;  /* Inputs > high are level 2; low <= high. */
     uint32_t seed;  /* PRNG seed for exploration. */
+    /* The decay schedule (an extension; CFQL's, cfql/cfql.h, in floats):
+     * every decay_period-th update (the update itself and all after it),
+     * epsilon halves, never below epsilon_min, and alpha halves, never below
+     * alpha_min. */
+    uint32_t decay_period; /* Updates between two decay steps; 0 (default): none. */
+    float epsilon_min;     /* Floor of the decaying epsilon, 0..1 (default 0). */
+    float alpha_min;       /* Floor of the decaying alpha, 0..1 (default 0). */
 } cfql_ql_params_t;
 
 typedef struct {
     float q[CFQL_STATES][CFQL_ACTIONS];
-    cfql_ql_params_t p;
+    cfql_ql_params_t p;   /* With the current (decayed) alpha and epsilon. */
     uint32_t epsilon_u32; /* epsilon scaled to the PRNG's 32-bit range. */
     cfql_rng_t rng;
     uint8_t last_state;
     uint8_t last_action;
     uint8_t has_last; /* 1 after act(), 0 after init()/learn(). */
+    uint32_t decay_left; /* Updates until the next decay step; 0: no decay. */
 } cfql_ql_t;
 
 /* Defaults for the given discretisation thresholds (the paper gives no
@@ -55,10 +63,10 @@ uint8_t cfql_ql_greedy(const cfql_ql_t *s, uint8_t state);
 /* Epsilon-greedy action of the state of (in0, in1), greedy ties broken at
  * random; remembers (s, a). */
 uint8_t cfql_ql_act(cfql_ql_t *s, uint16_t in0, uint16_t in1);
-/* Eq. (1) on the remembered (s, a), next state from (in0, in1). No-op when
- * nothing is remembered. */
+/* Eq. (1) on the remembered (s, a), next state from (in0, in1), and one
+ * update of the decay schedule. No-op when nothing is remembered. */
 void cfql_ql_learn(cfql_ql_t *s, float reward, uint16_t in0, uint16_t in1);
-/* Eq. (1) on an explicit transition. */
+/* Eq. (1) on an explicit transition (no schedule update). */
 void cfql_ql_update(cfql_ql_t *s, uint8_t state, uint8_t action, float reward,
                     uint8_t next_state);
 

@@ -40,6 +40,7 @@ import numpy as np
 from cfql.benchmark import TRAIN_STEPS, best_table, suite
 from cfql.benchmark.best_table import Round
 from cfql.benchmark.policies import BASELINES, COMPARATORS, LEARNERS, GreedyPolicy, baseline
+from cfql.benchmark.schedules import DEFAULT_SCHEDULE, learner_params
 from cfql.stats import (
     BOOTSTRAP_RESAMPLES,
     BOOTSTRAP_SEED,
@@ -95,6 +96,9 @@ class BenchConfig:
         comparators: The competent comparators run beside the baselines
             (:data:`cfql.benchmark.policies.COMPARATORS`); the learners are judged against the
             strongest of them (:func:`strongest`).
+        schedule: The learners' exploration and learning-rate schedule, a key of
+            :data:`cfql.benchmark.schedules.SCHEDULES` (``decay``, or ``constant``: the
+            paper's fixed rates).
     """
 
     seeds: int = SEEDS
@@ -108,6 +112,7 @@ class BenchConfig:
     comparators: tuple[str, ...] = STUDY_COMPARATORS
     transfer_poses: int = 8
     search: str = "full"
+    schedule: str = DEFAULT_SCHEDULE
 
     @classmethod
     def quick_config(cls, seeds: int = QUICK_SEEDS) -> BenchConfig:
@@ -297,7 +302,8 @@ def run_bench_task(task: BenchTask) -> dict[str, Any]:
             else ()
         run = train(task.policy, suite.arena(suite.train_name(task.seed_index)),
                     cfg.train_steps, train_seed(task.policy, task.actions, task.seed_index),
-                    checkpoints=marks, on_checkpoint=point, actions=task.actions)
+                    checkpoints=marks, on_checkpoint=point, actions=task.actions,
+                    learner_params=learner_params(task.policy, cfg.schedule))
         policy: Any = GreedyPolicy(task.policy, run["q"], actions=task.actions)
         rewards = np.asarray(run["rewards_paper_scale"])
         window = max(1, cfg.train_steps // 10)

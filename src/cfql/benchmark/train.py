@@ -27,6 +27,7 @@ import numpy as np
 
 from cfql.benchmark.evaluate import random_poses
 from cfql.benchmark.policies import LEARNERS, make_learner
+from cfql.benchmark.schedules import DEFAULT_SCHEDULE, learner_params
 from cfql.rewards import REWARDS, action_pairs, forward_step_m, progress_level
 from cfql.runs import TRAIN_SPAWN_KEY
 
@@ -43,8 +44,9 @@ def new_learner(agent: str, reward: str, seed: int, actions: str = "fig8", core:
                 **params: Any) -> Any:
     """The learner of ``agent`` for training under ``reward`` over ``actions``.
 
-    ``core`` and ``params`` (learner parameters, e.g. ``alpha_shift``) are CFQL's only: the
-    compiled core to run on and overrides of its defaults; ``q_init`` follows the discount.
+    ``params`` override the learner's defaults (C field names, e.g. ``alpha_shift`` or
+    ``decay_period``); CFQL's ``q_init`` follows its discount. ``core`` (CFQL only) is the
+    compiled core to run on.
     """
     if agent not in LEARNERS:
         raise ValueError(f"agent must be one of {', '.join(LEARNERS)} (got {agent!r})")
@@ -57,9 +59,9 @@ def new_learner(agent: str, reward: str, seed: int, actions: str = "fig8", core:
         gamma = params.get("gamma_shift", core.lib.cfql_cfql_default_params().gamma_shift)
         q_init = _cfql_q_init(zero, int(core.lib.CFQL_Q_SHIFT), int(gamma))
         return make_learner(agent, seed, actions, core=core, **{"q_init": q_init, **params})
-    if core is not None or params:
-        raise ValueError("only the cfql learner takes another core or parameter overrides")
-    return make_learner(agent, seed, actions)
+    if core is not None:
+        raise ValueError("only the cfql learner runs on another core")
+    return make_learner(agent, seed, actions, **params)
 
 
 def _reward(agent: str, reward: str, before: np.ndarray, after: np.ndarray, collided: bool,
@@ -98,8 +100,8 @@ def train(agent: str, arena: Any, steps: int, seed: int, reward: str = "progress
         params: Simulator parameters (default :class:`~cfql.sim.SimParams`).
         actions: Action set, ``"fig8"`` (turns on the spot) or ``"fig9"`` (forward pivots).
         core: CFQL only: the compiled core to run on (default: the package's).
-        learner_params: CFQL only: overrides of the learner's parameters (``alpha_shift``,
-            ``gamma_shift``, ``epsilon``).
+        learner_params: Overrides of the learner's parameters (C field names, e.g.
+            ``epsilon``, ``decay_period``).
         engine: ``"cfql"`` or ``"mujoco"`` (:func:`cfql.sim.engines.make_world`).
         robot: The robot variant (:mod:`cfql.sim.robot`; None: the nominal robot).
 
@@ -150,30 +152,34 @@ def train(agent: str, arena: Any, steps: int, seed: int, reward: str = "progress
 
 def learn_progress_run(arena_path: str, agent: str, steps: int, seed: int,
                        actions: str = "fig8", engine: str = "cfql",
-                       robot: Any = None) -> dict[str, Any]:
+                       robot: Any = None, schedule: str = DEFAULT_SCHEDULE) -> dict[str, Any]:
     """``cfql learn --reward progress``: one training run in one arena, as ``learn.json``.
 
     Returns the ``learn.json`` content (``rewards`` on the learner's own scale, CFQL's levels
     0..4; ``rewards_paper_scale`` on the QL/FQL scale) plus ``"policy"``: the learned
     :class:`~cfql.policy.Policy`, whose ``meta`` records the reward and the action set.
+    ``schedule``: the learner's exploration and learning-rate schedule
+    (:data:`cfql.benchmark.schedules.SCHEDULES`; the benchmark's by default).
     """
     from cfql.policy import Policy
     from cfql.sim import load_arena
     from cfql.sim.robot import recorded_name
 
     arena = load_arena(arena_path)
+    params = learner_params(agent, schedule)
     run = train(agent, arena, steps, seed, reward="progress", actions=actions, engine=engine,
-                robot=robot)
+                robot=robot, learner_params=params)
     paper = run["rewards_paper_scale"]
     own = [int(round(2 * r + 2)) for r in paper] if agent == "cfql" else paper
     meta = {"arena": arena.name, "behaviour": "avoid", "seed": int(seed), "steps": int(steps),
-            "reward": "progress", "actions": actions}
+            "reward": "progress", "actions": actions, "schedule": schedule}
     empty_seek = make_learner(agent).q  # The robot's seek table is not trained here.
     extra = {} if recorded_name(robot) is None else {"robot": recorded_name(robot)}
     return {
         **extra,
         "agent": agent, "behaviour": "avoid", "reward": "progress", "actions": actions,
-        "engine": engine, "arena": arena.name, "arena_file": str(arena_path), "seed": int(seed),
+        "schedule": schedule, "learner_params": params, "engine": engine,
+        "arena": arena.name, "arena_file": str(arena_path), "seed": int(seed),
         "steps": int(steps), "episode_steps": EPISODE_STEPS,
         "rewards": own, "rewards_paper_scale": paper,
         "accumulated": float(sum(own)), "accumulated_paper_scale": float(sum(paper)),

@@ -20,6 +20,7 @@ from __future__ import annotations
 import argparse
 
 from cfql.benchmark import TRAIN_STEPS as BENCH_STEPS
+from cfql.benchmark.schedules import DEFAULT_SCHEDULE, SCHEDULES
 from cfql.commands._common import (
     AGENTS,
     add_engine_option,
@@ -73,6 +74,11 @@ def register(sub: argparse._SubParsersAction) -> None:
     add_robot_option(p)
     p.add_argument("--actions", choices=("fig8", "fig9"), default=None,
                    help="action set of --reward progress (default: fig8)")
+    p.add_argument("--schedule", choices=tuple(SCHEDULES), default=None,
+                   help="exploration and learning-rate schedule of --reward progress "
+                        f"(default: {DEFAULT_SCHEDULE}, the benchmark's: epsilon and the rate "
+                        "halve every 2500 updates down to floors; constant: the paper's "
+                        "fixed rates)")
     p.set_defaults(func=run)
 
 
@@ -97,11 +103,15 @@ def run(args: argparse.Namespace) -> int:
             raise InputError("--reward progress: is an obstacle-avoidance reward (use "
                              "--behaviour avoid)")
         result = learn_progress_run(str(arena_path), args.agent, args.steps, args.seed,
-                                    args.actions or "fig8", engine=args.engine, robot=robot)
+                                    args.actions or "fig8", engine=args.engine, robot=robot,
+                                    schedule=args.schedule or DEFAULT_SCHEDULE)
     else:
         if args.actions is not None:
             raise InputError("--actions: only with --reward progress (the robots' avoid mode "
                              "uses their own Fig. 9 actions)")
+        if args.schedule is not None:
+            raise InputError("--schedule: only with --reward progress (the robots' own mode "
+                             "keeps the paper's fixed rates)")
         result = learn_run(str(arena_path), args.agent, args.behaviour, args.steps, args.seed,
                            engine=args.engine, robot=robot)
     policy = result.pop("policy")
@@ -110,8 +120,10 @@ def run(args: argparse.Namespace) -> int:
         save_policy(stage / "policy.json", policy)
     scale = "progress levels mapped to -1..+1 per step" if args.reward == "progress" \
         else "the paper's -1/0/+1 (QL/FQL) scale"
+    schedule = f"{result['schedule']} schedule, " if "schedule" in result else ""
     print(
-        f"learn: {args.agent} {args.behaviour}, {args.reward} reward, {args.steps} steps, "
+        f"learn: {args.agent} {args.behaviour}, {args.reward} reward, {schedule}"
+        f"{args.steps} steps, "
         f"{args.engine} engine, robot {robot.name}, "
         f"accumulated reward {result['accumulated_paper_scale']} ({scale}), "
         f"{result['collisions']} collisions -> {out}/learn.json"
