@@ -542,6 +542,18 @@ static void cfql_decay(cfql_cfql_t *s)
 }
 #endif
 
+/* The schedule's count of updates: every decay_period-th one decays first. */
+CFQL_INLINE void cfql_decay_tick(cfql_cfql_t *s)
+{
+#if CFQL_CFQL_SCHEDULE
+    if ((s->decay_left != 0u) && (--s->decay_left == 0u)) {
+        cfql_decay(s);
+    }
+#else
+    (void)s;
+#endif
+}
+
 static void cfql_learn_at(cfql_cfql_t *s, uint8_t reward, uint8_t pos0, uint8_t pos1)
 {
     cfql_cfql_q_t *row;
@@ -557,11 +569,7 @@ static void cfql_learn_at(cfql_cfql_t *s, uint8_t reward, uint8_t pos0, uint8_t 
     if ((uint8_t)((packed | (packed >> 1)) & 0x55u) != 0x55u) {
         return;
     }
-#if CFQL_CFQL_SCHEDULE
-    if ((s->decay_left != 0u) && (--s->decay_left == 0u)) {
-        cfql_decay(s);
-    }
-#endif
+    cfql_decay_tick(s);
     target = cfql_value_at(s, pos0, pos1); /* 2. */
     target = (uint16_t)(target - cfql_shr_u16(target, (uint8_t)(s->shifts >> 4)));
 #if (65535 >> CFQL_Q_SHIFT) < 255

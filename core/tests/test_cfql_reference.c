@@ -55,6 +55,12 @@ static cfql_cfql_params_t draw_params(cfql_rng_t *rng)
         p.spin = (uint8_t)((x >> 25) & (uint32_t)CFQL_CFQL_SPIN);
         p.q_init = (uint16_t)(cfql_rng_next(rng) % (CFQL_CFQL_Q_MAX + 1u));
     }
+    if ((x & 0x0C000000u) != 0u) { /* three runs in four with a decay schedule */
+        uint32_t y = cfql_rng_next(rng);
+        p.decay_period = (uint16_t)(1u + (y & 63u)); /* short, so it fires often */
+        p.epsilon_min = (uint8_t)((y >> 6) & 15u);
+        p.alpha_shift_max = (uint8_t)((y >> 10) & 15u);
+    }
     if ((x & 0x30000000u) == 0u) {
         p.epsilon = (uint8_t)(((x >> 30) != 0u) ? 255u : 0u);
     }
@@ -147,13 +153,16 @@ static void test_init_agrees(void)
     unsigned field;
     unsigned value;
     CHECK_EQ_INT(cfql_ref_init(NULL, NULL), cfql_cfql_init(NULL, NULL));
-    for (field = 0; field < 5u; ++field) {
+    for (field = 0; field < 7u; ++field) {
         for (value = 0; value < 256u; value += 3u) {
             cfql_cfql_params_t p = cfql_cfql_default_params();
             uint8_t *b = (field == 0u) ? &p.alpha_shift
                          : (field == 1u) ? &p.gamma_shift
                          : (field == 2u) ? &p.speed
-                         : (field == 3u) ? &p.spin : &p.epsilon;
+                         : (field == 3u) ? &p.spin
+                         : (field == 4u) ? &p.epsilon
+                         : (field == 5u) ? &p.epsilon_min : &p.alpha_shift_max;
+            p.decay_period = (uint16_t)(value * 255u);
             *b = (uint8_t)value;
             p.q_init = (uint16_t)(value * 257u);
             memset(&s, 0, sizeof s);
