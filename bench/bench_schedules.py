@@ -25,21 +25,21 @@ from typing import Any
 import numpy as np
 
 from cfql.benchmark import TRAIN_STEPS
-from cfql.benchmark.schedules import DEFAULT_SCHEDULE, learner_params
+from cfql.benchmark.schedules import learner_params
 from cfql.benchmark.study import FAIL_SHARE, BenchConfig, eval_arenas, search_result, train_seed
 from cfql.fileio import atomic_write_json
 
 AGENTS = ("ql", "fql", "cfql")
 #: (label, schedule, rate shift, epsilon shift, budget as a multiple of the benchmark's).
 CONFIGS = (
-    ("decay", DEFAULT_SCHEDULE, 0, 0, 1.0),
+    ("decay", "decay", 0, 0, 1.0),
     ("constant (the paper's)", "constant", 0, 0, 1.0),
-    ("decay, rate x 1/2", DEFAULT_SCHEDULE, -1, 0, 1.0),
-    ("decay, rate x 2", DEFAULT_SCHEDULE, 1, 0, 1.0),
-    ("decay, epsilon x 1/2", DEFAULT_SCHEDULE, 0, -1, 1.0),
-    ("decay, epsilon x 2", DEFAULT_SCHEDULE, 0, 1, 1.0),
-    ("decay, budget x 1/2", DEFAULT_SCHEDULE, 0, 0, 0.5),
-    ("decay, budget x 2", DEFAULT_SCHEDULE, 0, 0, 2.0),
+    ("decay, rate x 1/2", "decay", -1, 0, 1.0),
+    ("decay, rate x 2", "decay", 1, 0, 1.0),
+    ("decay, epsilon x 1/2", "decay", 0, -1, 1.0),
+    ("decay, epsilon x 2", "decay", 0, 1, 1.0),
+    ("decay, budget x 1/2", "decay", 0, 0, 0.5),
+    ("decay, budget x 2", "decay", 0, 0, 2.0),
     ("constant, budget x 2", "constant", 0, 0, 2.0),
 )
 

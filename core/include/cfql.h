@@ -27,7 +27,7 @@ extern "C" {
 #endif
 
 /* The build's options in one symbol name (cfql/options.h says why), e.g.
- * cfql_options_size0_fixed0_qbits16_qshift10_spin1_sched1 in the default build:
+ * cfql_options_size0_fixed0_qbits16_qshift10_spin1_sched0 in the default build:
  * core/src/options.c defines it with the options the core was compiled
  * with, and every file that includes this header refers to it with the
  * options it sees, so files that disagree do not link and the error names

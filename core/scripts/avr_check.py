@@ -16,8 +16,8 @@ and FAILS (exit 1) when
 * the disassembly (on the part with a multiplier) of a function from the group's sources (not the
   harness ``main``) contains ``mul``/``muls``/``mulsu``/``fmul``/``fmuls``/
   ``fmulsu``;
-* a learner state is larger than its limit (CFQL: 69 bytes, 64 of them
-  the paper's learner and 5 its decay schedule).
+* a learner state is larger than its limit (CFQL: 64 bytes; 69 with its
+  decay schedule, CFQL_CFQL_SCHEDULE=1).
 
 It prints flash (.text + .data) and RAM (.data + .bss) of each group's own
 code (the functions from its sources, as linked) and of the whole image, and
@@ -114,7 +114,6 @@ CONTROLLER_CFQL_SOURCES = [
     "core/src/avoid.c",
     "core/src/seek.c",
     "core/src/stop.c",
-    "core/src/explore.c",
     "core/src/subsumption.c",
 ]
 
@@ -124,13 +123,13 @@ GROUPS: list[Group] = [
         "cfql",
         "core/scripts/avr/main_cfql.c",
         ["core/src/cfql.c", "core/src/shared.c"],
-        [("cfql_cfql_t", "cfql/cfql.h", 69)],
+        [("cfql_cfql_t", "cfql/cfql.h", 64)],
     ),
     Group(
         "cfql_robot",
         "core/scripts/avr/main_cfql_robot.c",
         ["core/src/cfql.c", "core/src/shared.c"],
-        [("cfql_cfql_t", "cfql/cfql.h", 69)],
+        [("cfql_cfql_t", "cfql/cfql.h", 64)],
         flash_target=2048,
     ),
     Group(
@@ -143,14 +142,21 @@ GROUPS: list[Group] = [
         "cfql_size",
         "core/scripts/avr/main_cfql.c",
         ["core/src/cfql.c", "core/src/shared.c"],
-        [("cfql_cfql_t", "cfql/cfql.h", 69)],
+        [("cfql_cfql_t", "cfql/cfql.h", 64)],
         profile="size",
+    ),
+    Group(
+        "cfql_schedule",
+        "core/scripts/avr/main_cfql.c",
+        ["core/src/cfql.c", "core/src/shared.c"],
+        [("cfql_cfql_t", "cfql/cfql.h", 69)],
+        defines=("-DCFQL_CFQL_SCHEDULE=1",),
     ),
     Group(
         "cfql_q8",
         "core/scripts/avr/main_cfql.c",
         ["core/src/cfql.c", "core/src/shared.c"],
-        [("cfql_cfql_t", "cfql/cfql.h", 42)],
+        [("cfql_cfql_t", "cfql/cfql.h", 37)],
         defines=("-DCFQL_CFQL_Q_BITS=8", "-DCFQL_Q_SHIFT=4"),
     ),
     # The whole controller in every build profile of the MCU benchmark (no flash target: the
@@ -175,7 +181,7 @@ GROUPS: list[Group] = [
             "core/src/shared.c",
             "core/src/rewards.c",
         ],
-        [("cfql_cfql_t", "cfql/cfql.h", 69)],
+        [("cfql_cfql_t", "cfql/cfql.h", 64)],
         mcus=(T.HEADLINE_MCU,),
     ),
 ]

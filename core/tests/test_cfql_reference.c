@@ -55,7 +55,7 @@ static cfql_cfql_params_t draw_params(cfql_rng_t *rng)
         p.spin = (uint8_t)((x >> 25) & (uint32_t)CFQL_CFQL_SPIN);
         p.q_init = (uint16_t)(cfql_rng_next(rng) % (CFQL_CFQL_Q_MAX + 1u));
     }
-    if ((x & 0x0C000000u) != 0u) { /* three runs in four with a decay schedule */
+    if (CFQL_CFQL_SCHEDULE && (x & 0x0C000000u) != 0u) { /* three runs in four: a schedule */
         uint32_t y = cfql_rng_next(rng);
         p.decay_period = (uint16_t)(1u + (y & 63u)); /* short, so it fires often */
         p.epsilon_min = (uint8_t)((y >> 6) & 15u);

@@ -47,6 +47,8 @@ def make_ffibuilder(defines: Mapping[str, str | None], module: str = "cfql._core
             paths (building from another directory, as the tests do).
     """
     path = _rel if relative else os.path.abspath
+    # The benchmark trains CFQL with a decay schedule, which the firmware leaves out by default.
+    defines = {"CFQL_CFQL_SCHEDULE": "1", **defines}
     cdef = _cdef.generate(defines)
     _cdef.check(cdef, defines)
     ffi = FFI()

@@ -24,12 +24,12 @@ def test_learn_defaults_are_the_benchmarks(tmp_path: Path, capsys) -> None:
     assert (doc["reward"], doc["steps"], doc["agent"], doc["behaviour"]) == (
         "progress", TRAIN_STEPS, "cfql", "avoid")
     # The benchmark's schedule too, with the very parameters the study trains with.
-    assert doc["schedule"] == BenchConfig().schedule == "decay"
+    assert doc["schedule"] == BenchConfig().schedule == "tuned"
     assert doc["learner_params"] == learner_params("cfql", BenchConfig().schedule)
     assert doc["learner_params"]["decay_period"] > 0
     printed = capsys.readouterr().out
     assert "progress reward" in printed and f"{TRAIN_STEPS} steps" in printed
-    assert "decay schedule" in printed
+    assert "tuned schedule" in printed
 
 
 def test_paper_reward_keeps_the_papers_iterations(tmp_path: Path, capsys) -> None:

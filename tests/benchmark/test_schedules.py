@@ -8,8 +8,9 @@ from pathlib import Path
 
 import pytest
 
+from cfql.benchmark import TRAIN_STEPS
 from cfql.benchmark.policies import make_learner
-from cfql.benchmark.schedules import SCHEDULES, learner_params
+from cfql.benchmark.schedules import DEFAULT_SCHEDULE, SCHEDULES, TUNED, learner_params
 from cfql.benchmark.train import new_learner, train
 from cfql.cli import main
 from cfql.sim import load_arena, resolve_arena
@@ -32,8 +33,8 @@ def test_constant_is_the_learners_defaults() -> None:
 def test_cfql_decays_as_fql_in_shifts(k: int) -> None:
     period = SCHEDULES["decay"]["cfql"]["decay_period"]
     assert SCHEDULES["decay"]["fql"]["decay_period"] == period
-    fql = new_learner("fql", "progress", 1, **learner_params("fql"))
-    cfql = new_learner("cfql", "progress", 1, **learner_params("cfql"))
+    fql = new_learner("fql", "progress", 1, **learner_params("fql", "decay"))
+    cfql = new_learner("cfql", "progress", 1, **learner_params("cfql", "decay"))
     _run_updates(fql, k * period)
     _run_updates(cfql, k * period)
     f, c = fql._state, cfql._state
@@ -82,3 +83,16 @@ def test_learn_schedule_option(tmp_path: Path, capsys) -> None:
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "--schedule" in err[0]
     assert not bad.exists()
+
+
+def test_tuned_is_the_sensitivity_tables_pick() -> None:
+    """TUNED is, per learner, the row of the committed table (validation arenas) with the highest
+    mean at the benchmark's budget; the table's rows are the schedules' own parameters."""
+    doc = json.loads((Path(__file__).resolve().parents[2] / "bench" / "results"
+                      / "schedules.json").read_text())
+    rows = [r for r in doc["rows"] if r["steps"] == TRAIN_STEPS]
+    for agent, pick in TUNED.items():
+        best = max(rows, key=lambda r: r[agent]["mean"])
+        assert (best["schedule"], best["rate_shift"], best["epsilon_shift"]) == pick
+        assert best[agent]["params"] == SCHEDULES["tuned"][agent]
+    assert DEFAULT_SCHEDULE == "tuned"

@@ -2,10 +2,20 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 
+from cfql.benchmark import suite
 from cfql.benchmark.seek import SeekConfig, SeekTask
-from cfql.benchmark.study import BenchConfig, BenchTask, paired, ratio_test, run_bench_task
+from cfql.benchmark.study import (
+    BenchConfig,
+    BenchTask,
+    _stopping_point,
+    paired,
+    ratio_test,
+    run_bench_task,
+)
 from cfql.experiments.tasks import run_task
 
 
@@ -43,3 +53,26 @@ def test_bench_and_seek_tasks_are_pure_functions_of_the_task():
     s = SeekConfig(seeds=1, episodes=2, episode_steps=50, test_poses=3, eval_steps=50,
                    figure_steps=30)
     assert run_task(SeekTask(0, s)) == run_task(SeekTask(0, s))
+
+
+def test_stopping_point_is_the_best_validation_checkpoint_latest_of_ties():
+    assert _stopping_point([]) is None
+    assert _stopping_point([[0, 5.0], [300, 9.0], [600, 7.0]]) == 1
+    assert _stopping_point([[0, 9.0], [300, 2.0], [600, 9.0]]) == 2
+
+
+def test_stopping_keeps_the_best_checkpoints_table_and_scores_the_last_one_too():
+    cfg = BenchConfig(seeds=1, train_steps=600, checkpoint_every=200, poses=2, eval_steps=100,
+                      curve_poses=2, quick=True)
+    for seed in range(3):
+        on = run_bench_task(BenchTask("train", "fql", "fig8", seed, cfg))["result"]
+        off = run_bench_task(BenchTask("train", "fql", "fig8", seed,
+                                       replace(cfg, stopping=False)))["result"]
+        assert on["curve"] == off["curve"] and on["q_last"] == off["q"]
+        k = _stopping_point(on["curve"])
+        assert on["selected_step"] == on["curve"][k][0]
+        assert "selected_step" not in off and "final_last" not in off
+        targets = suite.target_names(True)
+        assert {n: off["final"][n] for n in targets} == on["final_last"]
+        if k == len(on["curve"]) - 1:
+            assert on["q"] == on["q_last"] and on["final"] == off["final"]

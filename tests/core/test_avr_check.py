@@ -24,7 +24,7 @@ def test_core_is_integer_only_and_small() -> None:
     proc = _run("--only", "cfql", "--only", "cfql_robot", "--only", "cql")
     assert proc.returncode == 0, proc.stdout + proc.stderr
     assert proc.stdout.count("flagged=True") == 5
-    assert "cfql_cfql_t=69" in proc.stdout
+    assert "cfql_cfql_t=64" in proc.stdout
 
 
 def test_a_violating_group_fails() -> None:

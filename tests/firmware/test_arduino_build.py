@@ -165,7 +165,7 @@ def test_the_options_check_costs_no_flash_and_no_ram(
                                                               without.ram_bytes)
     symbols = subprocess.run(["avr-nm", str(with_check.elf)], capture_output=True, text=True,
                              check=True).stdout
-    assert " A cfql_options_size0_fixed0_qbits16_qshift10_spin1_sched1" in symbols
+    assert " A cfql_options_size0_fixed0_qbits16_qshift10_spin1_sched0" in symbols
     assert "cfql_options_" not in subprocess.run(
         ["avr-nm", str(without.elf)], capture_output=True, text=True, check=True).stdout
     sections = subprocess.run(["avr-objdump", "-h", str(with_check.elf)], capture_output=True,

@@ -71,12 +71,13 @@ extern "C" {
 #endif
 
 #ifndef CFQL_CFQL_SCHEDULE
-/* 1: the decay schedule of epsilon and alpha (decay_period in
- * cfql_cfql_params_t) is compiled in: 5 bytes of state, about 150 B of
- * flash on the AVR and one 16-bit countdown per update. 0: compiled out,
- * the paper's constant rates and the 64-byte state; init() then rejects a
- * decay_period other than 0. */
-#define CFQL_CFQL_SCHEDULE 1
+/* 0: the paper's constant rates and the 64-byte state; init() rejects a
+ * decay_period other than 0. 1: the decay schedule of epsilon and alpha
+ * (decay_period in cfql_cfql_params_t) is compiled in: 5 bytes of state,
+ * about 150 B of flash on the AVR and one 16-bit countdown per update. The
+ * Python bindings are built with 1 (the benchmark trains with a schedule);
+ * a schedule's outputs are the same in both builds when decay_period is 0. */
+#define CFQL_CFQL_SCHEDULE 0
 #endif
 
 #ifndef CFQL_CFQL_RANDOM_TIES
@@ -157,9 +158,9 @@ typedef struct {
                                 or below alpha_shift the rate stays constant. */
 } cfql_cfql_params_t;
 
-/* 69 bytes on AVR (no padding there): 54 of q-values, 2 of PRNG, 3 of
- * parameters, 5 of memory, 5 of the schedule; 42 with CFQL_CFQL_Q_BITS 8
- * (27 of q-values); 5 bytes less with CFQL_CFQL_SCHEDULE 0. */
+/* 64 bytes on AVR (no padding there): 54 of q-values, 2 of PRNG, 3 of
+ * parameters, 5 of memory; 37 with CFQL_CFQL_Q_BITS 8 (27 of q-values);
+ * 5 bytes more of the schedule with CFQL_CFQL_SCHEDULE 1. */
 typedef struct {
     cfql_cfql_q_t q[CFQL_RULES][CFQL_ACTIONS]; /* Fixed-point q-values. */
     uint16_t rng;         /* xorshift16 state (7, 9, 8), never 0: exploration. */

@@ -17,7 +17,7 @@
  * CFQL_FIXED_BEHAVIOURS, CFQL_CFQL_Q_BITS, CFQL_Q_SHIFT, CFQL_CFQL_SPIN,
  * CFQL_CFQL_SCHEDULE) does not link: the error names the options the file
  * including cfql.h saw, e.g. "undefined reference to
- * `cfql_options_size1_fixed1_qbits16_qshift10_spin1_sched1'"
+ * `cfql_options_size1_fixed1_qbits16_qshift10_spin1_sched0'"
  * (cfql.h explains the name). It costs no flash and no RAM; define
  * CFQL_OPTIONS_NO_CHECK (for every file) to leave it out.
  *
@@ -39,8 +39,8 @@
 /* #define CFQL_CFQL_Q_BITS 8 */
 /* #define CFQL_Q_SHIFT 4 */
 
-/* No decay schedule: the paper's constant rates, 5 bytes of state and about
- * 150 B of flash less (cfql/cfql.h). */
-/* #define CFQL_CFQL_SCHEDULE 0 */
+/* The CFQL learner's decay schedule of epsilon and the learning rate: 5 bytes
+ * of state and about 150 B of flash more (cfql/cfql.h). */
+/* #define CFQL_CFQL_SCHEDULE 1 */
 
 #endif /* CFQL_OPTIONS_H */

@@ -3,13 +3,15 @@
 A schedule is a set of the C learners' own parameters (their ``decay_*`` fields, cfql/ql.h,
 cfql/fql.h, cfql/cfql.h): every ``decay_period``-th update, epsilon halves down to a floor and
 the learning rate halves down to a floor, in QL and FQL in floats and in CFQL with shifts (the
-rate 2^-alpha_shift grows by one shift, epsilon /256 shifts right by one). The three learners'
-schedules are the same powers of two, so CFQL stays FQL in integers.
+rate 2^-alpha_shift grows by one shift, epsilon /256 shifts right by one).
 
 - ``constant``: the paper's setting, epsilon and the learning rate fixed (the learners'
   defaults).
-- ``decay``: the benchmark's default, chosen on the validation arenas
-  (``bench/bench_schedules.py`` prints the sensitivity table behind the choice).
+- ``decay``: the same powers of two in all three learners, so CFQL stays FQL in integers.
+- ``tuned``: the benchmark's default. For each learner, the row of the sensitivity table
+  (``bench/bench_schedules.py``, validation arenas, the benchmark's budget) with the highest
+  mean score: :data:`TUNED`. It is chosen on the validation arenas, never on the test arenas;
+  with 6 seeds per row the choice is noisy, and the test arenas show what it is worth.
 
 :func:`learner_params` scales a schedule's initial rate and epsilon by powers of two, for the
 sensitivity table.
@@ -33,7 +35,7 @@ SCHEDULES: dict[str, dict[str, dict[str, Any]]] = {
     },
 }
 #: The schedule the benchmark study and ``cfql learn`` train with unless told otherwise.
-DEFAULT_SCHEDULE = "decay"
+DEFAULT_SCHEDULE = "tuned"
 #: The learners' default initial rate and epsilon (cfql/*.h), for the scaled variants.
 _RATE = {"ql": ("alpha", 0.25), "fql": ("beta", 0.125), "cfql": ("alpha_shift", 3)}
 _EPSILON = {"ql": 0.05, "fql": 0.05, "cfql": 13}
@@ -53,6 +55,7 @@ def learner_params(agent: str, schedule: str = DEFAULT_SCHEDULE, rate_shift: int
         raise ValueError(f"agent must be one of {', '.join(_RATE)} (got {agent!r})")
     out = dict(SCHEDULES[schedule][agent])
     name, rate = _RATE[agent]
+    rate = out.get(name, rate)
     epsilon = out.get("epsilon", _EPSILON[agent])
     if agent == "cfql":
         out[name] = rate - rate_shift
@@ -68,3 +71,14 @@ def learner_params(agent: str, schedule: str = DEFAULT_SCHEDULE, rate_shift: int
     if rate_shift == 0 and epsilon_shift == 0 and not SCHEDULES[schedule][agent]:
         return {}  # The learner's own defaults, unchanged.
     return out
+
+
+#: The ``tuned`` schedule: learner -> (schedule, rate shift, epsilon shift), the best row of
+#: the sensitivity table at the benchmark's budget (bench/results/schedules.json; a test checks
+#: that this is its pick).
+TUNED: dict[str, tuple[str, int, int]] = {
+    "ql": ("decay", -1, 0),
+    "fql": ("decay", 0, 1),
+    "cfql": ("decay", -1, 0),
+}
+SCHEDULES["tuned"] = {a: learner_params(a, *pick) for a, pick in TUNED.items()}

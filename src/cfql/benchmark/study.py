@@ -99,6 +99,9 @@ class BenchConfig:
         schedule: The learners' exploration and learning-rate schedule, a key of
             :data:`cfql.benchmark.schedules.SCHEDULES` (``decay``, or ``constant``: the
             paper's fixed rates).
+        stopping: Early stopping on the validation arenas: a learner's final policy is its
+            curve point (checkpoint) with the best validation score, not its last table. The
+            last table is scored on the test arenas too, so what stopping adds is measured.
     """
 
     seeds: int = SEEDS
@@ -113,6 +116,7 @@ class BenchConfig:
     transfer_poses: int = 8
     search: str = "full"
     schedule: str = DEFAULT_SCHEDULE
+    stopping: bool = True
 
     @classmethod
     def quick_config(cls, seeds: int = QUICK_SEEDS) -> BenchConfig:
@@ -285,6 +289,14 @@ def _curve_score(evals: dict[str, Any]) -> float:
     return float(np.mean([v["progress"] for v in evals.values()]))
 
 
+def _stopping_point(curve: list[list[float]]) -> int | None:
+    """Index of the curve point with the best validation score (the latest of equals), or
+    None without a curve."""
+    if not curve:
+        return None
+    return max(range(len(curve)), key=lambda k: (curve[k][1], k))
+
+
 def run_bench_task(task: BenchTask) -> dict[str, Any]:
     """Run one benchmark task; a pure function of ``task``."""
     from cfql.benchmark.train import train
@@ -294,7 +306,10 @@ def run_bench_task(task: BenchTask) -> dict[str, Any]:
     if task.kind == "train":
         curve_names = _arenas(task, final=False)
 
+        tables: list[np.ndarray] = []
+
         def point(step: int, q: np.ndarray) -> list[float]:
+            tables.append(q)
             pol = GreedyPolicy(task.policy, q, actions=task.actions)
             return [step, _curve_score(_eval_all(pol, task, curve_names, cfg.curve_poses))]
 
@@ -304,14 +319,24 @@ def run_bench_task(task: BenchTask) -> dict[str, Any]:
                     cfg.train_steps, train_seed(task.policy, task.actions, task.seed_index),
                     checkpoints=marks, on_checkpoint=point, actions=task.actions,
                     learner_params=learner_params(task.policy, cfg.schedule))
-        policy: Any = GreedyPolicy(task.policy, run["q"], actions=task.actions)
+        chosen = _stopping_point(run["checkpoints"]) if cfg.stopping else None
+        q = run["q"] if chosen is None else tables[chosen]
+        policy: Any = GreedyPolicy(task.policy, q, actions=task.actions)
+        if chosen is not None:
+            result["selected_step"] = run["checkpoints"][chosen][0]
+            if chosen != len(tables) - 1:  # Else the last table's scores are the final ones.
+                last = GreedyPolicy(task.policy, run["q"], actions=task.actions)
+                result["final_last"] = _eval_all(last, task, suite.target_names(cfg.quick),
+                                                 cfg.poses)
         rewards = np.asarray(run["rewards_paper_scale"])
         window = max(1, cfg.train_steps // 10)
         result["curve"] = run["checkpoints"]
         result["train_reward_per_step"] = [float(rewards[k:k + window].mean())
                                            for k in range(0, len(rewards), window)]
         result["train_collisions"] = int(run["collisions"])
-        result["q"] = run["q"].tolist()
+        result["q"] = q.tolist()
+        if chosen is not None:
+            result["q_last"] = run["q"].tolist()
         if cfg.transfer_poses and task.actions == "fig8":
             result["transfer"] = transfer_scores(policy, task)
     elif task.kind == "untrained":
@@ -324,6 +349,8 @@ def run_bench_task(task: BenchTask) -> dict[str, Any]:
     else:
         raise ValueError(f"unknown benchmark task kind {task.kind!r}")
     result["final"] = _eval_all(policy, task, _arenas(task, final=True), cfg.poses)
+    if "selected_step" in result and "final_last" not in result:
+        result["final_last"] = {n: result["final"][n] for n in suite.target_names(cfg.quick)}
     return {"task": {**asdict(task), "config": asdict(cfg)}, "key": task.key, "result": result}
 
 
@@ -434,13 +461,21 @@ def strongest(results: list[dict[str, Any]], names: list[str],
     for a in LEARNERS:
         m = _matrix(results, "train", a, "fig8", names)
         per_seed, ref_seed = m.mean(axis=1), r_mat.mean(axis=1)
-        curves = [r["result"]["curve"] for r in sorted(
-            (r for r in results if r["task"]["kind"] == "train" and r["task"]["policy"] == a
-             and r["task"]["actions"] == "fig8"), key=lambda r: r["key"])]
+        rows = sorted((r for r in results if r["task"]["kind"] == "train" and
+                       r["task"]["policy"] == a and r["task"]["actions"] == "fig8"),
+                      key=lambda r: r["key"])
+        curves = [r["result"]["curve"] for r in rows]
         kept = [float(c[-1][1] / max(p[1] for p in c)) if max(p[1] for p in c) > 0 else 1.0
                 for c in curves]
+        # Without stopping, or when it chose the last checkpoint, the last table is the final.
+        last = np.array([[r["result"].get("final_last", r["result"]["final"])[n]["progress"]
+                          for n in names] for r in rows])
         row: dict[str, Any] = {
             "mean": float(m.mean()), "ci95": hierarchical_ci(m),
+            "last_table_share_of_reference": float(last.mean() / r_mean) if r_mean > 0
+            else None,
+            "last_table_failed_seeds": int(np.sum(last.mean(axis=1) < FAIL_SHARE * ref_seed)),
+            "selected_steps": [r["result"].get("selected_step") for r in rows],
             "share_of_reference": float(m.mean() / r_mean) if r_mean > 0 else None,
             "share_ci95": _ratio_ci(m, r_mat) if r_mean > 0 else None,
             "vs_strongest": tost(m - mats[best], margin),

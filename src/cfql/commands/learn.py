@@ -76,9 +76,10 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="action set of --reward progress (default: fig8)")
     p.add_argument("--schedule", choices=tuple(SCHEDULES), default=None,
                    help="exploration and learning-rate schedule of --reward progress "
-                        f"(default: {DEFAULT_SCHEDULE}, the benchmark's: epsilon and the rate "
-                        "halve every 2500 updates down to floors; constant: the paper's "
-                        "fixed rates)")
+                        f"(default: {DEFAULT_SCHEDULE}, the benchmark's; decay: epsilon and "
+                        "the rate halve every 2500 updates down to floors, tuned: decay with "
+                        "each learner's initial rate or epsilon chosen on the validation "
+                        "arenas; constant: the paper's fixed rates)")
     p.set_defaults(func=run)
 
 

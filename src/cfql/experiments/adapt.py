@@ -102,8 +102,8 @@ class AdaptConfig:
     nominal_steps: int = TRAIN_STEPS
     online_steps: int = 10_000
     checkpoint_every: int = 1_000
-    poses: int = 16
-    curve_poses: int = 10
+    poses: int = 8
+    curve_poses: int = 8
     eval_steps: int = 1000
     quick: bool = False
     search: str = "full"

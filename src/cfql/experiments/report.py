@@ -239,7 +239,27 @@ def _section_strongest(b: dict[str, Any]) -> list[Block]:
             for a in LEARNERS_ORDER]
     out.append(Table(["learner", f"every seed's score / {ref}'s on that seed",
                       "every seed's final / best curve point"], rows))
+    out.append(Para(_training_sentence(b["config"], st, ref)))
     return out
+
+
+def _training_sentence(cfg: dict[str, Any], st: dict[str, Any], ref: str) -> str:
+    """How the learners were trained, and what early stopping changed."""
+    text = (f"The learners train with the `{cfg.get('schedule', 'constant')}` schedule "
+            "(`cfql learn --schedule`; docs/learning-benchmark.md has the sensitivity table "
+            "behind it).")
+    if not cfg.get("stopping"):
+        return text + " The final policy is the last table."
+    parts = []
+    for a in LEARNERS_ORDER:
+        r = st["learners"][a]
+        steps = ", ".join(str(x) for x in r["selected_steps"])
+        parts.append(f"{AGENT_LABELS[a]} {_f(r['last_table_share_of_reference'], 3)} of "
+                     f"{ref}, {r['last_table_failed_seeds']} of {r['seeds']} seeds below 80 % "
+                     f"(checkpoints chosen: {steps})")
+    return text + (" Each learner's final policy is its checkpoint with the best score on the "
+                   "validation arenas (early stopping). Its last table, scored on the same test "
+                   "arenas: " + "; ".join(parts) + ".")
 
 
 def section_transfer(m: dict[str, Any]) -> list[Block]:
