@@ -54,6 +54,10 @@ OPTION_SETS: dict[str, tuple[str, ...]] = {
     "no-spin": ("CFQL_CFQL_SPIN=0",),
     "q-bits-8": ("CFQL_CFQL_Q_BITS=8", "CFQL_Q_SHIFT=4"),
     "q-bits-8-size": ("CFQL_CFQL_Q_BITS=8", "CFQL_Q_SHIFT=4", *T.PROFILES["size"].defines),
+    # The decay schedule compiled in and firing every 64 updates of the trace (the benchmark's
+    # floors), so its longest step includes a decay.
+    "schedule": ("CFQL_CFQL_SCHEDULE=1", "BENCH_CFQL_DECAY_PERIOD=64", "BENCH_CFQL_EPSILON_MIN=3",
+                 "BENCH_CFQL_ALPHA_SHIFT_MAX=6"),
 }
 #: The figures of each option set, MCU and step in ``options.json``.
 OPTION_KEYS = ("cycles_per_step_median", "cycles_per_step_max", "flash_bytes", "flash_bytes_net",

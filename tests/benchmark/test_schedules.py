@@ -96,3 +96,14 @@ def test_tuned_is_the_sensitivity_tables_pick() -> None:
         assert (best["schedule"], best["rate_shift"], best["epsilon_shift"]) == pick
         assert best[agent]["params"] == SCHEDULES["tuned"][agent]
     assert DEFAULT_SCHEDULE == "tuned"
+
+
+def test_the_docs_table_is_the_committed_one() -> None:
+    root = Path(__file__).resolve().parents[2]
+    doc = json.loads((root / "bench" / "results" / "schedules.json").read_text())
+    text = (root / "docs" / "learning-benchmark.md").read_text()
+    for r in doc["rows"]:
+        cells = [f"{r[a]['mean']:.0f} ({r[a]['share_of_best_table']:.2f}), {r[a]['min']:.0f}, "
+                 f"{r[a]['seeds_below_fail_share']}" for a in ("ql", "fql", "cfql")]
+        assert f"| {r['config']} | {r['steps']} | " + " | ".join(cells) + " |" in text
+    assert f"best table's {doc['best_table']['mean']:.1f}" in text

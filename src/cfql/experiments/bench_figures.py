@@ -17,12 +17,15 @@ def curves_figure(out_dir: Path, name: str, curves: dict[str, Any], n_seeds: int
     """Learning curves: the frozen greedy policy's progress score against training steps.
 
     Each learner's line is the median over seeds with the bootstrap 95 % interval of the median
-    (a band), the baselines are flat lines at their medians on the same poses.
+    (a band) and every seed's own curve as a thin line; the baselines are flat lines at their
+    medians on the same poses.
     """
     fig, ax = plt.subplots(figsize=(7.5, 4.2), layout="constrained")
     for a in ("ql", "fql", "cfql"):
         c = curves[a]
         steps = np.array(c["steps"])
+        for seed_curve in c.get("per_seed", []):
+            ax.plot(steps, seed_curve, color=AGENT_COLOURS[a], lw=0.5, alpha=0.35)
         lo, hi = np.array(c["ci95"]).T
         ax.plot(steps, c["median"], color=AGENT_COLOURS[a], lw=1.8, marker="o", ms=3,
                 label=f"{AGENT_LABELS[a]} (median of {n_seeds} seeds)")
@@ -32,7 +35,7 @@ def curves_figure(out_dir: Path, name: str, curves: dict[str, Any], n_seeds: int
     ax.set_xlabel("training steps (control steps of 32 ms)")
     ax.set_ylabel("progress reward per 1000 steps\n(frozen greedy policy)")
     interval = "95 % CI of the median" if n_seeds >= 10 else f"range of medians, {n_seeds} seeds"
-    ax.set_title(f"Learning curves on the benchmark (band: {interval})")
+    ax.set_title(f"Learning curves on the benchmark (band: {interval}; thin: every seed)")
     ax.legend(loc="lower right", fontsize=7, ncol=2)
     save(fig, out_dir, name)
     return {a: {"steps": curves[a]["steps"], "median": curves[a]["median"]}

@@ -182,7 +182,10 @@ def section_learns(m: dict[str, Any]) -> list[Block]:
         f"{_f(r['ci95'][1], 3) if r['ci95'] else 'n/a'}); one-sided Wilcoxon test of "
         f"CFQL - 0.95 FQL > 0: p = {_p(r['p'])}. Verdict: **{r['verdict']}** (shown = the "
         "whole interval at or above 0.95)."))
-    out.append(Image("figures/bench_learning_curves.png", "Learning curves on the benchmark."))
+    out.append(Image("figures/bench_learning_curves.png", (
+        f"Learning curves on the {len(b['validation_arenas'])} validation arenas "
+        f"({b['config']['curve_poses']} poses each): the median of the seeds, and every seed "
+        "as a thin line.")))
     out.append(Image("figures/bench_scores.png", "Every policy's score, one dot per seed."))
     out += _section_per_arena(b)
     out += _section_fig9(b, word)
@@ -297,6 +300,34 @@ def section_transfer(m: dict[str, Any]) -> list[Block]:
             "means the policy relied on what the kinematic kernel allows)."))
         out.append(Table(["learner", "median ratio", "lowest ratio", "every seed's ratio"],
                          rows))
+    return out
+
+
+def section_adapt(m: dict[str, Any]) -> list[Block]:
+    """What learning is for: fixed policies and online learning on robot variants (the
+    tables of ``cfql adapt``, :mod:`cfql.experiments.adapt`)."""
+    from cfql.experiments import adapt as A
+
+    doc = m.get("adapt")
+    if not doc:
+        return []
+    cfg = doc["config"]
+    command = "cfql adapt" + (" --quick" if cfg["quick"] else "") + f" --seeds {cfg['seeds']}"
+    if tuple(cfg["variants"]) != A.VARIANTS:
+        command += f" --variants {','.join(cfg['variants'])}"
+    out: list[Block] = [Heading(2, "What learning is for"), Para(
+        "A fixed rule is only as good as its designer's assumptions about the robot. Each row "
+        "is a robot variant (docs/robots.md): a motor wired backwards, swapped cables, other "
+        "sensor angles or gains, a dead sensor, a weak motor, a bigger body. "
+        + A.intro(doc, command))]
+    out.append(Table(*A.share_table(doc)))
+    out.append(Image("figures/adapt.png", "Every policy's fraction of each variant's ceiling "
+                     "(test arenas)."))
+    out.append(Para(A.steps_caption(doc)))
+    out.append(Table(*A.steps_table(doc)))
+    out.append(Para("Targets: " + "; ".join(A.target_lines(doc)) + "."))
+    out.append(Para(A.SURVIVE_CAPTION + " " + "; ".join(
+        f"{v}: {', '.join(keep) or 'none'}" for v, keep in A.survivors(doc)) + "."))
     return out
 
 
@@ -715,7 +746,7 @@ def build_blocks(
     sections: list[Callable[[], list[Block]]] = [
         lambda: section_claims(m), lambda: section_learns(m), lambda: section_targets(m),
         lambda: section_avoid(m), lambda: section_seek_paper(m),
-        lambda: section_navigation(m), lambda: section_transfer(m),
+        lambda: section_navigation(m), lambda: section_transfer(m), lambda: section_adapt(m),
         lambda: section_footprint(m),
         lambda: section_figures(captions, replays), lambda: section_run(timing),
     ]
