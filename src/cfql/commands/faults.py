@@ -4,6 +4,10 @@ Conditions: sensor noise x1 (default), x2 and x5, the left IR sensor stuck at 0,
 sensor stuck at its maximum (1023) and the left light sensor dead (0). Writes ``faults.json``,
 ``faults.md`` (the table, and which learner degrades least) and ``faults.png`` into ``--out``.
 See :mod:`cfql.experiments.faults` for the protocol.
+
+Deprecated: ``cfql adapt`` measures robots whose sensors or motors differ from the nominal ones
+(robot files, docs/robots.md); docs/migration.md says which robot file replaces each
+condition. It still runs, with a deprecation line on stderr.
 """
 
 from __future__ import annotations
@@ -14,6 +18,10 @@ import sys
 from cfql.commands._common import output_dir, positive_int, seed_int
 from cfql.fileio import atomic_write_bytes, atomic_write_json, staged_dir
 
+#: The line printed on stderr on every run.
+DEPRECATION = ("cfql faults: deprecated, use cfql adapt with robot files (docs/migration.md, "
+               "'cfql faults'); sensor-noise scaling has no robot file yet, so it still runs")
+
 #: Seeds and budgets of a full run and of ``--quick``.
 FULL = {"seeds": 20, "nav_steps": 6000, "avoid_steps": 1000}
 QUICK = {"seeds": 3, "nav_steps": 3000, "avoid_steps": 1000}
@@ -21,8 +29,8 @@ QUICK = {"seeds": 3, "nav_steps": 3000, "avoid_steps": 1000}
 
 def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser(
-        "faults", help="learner robustness under sensor noise and sensor faults",
-        description=__doc__,
+        "faults", help="(deprecated: cfql adapt) learner robustness under sensor noise and "
+        "sensor faults", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     p.add_argument(
         "--seeds", type=positive_int, default=None, help="seeds per learner and condition "
@@ -50,6 +58,7 @@ def run(args: argparse.Namespace) -> int:
     from cfql.sim import load_arena
     from cfql.sim.arena import resolve_arena
 
+    print(DEPRECATION, file=sys.stderr)
     arena = resolve_arena(args.arena)
     load_arena(arena)  # Validate before any work.
     out = output_dir(args.out)
