@@ -180,6 +180,7 @@ GROUPS: list[Group] = [
             "core/src/cfql.c",
             "core/src/shared.c",
             "core/src/rewards.c",
+            "core/src/options.c",  # The options check's symbol (cfql.h refers to it).
         ],
         [("cfql_cfql_t", "cfql/cfql.h", 64)],
         mcus=(T.HEADLINE_MCU,),
