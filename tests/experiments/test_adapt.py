@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -10,6 +11,8 @@ import pytest
 
 from cfql.benchmark import best_table, suite
 from cfql.benchmark.policies import _REACTIVE
+from cfql.benchmark.schedules import DEFAULT_SCHEDULE, learner_params
+from cfql.benchmark.study import train_seed
 from cfql.benchmark.train import train
 from cfql.cli import main
 from cfql.experiments import adapt as A
@@ -118,12 +121,32 @@ def test_search_keys_name_the_robot() -> None:
             == best_table.search_key("table", cands, arenas, rounds, 0, "fig8", None))
 
 
+@pytest.mark.parametrize("schedule", ["constant", "tuned"])
 @pytest.mark.parametrize("agent", ["ql", "fql", "cfql"])
-def test_train_from_without_a_table_is_the_benchmarks_training(agent: str) -> None:
+def test_train_from_without_a_table_is_the_benchmarks_training(agent: str,
+                                                                schedule: str) -> None:
     arena = suite.arena(suite.train_name(0))
-    ref = train(agent, arena, 700, 5, robot="ir-swapped")
-    got = A.train_from(agent, arena, 700, 5, None, robot="ir-swapped")
+    params = learner_params(agent, schedule)
+    ref = train(agent, arena, 700, 5, robot="ir-swapped", learner_params=params)
+    got = A.train_from(agent, arena, 700, 5, None, robot="ir-swapped", params=params)
     assert np.array_equal(got["q"], ref["q"])
+
+
+def test_training_tasks_use_the_configured_schedule() -> None:
+    """Nominal training and online runs train with the config's schedule (the benchmark's
+    by default), not with the learners' constant defaults."""
+    assert A.AdaptConfig().schedule == DEFAULT_SCHEDULE
+    assert learner_params("fql", DEFAULT_SCHEDULE)  # The default is not the constant one.
+    cfg = replace(A.AdaptConfig.quick_config(), nominal_steps=600)
+    got = A.run_adapt_task(A.AdaptTask("nominal", "nominal", "fql", "", 0, cfg))["result"]["q"]
+    arena = suite.arena(suite.train_name(0))
+    seed = train_seed("fql", "fig8", 0)
+    tuned = train("fql", arena, 600, seed, learner_params=learner_params("fql", "tuned"))
+    assert np.array_equal(np.asarray(got), tuned["q"])
+    assert not np.array_equal(np.asarray(got), train("fql", arena, 600, seed)["q"])
+    constant = replace(cfg, schedule="constant")
+    got = A.run_adapt_task(A.AdaptTask("nominal", "nominal", "fql", "", 0, constant))
+    assert np.array_equal(np.asarray(got["result"]["q"]), train("fql", arena, 600, seed)["q"])
 
 
 def test_train_from_starts_from_the_given_table() -> None:
@@ -160,3 +183,80 @@ def test_bad_options_exit_2_with_one_line_and_write_nothing(extra: list[str], ne
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and needle in err[0], err
     assert not out.exists()
+
+
+def _tiny_config() -> A.AdaptConfig:
+    return replace(A.AdaptConfig.quick_config(), variants=("nominal", "ir-swapped"), seeds=2,
+                   learners=("fql",), online=("fql",), nominal_steps=200, online_steps=200,
+                   checkpoint_every=100, poses=2, curve_poses=2, eval_steps=30, search="tiny")
+
+
+def test_waves_on_a_shared_executor_give_run_adapts_document(
+        tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """``cfql reproduce`` runs the experiment as two waves among its other tasks, results in
+    any order: the same document as ``cfql adapt``'s, and as many tasks as counted."""
+    from cfql.experiments.report import section_adapt, to_markdown
+    from cfql.experiments.tasks import run_task
+
+    monkeypatch.setenv("CFQL_CACHE_DIR", str(tmp_path / "cache"))
+    cfg = _tiny_config()
+    ran: list[A.AdaptTask] = []
+
+    def runner(tasks: list[A.AdaptTask]) -> list[dict]:
+        ran.extend(tasks)
+        return [A.run_adapt_task(t) for t in tasks]
+
+    want = A.run_adapt(cfg, runner)
+    assert A.task_count(cfg) - len(cfg.variants) * cfg.seeds <= len(ran) <= A.task_count(cfg)
+    waves = A.AdaptWaves(cfg)
+    pending = waves.start()
+    done = 0
+    while pending:
+        task = pending.pop()  # Last first: another order than run_adapt's.
+        pending += waves.done(run_task(task))  # Through reproduce's runner (JSON round trip).
+        done += 1
+    assert done == len(ran)
+    assert waves.doc == json.loads(json.dumps(want))
+    md = to_markdown(section_adapt({"adapt": waves.doc}))
+    assert md.startswith("## What learning is for")
+    assert "| ir-swapped |" in md and "figures/adapt.png" in md
+    assert section_adapt({}) == []  # Metrics without the study: no section.
+    with pytest.raises(ValueError, match="unexpected"):
+        waves.done({"key": "adapt/none", "result": {}})
+
+
+def test_reproduce_quick_runs_a_few_variants_and_the_full_run_all() -> None:
+    from cfql.experiments.pipeline import ReproConfig
+
+    quick = ReproConfig("arena.toml", seeds=3, quick=True).adapt_config()
+    assert quick.variants == A.REPRODUCE_QUICK_VARIANTS and quick.quick
+    assert set(quick.variants) < set(A.VARIANTS)
+    full = ReproConfig("arena.toml", seeds=20).adapt_config()
+    assert full == A.AdaptConfig()
+
+
+def test_faults_prints_its_deprecation_on_stderr(capsys: pytest.CaptureFixture[str]) -> None:
+    from cfql.commands.faults import DEPRECATION
+
+    # A missing arena: the line comes first, then the error, and nothing runs.
+    assert main(["faults", "--arena", "/no/such/arena.toml", "--out", "/tmp/unused"]) == 2
+    err = capsys.readouterr().err
+    assert err.splitlines()[0] == DEPRECATION
+    assert "cfql adapt" in DEPRECATION
+
+
+def test_a_best_reflex_that_is_the_hand_written_table_is_one_task() -> None:
+    """The reflexes include ``reactive``: when it wins, its fixed task is not queued twice
+    (task keys must be unique on an executor)."""
+    from cfql.benchmark.study import REFLEXES
+
+    cfg = _tiny_config()
+    first = {}
+    for t in A.first_tasks(cfg):
+        first[t.key] = {"search": {"best": [0] * 9}, "nominal": {"q": [[0, 0, 0]] * 9},
+                        "reflex": {"validation": [1.0 if t.policy == "reactive" else 0.0]}
+                        }[t.kind]
+    assert "reactive" in REFLEXES and A.best_reflex(first, cfg) == "reactive"
+    tasks = A.second_tasks(cfg, first)
+    assert len({t.key for t in tasks}) == len(tasks)
+    assert len(tasks) == A.task_count(cfg) - len(first) - len(cfg.variants) * cfg.seeds

@@ -46,6 +46,7 @@ MAX_POSES = 1000
 
 def register(sub: argparse._SubParsersAction) -> None:
     from cfql.benchmark.policies import LEARNERS
+    from cfql.benchmark.schedules import DEFAULT_SCHEDULE, SCHEDULES
     from cfql.experiments.adapt import SEARCHES
     from cfql.sim.engines import ENGINES
 
@@ -62,6 +63,10 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--engine", choices=ENGINES, default="cfql",
                    help="engine of every evaluation and training run (the ceiling search runs "
                    "in the cfql kernel): cfql (default) or mujoco")
+    p.add_argument("--schedule", choices=tuple(SCHEDULES), default=None,
+                   help="the learners' exploration and learning-rate schedule in every "
+                   f"training run, nominal and online (default: {DEFAULT_SCHEDULE}, the "
+                   "benchmark's)")
     p.add_argument("--jobs", type=jobs_int, default=None,
                    help="local worker processes (default: all cores; 1 = in this process)")
     p.add_argument("--out", default="runs/adapt", help="output folder (default: runs/adapt)")
@@ -126,7 +131,8 @@ def config_of(args: argparse.Namespace):  # noqa: ANN201 - AdaptConfig, imported
         ("nominal_steps", args.nominal_steps), ("online_steps", args.online_steps),
         ("checkpoint_every", args.checkpoint_every), ("poses", args.poses),
         ("curve_poses", args.curve_poses), ("eval_steps", args.eval_steps),
-        ("search", args.search), ("engine", args.engine)) if v is not None}
+        ("search", args.search), ("engine", args.engine),
+        ("schedule", args.schedule)) if v is not None}
     if learners and online is None:
         changes["online"] = tuple(a for a in cfg.online if a in learners) or tuple(learners)
     cfg = replace(cfg, **changes)
@@ -150,7 +156,8 @@ def config_of(args: argparse.Namespace):  # noqa: ANN201 - AdaptConfig, imported
 def _command_line(args: argparse.Namespace) -> str:
     return command_line("adapt", args, ("seeds", "variants", "engine", "learners", "online",
                                         "nominal_steps", "online_steps", "checkpoint_every",
-                                        "poses", "curve_poses", "eval_steps", "search"))
+                                        "poses", "curve_poses", "eval_steps", "search",
+                                        "schedule"))
 
 
 def run(args: argparse.Namespace) -> int:

@@ -16,8 +16,11 @@ seeds; hierarchical intervals over seeds and test arenas, :func:`cfql.stats.hier
    seed i: its training arena, :func:`cfql.benchmark.study.train_seed`), frozen.
 3. **Online learning** on the variant: each learner trains on the variant in the training
    arena of seed index i, from scratch (:func:`cfql.benchmark.train.train`, the study's own
-   training with the learners' own parameters) and from the nominal-trained table of the same
-   seed index (:func:`train_from`, the same loop with the learner's q table set first). Every
+   training with the learners' schedule, :func:`cfql.benchmark.schedules.learner_params`) and
+   from the nominal-trained table of the same seed index (:func:`train_from`, the same loop and
+   schedule with the learner's q table set first). The nominal training (item 2) uses the same
+   schedule; its frozen policy is its last table (the benchmark's early stopping on the
+   nominal validation arenas is not applied). Every
    ``checkpoint_every`` steps the frozen greedy policy is scored on the validation arenas (the
    curve); the final policy on the test arenas. Both starts of a seed index draw the same
    exploration, pose and noise streams (a seed of their own, shared by every variant), so the
@@ -41,7 +44,7 @@ from __future__ import annotations
 
 import hashlib
 from collections.abc import Callable, Sequence
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
@@ -55,12 +58,17 @@ from cfql.benchmark.policies import (
     TablePolicy,
     baseline,
 )
+from cfql.benchmark.schedules import DEFAULT_SCHEDULE, SCHEDULES, learner_params
 from cfql.benchmark.study import REFLEXES, eval_seed, train_seed
 from cfql.stats import hierarchical_ci, hierarchical_means
 
 #: The ten shipped variants, nominal first (the order of every table and figure).
 VARIANTS = ("nominal", "left-motor-reversed", "motors-swapped", "ir-swapped", "ir-wide",
             "ir-gain-half", "ir-gain-double", "dead-left-ir", "weak-left-motor", "big-body")
+#: The variants of ``cfql reproduce --quick`` (the 20-seed run has them all): a motor wired
+#: backwards and swapped IR cables, rewirings the nominal rules were not written for, and a
+#: weaker IR gain, a change they were measured to survive (docs/robots.md).
+REPRODUCE_QUICK_VARIANTS = ("nominal", "left-motor-reversed", "ir-swapped", "ir-gain-half")
 #: Fixed policies, in the order reports show them (learners: trained on nominal, frozen).
 FIXED = ("best-table", "best-reflex", "reactive", "braitenberg", "ql", "fql", "cfql")
 #: Starts of online learning.
@@ -93,6 +101,9 @@ class AdaptConfig:
         quick: The quick arena suite (fewer validation and test arenas).
         search: Budget of the ceiling search, a key of :data:`SEARCHES`.
         engine: ``"cfql"`` or ``"mujoco"`` (evaluations and training; the search is cfql's).
+        schedule: The learners' exploration and learning-rate schedule in every training run
+            (nominal and online), a key of :data:`cfql.benchmark.schedules.SCHEDULES`; the
+            benchmark's by default.
     """
 
     variants: tuple[str, ...] = VARIANTS
@@ -102,19 +113,31 @@ class AdaptConfig:
     nominal_steps: int = TRAIN_STEPS
     online_steps: int = 10_000
     checkpoint_every: int = 1_000
-    poses: int = 8
-    curve_poses: int = 8
+    # 16 / 10 poses (the benchmark's final evaluations use 16): the evaluation batches all
+    # poses in one kernel call, so 16 poses cost about 10 % more than 8 (measured: 0.34 s
+    # against 0.31 s for six test arenas x 1000 steps), while the standard error of an arena's
+    # score falls by sqrt(2) (65 against 104 progress units for the reactive rule on
+    # ir-swapped). Steps to 90 % read a curve against a level, so its noise matters most.
+    poses: int = 16
+    curve_poses: int = 10
     eval_steps: int = 1000
     quick: bool = False
     search: str = "full"
     engine: str = "cfql"
+    schedule: str = DEFAULT_SCHEDULE
 
     @classmethod
     def quick_config(cls) -> AdaptConfig:
         """``--quick``: 2 seeds, FQL and CFQL online, the quick suite, shorter evaluations."""
         return cls(seeds=2, online=("fql", "cfql"), nominal_steps=10_000,
-                   checkpoint_every=2_000, poses=6, curve_poses=6, eval_steps=500, quick=True,
+                   checkpoint_every=2_000, poses=12, curve_poses=10, eval_steps=500, quick=True,
                    search="quick")
+
+    @classmethod
+    def reproduce_quick_config(cls) -> AdaptConfig:
+        """``cfql reproduce --quick``'s share: :meth:`quick_config` on
+        :data:`REPRODUCE_QUICK_VARIANTS` only."""
+        return replace(cls.quick_config(), variants=REPRODUCE_QUICK_VARIANTS)
 
     def check(self) -> None:
         """Raise ValueError (one line naming the field) for an inconsistent configuration."""
@@ -134,6 +157,8 @@ class AdaptConfig:
             raise ValueError(f"search must be one of {', '.join(SEARCHES)}")
         if self.engine not in ("cfql", "mujoco"):
             raise ValueError(f"engine must be cfql or mujoco (got {self.engine!r})")
+        if self.schedule not in SCHEDULES:
+            raise ValueError(f"schedule must be one of {', '.join(SCHEDULES)}")
 
 
 @dataclass(frozen=True)
@@ -178,13 +203,15 @@ def online_seed(agent: str, seed_index: int) -> int:
 def train_from(agent: str, arena: Any, steps: int, seed: int, q0: np.ndarray | None,
                checkpoints: Sequence[int] = (),
                on_checkpoint: Callable[[int, np.ndarray], Any] | None = None,
-               engine: str = "cfql", robot: Any = None) -> dict[str, Any]:
+               engine: str = "cfql", robot: Any = None,
+               params: dict[str, Any] | None = None) -> dict[str, Any]:
     """:func:`cfql.benchmark.train.train` (progress reward, fig8) started from q table ``q0``.
 
-    The same streams, learner (:func:`cfql.benchmark.train.new_learner`, the learners' own
-    parameters), episodes and rewards as ``train``; only the learner's q table is set to
-    ``q0`` before the first step (None: left as ``train`` starts it, and then the result equals
-    ``train``'s, which the tests check). Returns ``{"q", "checkpoints"}``.
+    The same streams, learner (:func:`cfql.benchmark.train.new_learner` with the parameter
+    overrides ``params``, as ``train``'s ``learner_params``), episodes and rewards as
+    ``train``; only the learner's q table is set to ``q0`` before the first step (None: left as
+    ``train`` starts it, and then the result equals ``train``'s, which the tests check).
+    Returns ``{"q", "checkpoints"}``.
     """
     from cfql.benchmark import train as T
     from cfql.benchmark.evaluate import random_poses
@@ -198,7 +225,7 @@ def train_from(agent: str, arena: Any, steps: int, seed: int, q0: np.ndarray | N
     root = np.random.SeedSequence(seed, spawn_key=TRAIN_SPAWN_KEY)
     learner_seed = int(root.generate_state(1)[0])
     pose_seq, sim_seq = root.spawn(2)
-    learner = T.new_learner(agent, "progress", learner_seed, "fig8")
+    learner = T.new_learner(agent, "progress", learner_seed, "fig8", **(params or {}))
     if q0 is not None:
         learner.q = np.asarray(q0)
     pose_rng, sim_rng = np.random.default_rng(pose_seq), np.random.default_rng(sim_seq)
@@ -279,7 +306,7 @@ def run_adapt_task(task: AdaptTask) -> dict[str, Any]:
     elif task.kind == "nominal":
         run = train(task.policy, suite.arena(suite.train_name(task.seed_index)),
                     cfg.nominal_steps, train_seed(task.policy, "fig8", task.seed_index),
-                    engine=cfg.engine)
+                    engine=cfg.engine, learner_params=learner_params(task.policy, cfg.schedule))
         result = {"q": run["q"].tolist()}
     elif task.kind == "reflex":
         result = {"validation": _scores(baseline(task.policy), val, cfg.curve_poses, task,
@@ -297,12 +324,14 @@ def run_adapt_task(task: AdaptTask) -> dict[str, Any]:
         marks = range(0, cfg.online_steps + 1, cfg.checkpoint_every)
         arena = suite.arena(suite.train_name(task.seed_index))
         seed = online_seed(task.policy, task.seed_index)
+        params = learner_params(task.policy, cfg.schedule)
         if task.start == "scratch":
             run = train(task.policy, arena, cfg.online_steps, seed, checkpoints=marks,
-                        on_checkpoint=point, engine=cfg.engine, robot=robot)
+                        on_checkpoint=point, engine=cfg.engine, robot=robot,
+                        learner_params=params)
         else:
             run = train_from(task.policy, arena, cfg.online_steps, seed,
-                             np.asarray(task.table), marks, point, cfg.engine, robot)
+                             np.asarray(task.table), marks, point, cfg.engine, robot, params)
         final = GreedyPolicy(task.policy, run["q"])
         result = {"curve": run["checkpoints"], "test": _scores(final, test, cfg.poses, task,
                                                                robot)}
@@ -346,8 +375,8 @@ def second_tasks(cfg: AdaptConfig, first: dict[str, dict[str, Any]]) -> list[Ada
         for i in range(cfg.seeds):
             tasks.append(AdaptTask("fixed", v, "ceiling", "", i, cfg, ceiling))
             tasks.append(AdaptTask("fixed", v, "best-table", "", i, cfg, nominal_best))
-            tasks.append(AdaptTask("fixed", v, reflex, "", i, cfg))
-            for b in ("reactive", "braitenberg"):
+            # The best reflex may be the hand-written table itself: one task serves both.
+            for b in dict.fromkeys((reflex, "reactive", "braitenberg")):
                 tasks.append(AdaptTask("fixed", v, b, "", i, cfg))
             for a in cfg.learners:
                 q = _nested(res("nominal", "nominal", a, i)["q"])
@@ -371,6 +400,52 @@ def run_adapt(cfg: AdaptConfig, run: Runner) -> dict[str, Any]:
     second_list = second_tasks(cfg, first)
     second = {r["key"]: r["result"] for r in run(second_list)}
     return analyse(cfg, first, second)
+
+
+def task_count(cfg: AdaptConfig) -> int:
+    """The number of tasks of :func:`first_tasks` and :func:`second_tasks` together, at most
+    (one fewer per variant and seed when the best reflex is the hand-written table)."""
+    per = 5 + len(cfg.learners) + 2 * len(cfg.online)  # Ceiling, 4 fixed rules, learners.
+    return len(first_tasks(cfg)) + len(cfg.variants) * cfg.seeds * per
+
+
+class AdaptWaves:
+    """The experiment as two waves of tasks on an executor shared with other work (``cfql
+    reproduce``): :meth:`start` gives the first tasks, :meth:`done` takes each result and gives
+    the second wave once the first is in; :attr:`doc` is the ``adapt.json`` document once the
+    second is in. The document is :func:`run_adapt`'s, whatever order results arrive in.
+    """
+
+    def __init__(self, cfg: AdaptConfig) -> None:
+        cfg.check()
+        self.cfg = cfg
+        self.doc: dict[str, Any] | None = None
+        self._first: dict[str, dict[str, Any]] = {}
+        self._second: dict[str, dict[str, Any]] = {}
+        self._waiting: set[str] = set()
+        self._wave = 0
+
+    def start(self) -> list[AdaptTask]:
+        """The first wave (searches, nominal training, reflex scores)."""
+        tasks = first_tasks(self.cfg)
+        self._waiting, self._wave = {t.key for t in tasks}, 1
+        return tasks
+
+    def done(self, result: dict[str, Any]) -> list[AdaptTask]:
+        """Record one task's result (``{"key", "result"}``); returns the tasks to submit now."""
+        key = result["key"]
+        if key not in self._waiting:
+            raise ValueError(f"unexpected adapt result {key!r}")
+        self._waiting.discard(key)
+        (self._first if self._wave == 1 else self._second)[key] = result["result"]
+        if self._waiting:
+            return []
+        if self._wave == 1:
+            tasks = second_tasks(self.cfg, self._first)
+            self._waiting, self._wave = {t.key for t in tasks}, 2
+            return tasks
+        self.doc = analyse(self.cfg, self._first, self._second)
+        return []
 
 
 # --------------------------------------------------------------------------- analysis
@@ -573,15 +648,12 @@ def _share_cell(s: dict[str, Any]) -> str:
     return f"{s['share']:.2f} [{s['ci95'][0]:.2f}, {s['ci95'][1]:.2f}]"
 
 
-def markdown(doc: dict[str, Any], command: str = "cfql adapt") -> str:
-    """The report section "What learning is for" (markdown)."""
+def intro(doc: dict[str, Any], command: str = "cfql adapt") -> str:
+    """The paragraph that says what the tables of "What learning is for" measure."""
     cfg = doc["config"]
-    names, labels, m = share_matrix(doc)
-    cols = columns(doc)
-    lines = [
-        "## What learning is for", "",
-        f"Each robot variant's ceiling is the best of the 3^9 crisp tables over Table 1's states, "
-        f"found by exhaustive search on the variant's training arenas "
+    return (
+        "Each robot variant's ceiling is the best of the 3^9 crisp tables over Table 1's states, "
+        "found by exhaustive search on the variant's training arenas "
         f"({', '.join(doc['arenas']['search'])}). Every policy is scored on the variant on the "
         f"test arenas ({len(doc['arenas']['test'])} arenas, {cfg['poses']} poses x "
         f"{cfg['eval_steps']} steps, {cfg['seeds']} seed indices, engine {cfg['engine']}); "
@@ -589,36 +661,73 @@ def markdown(doc: dict[str, Any], command: str = "cfql adapt") -> str:
         "hierarchical bootstrap 95 % interval over seeds and arenas. Fixed policies were "
         "designed or trained on the nominal robot; online learners learn "
         f"{cfg['online_steps']} steps on the variant, from scratch or from the nominal-trained "
-        f"table of the same seed. The best reflex (chosen on the nominal validation arenas) is "
-        f"{doc['best_reflex']}. Printed by `{command}`.", "",
-        "| variant | ceiling score | " + " | ".join(labels) + " |",
-        "|---|---|" + "---|" * len(labels)]
-    for v in names:
-        b = doc["variants"][v]
-        cells = [_share_cell(f(b)) for _, f in cols]
-        lines.append(f"| {v} | {b['ceiling']['test_mean']:.1f} | " + " | ".join(cells) + " |")
-    lines += ["", f"Steps to {REACH_SHARE:.0%} of the variant's ceiling (mean validation curve "
-              f"over seeds, checkpoints every {cfg['checkpoint_every']} steps; '-' = not within "
-              f"{cfg['online_steps']} steps; per seed in brackets):", "",
-              "| variant | " + " | ".join(f"{a} {s}" for a in cfg["online"] for s in STARTS)
-              + " |", "|---|" + "---|" * (2 * len(cfg["online"]))]
-    for v in names:
-        cells = []
+        f"table of the same seed, with the `{cfg.get('schedule', 'constant')}` schedule. The "
+        "best reflex (chosen on the nominal validation arenas) is "
+        f"{doc['best_reflex']}. Printed by `{command}`.")
+
+
+def share_table(doc: dict[str, Any]) -> tuple[list[str], list[list[str]]]:
+    """(header, rows) of the fractions of each variant's ceiling."""
+    names, labels, _ = share_matrix(doc)
+    cols = columns(doc)
+    rows = [[v, f"{doc['variants'][v]['ceiling']['test_mean']:.1f}",
+             *(_share_cell(f(doc["variants"][v])) for _, f in cols)] for v in names]
+    return ["variant", "ceiling score", *labels], rows
+
+
+def steps_caption(doc: dict[str, Any]) -> str:
+    cfg = doc["config"]
+    return (f"Steps to {REACH_SHARE:.0%} of the variant's ceiling (mean validation curve over "
+            f"seeds, checkpoints every {cfg['checkpoint_every']} steps; '-' = not within "
+            f"{cfg['online_steps']} steps; per seed in brackets):")
+
+
+def steps_table(doc: dict[str, Any]) -> tuple[list[str], list[list[str]]]:
+    """(header, rows) of the steps to 90 % of each variant's ceiling."""
+    cfg = doc["config"]
+    rows = []
+    for v in cfg["variants"]:
+        cells = [v]
         for a in cfg["online"]:
             for s in STARTS:
                 o = doc["variants"][v]["online"][a][s]
                 per = ", ".join("-" if x is None else str(x) for x in o["steps_to_90_per_seed"])
                 cells.append(f"{'-' if o['steps_to_90'] is None else o['steps_to_90']} [{per}]")
-        lines.append(f"| {v} | " + " | ".join(cells) + " |")
-    lines += ["", "Targets:", ""]
+        rows.append(cells)
+    return ["variant", *(f"{a} {s}" for a in cfg["online"] for s in STARTS)], rows
+
+
+def target_lines(doc: dict[str, Any]) -> list[str]:
+    """One sentence per target: value, threshold, met or missed, the variants counted."""
+    out = []
     for t in doc["targets"]:
         verdict = "met" if t["met"] else "missed"
-        lines.append(f"- {t['name']}: {t['value']} of {t['of']} (need {t['threshold']}): "
-                     f"**{verdict}** ({', '.join(t['variants']) or 'none'})")
-    lines += ["", "Where a fixed rule survives (keeps >= 90 % of the variant's ceiling, point "
-              "estimate):", ""]
+        out.append(f"{t['name']}: {t['value']} of {t['of']} (need {t['threshold']}): "
+                   f"**{verdict}** ({', '.join(t['variants']) or 'none'})")
+    return out
+
+
+SURVIVE_CAPTION = ("Where a fixed rule survives (keeps >= 90 % of the variant's ceiling, point "
+                   "estimate):")
+
+
+def survivors(doc: dict[str, Any]) -> list[tuple[str, list[str]]]:
+    """Per variant, the fixed policies keeping >= 90 % of its ceiling (point estimate)."""
+    names, labels, m = share_matrix(doc)
     fixed_cols = len(doc["fixed_policies"])
-    for r, v in enumerate(names):
-        keep = [labels[c] for c in range(fixed_cols) if not np.isnan(m[r, c]) and m[r, c] >= 0.9]
-        lines.append(f"- {v}: {', '.join(keep) or 'none'}")
+    return [(v, [labels[c] for c in range(fixed_cols)
+                 if not np.isnan(m[r, c]) and m[r, c] >= 0.9]) for r, v in enumerate(names)]
+
+
+def markdown(doc: dict[str, Any], command: str = "cfql adapt") -> str:
+    """The report section "What learning is for" (markdown)."""
+    def table(head: list[str], rows: list[list[str]]) -> list[str]:
+        return (["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+                + ["| " + " | ".join(r) + " |" for r in rows])
+
+    lines = ["## What learning is for", "", intro(doc, command), "", *table(*share_table(doc)),
+             "", steps_caption(doc), "", *table(*steps_table(doc)), "", "Targets:", ""]
+    lines += [f"- {t}" for t in target_lines(doc)]
+    lines += ["", SURVIVE_CAPTION, ""]
+    lines += [f"- {v}: {', '.join(keep) or 'none'}" for v, keep in survivors(doc)]
     return "\n".join(lines) + "\n"

@@ -26,6 +26,8 @@ from cfql.benchmark.study import analyse
 from cfql.benchmark.study import build_tasks as bench_tasks
 from cfql.benchmark.study import prepare as prepare_searches
 from cfql.errors import InputError
+from cfql.experiments.adapt import AdaptTask, AdaptWaves, task_count
+from cfql.experiments.adapt import figure as figure_adapt
 from cfql.experiments.executors import Executor, open_executor
 from cfql.experiments.figure_plan import (
     benchmark_render_tasks,
@@ -120,6 +122,24 @@ class ReproConfig:
             return SeekConfig.quick_config(seeds=self.seeds)
         return SeekConfig(seeds=self.seeds)
 
+    def adapt_config(self) -> Any:
+        """The robot-variant study's configuration (:class:`cfql.experiments.adapt.AdaptConfig`,
+        the report's "What learning is for"): ``--quick`` a few variants of ``cfql adapt
+        --quick`` (:data:`cfql.experiments.adapt.REPRODUCE_QUICK_VARIANTS`), else every variant
+        with ``cfql adapt``'s defaults (at most ``seeds`` seed indices); ``bench_steps`` (a
+        test knob) two variants and tiny budgets."""
+        from cfql.experiments import adapt as A
+
+        if self.bench_steps is not None:
+            return A.AdaptConfig(
+                variants=("nominal", "left-motor-reversed"), seeds=min(self.seeds, 2),
+                learners=("fql", "cfql"), online=("cfql",), nominal_steps=self.bench_steps,
+                online_steps=self.bench_steps, checkpoint_every=max(1, self.bench_steps // 2),
+                poses=2, curve_poses=2, eval_steps=40, quick=True, search="tiny")
+        if self.quick:
+            return A.AdaptConfig.reproduce_quick_config()
+        return replace(A.AdaptConfig(), seeds=min(self.seeds, A.AdaptConfig.seeds))
+
 
 def build_tasks(cfg: ReproConfig, n_starts: int) -> list[Any]:
     """Every run of the reproduction, as independent tasks."""
@@ -188,6 +208,7 @@ class _Outcome:
     results: list[dict[str, Any]]
     paper_metrics: dict[str, Any] = field(default_factory=dict)
     bench_metrics: dict[str, Any] = field(default_factory=dict)
+    adapt: Any = None  # The robot-variant study's waves (cfql.experiments.adapt.AdaptWaves).
     render_tasks: list[RenderTask] = field(default_factory=list)
     rendered: dict[str, dict[str, Any]] = field(default_factory=dict)
     captions: dict[str, str] = field(default_factory=dict)
@@ -207,14 +228,16 @@ def _run_and_render(
     """Run ``tasks`` on ``ex`` and queue each wave of figures once the runs it draws are in.
 
     The paper's runs are submitted before the benchmark's, so their figures are drawn while the
-    benchmark still trains; render tasks go ahead of runs still waiting.
+    benchmark still trains; render tasks go ahead of runs still waiting. The robot-variant
+    study (:class:`cfql.experiments.adapt.AdaptWaves`) runs on the same workers, its results
+    kept apart from the runs; its second wave goes ahead of the runs still waiting.
     """
     from cfql.sim import SimParams
 
     paper = [t for t in tasks if isinstance(t, Task)]
     bench = [t for t in tasks if not isinstance(t, Task)]
     waiting = {"paper": {t.key for t in paper}, "bench": {t.key for t in bench}}
-    o = _Outcome(list(plans))
+    o = _Outcome(list(plans), adapt=AdaptWaves(cfg.adapt_config()))
     bench_caps: dict[str, str] = {}
 
     def advance(wave: str) -> None:
@@ -236,6 +259,7 @@ def _run_and_render(
             ex.submit(new, first=True)
 
     ex.submit(paper)
+    ex.submit(o.adapt.start())
     ex.submit(bench)
     for wave in ("paper", "bench"):
         if not waiting[wave]:
@@ -243,14 +267,17 @@ def _run_and_render(
     for task, result in ex.completed():
         if isinstance(task, RenderTask):
             o.rendered[task.key] = result
+        elif isinstance(task, AdaptTask):  # Kept apart: not a run of the paper or benchmark.
+            ex.submit(o.adapt.done(result), first=True)  # Its long runs ahead of short ones.
         else:
             o.results.append(result)
             wave = "paper" if isinstance(task, Task) else "bench"
             waiting[wave].discard(task.key)
             if not waiting[wave]:
                 advance(wave)
-            if not waiting["paper"] and not waiting["bench"]:
-                o.runs_done_s = time.monotonic()
+        if (not isinstance(task, RenderTask) and not waiting["paper"] and not waiting["bench"]
+                and o.adapt.doc is not None):
+            o.runs_done_s = time.monotonic()
         if progress:
             progress(task)
     o.captions.update(bench_caps)  # The report's order: the paper's figures, then the benchmark's.
@@ -317,8 +344,8 @@ def reproduce(
                     f"the goal circle for a robot of radius {radius} m (got none)"
                 )
         n_render = render_task_count(len(arena.starts))
-        if on_total:
-            on_total(len(tasks) + n_render + 1)  # The last unit is writing the report.
+        if on_total:  # The last unit is writing the report.
+            on_total(len(tasks) + task_count(cfg.adapt_config()) + n_render + 1)
         if progress:
             for t in plan_tasks:
                 progress(t)
@@ -340,7 +367,7 @@ def reproduce(
             raise AssertionError(f"{len(o.render_tasks)} render tasks, {n_render} planned")
         results = sorted(o.results, key=lambda r: r["key"])
         paper_runs = [r for r in results if not r["key"].startswith(("bench/", "seek-study/"))]
-        metrics = {**o.paper_metrics, **o.bench_metrics}
+        metrics = {**o.paper_metrics, **o.bench_metrics, "adapt": o.adapt.doc}
         metrics["targets"] = (metrics["benchmark"]["targets"]
                               + [metrics["seek_learned"]["target"]] + o.paper_metrics["targets"])
         with published_dir(out, OUTPUT_NAMES) as stage:
@@ -348,6 +375,7 @@ def reproduce(
             fig_dir.mkdir()
             for t in o.render_tasks:
                 write_rendered(fig_dir, o.rendered[t.key])
+            figure_adapt(o.adapt.doc, fig_dir / "adapt.png")
             data = collect_data(o.render_tasks, o.rendered)
             atomic_write_bytes(fig_dir / "data.json", dumps_json(data))
             atomic_write_bytes(stage / "metrics.json", dumps_json(metrics))

@@ -118,6 +118,10 @@ def run_task(task: Any) -> dict[str, Any]:
             return run_render_task(task)  # File bytes: not a JSON document.
         from cfql.benchmark.seek import SeekTask, run_seek_task
         from cfql.benchmark.study import run_bench_task
+        from cfql.experiments.adapt import AdaptTask, run_adapt_task
+
+        if isinstance(task, AdaptTask):
+            return _canonical(run_adapt_task(task))
 
         result = run_seek_task(task) if isinstance(task, SeekTask) else run_bench_task(task)
         return _canonical(result)
