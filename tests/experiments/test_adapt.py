@@ -207,7 +207,7 @@ def test_waves_on_a_shared_executor_give_run_adapts_document(
         return [A.run_adapt_task(t) for t in tasks]
 
     want = A.run_adapt(cfg, runner)
-    assert A.task_count(cfg) - len(cfg.variants) * cfg.seeds <= len(ran) <= A.task_count(cfg)
+    assert len(ran) == A.task_count(cfg)
     waves = A.AdaptWaves(cfg)
     pending = waves.start()
     done = 0
@@ -246,8 +246,8 @@ def test_faults_prints_its_deprecation_on_stderr(capsys: pytest.CaptureFixture[s
 
 
 def test_a_best_reflex_that_is_the_hand_written_table_is_one_task() -> None:
-    """The reflexes include ``reactive``: when it wins, its fixed task is not queued twice
-    (task keys must be unique on an executor)."""
+    """The reflexes include ``reactive``: when it wins, its fixed task as the best reflex has
+    a key of its own (task keys must be unique on an executor), and the count is exact."""
     from cfql.benchmark.study import REFLEXES
 
     cfg = _tiny_config()
@@ -259,4 +259,4 @@ def test_a_best_reflex_that_is_the_hand_written_table_is_one_task() -> None:
     assert "reactive" in REFLEXES and A.best_reflex(first, cfg) == "reactive"
     tasks = A.second_tasks(cfg, first)
     assert len({t.key for t in tasks}) == len(tasks)
-    assert len(tasks) == A.task_count(cfg) - len(first) - len(cfg.variants) * cfg.seeds
+    assert len(tasks) == A.task_count(cfg) - len(first)

@@ -39,6 +39,7 @@ def _expected_files() -> list[str]:
     for stem in stems:
         names += [f"figures/{stem}.png", f"figures/{stem}.svg"]
     names += [f"figures/replay_{a}_start0.gif" for a in ("ql", "fql", "cfql")]
+    names.append("figures/adapt.png")  # What learning is for (robot variants), PNG only.
     return names
 
 
@@ -100,7 +101,8 @@ def test_report_has_tables_claims_and_embedded_images(tiny_run: Path) -> None:
     assert "not measured in this run" in md
     assert "| target | value | threshold | met |" in md and "Wall time" in md
     html = (tiny_run / "report.html").read_text()
-    assert html.count("data:image/png;base64,") == 26 and html.count("data:image/gif") == 3
+    assert html.count("data:image/png;base64,") == 27 and html.count("data:image/gif") == 3
+    assert "## What learning is for" in md
     assert "src='figures/" not in html
 
 
@@ -255,7 +257,7 @@ def test_report_renders_in_a_real_browser(tiny_run: Path, tmp_path: Path) -> Non
     assert dom.returncode == 0, dom.stderr[-2000:]
     title = dom.stdout.split("<title>", 1)[1].split("</title>", 1)[0]
     n_images = int(title.split()[1])
-    assert title.endswith("BAD 0") and n_images == 29, title
+    assert title.endswith("BAD 0") and n_images == 30, title
     console = [ln for ln in dom.stderr.splitlines() if "CONSOLE" in ln]
     assert not [ln for ln in console if "ERROR" in ln or "Uncaught" in ln], console
     shot = tmp_path / "shot.png"

@@ -167,10 +167,10 @@ def run(args: argparse.Namespace) -> int:
 
     cfg = config_of(args)
     out = output_dir(args.out)
-    if cfg.engine == "mujoco":
-        from cfql._optional import require
+    if cfg.engine == "mujoco":  # Without the package: its install line, before any work.
+        from cfql.sim.mujoco._lazy import mujoco
 
-        require("mujoco", "--engine mujoco")
+        mujoco()
     jobs = effective_jobs(args.jobs)
     command = _command_line(args)
     t0 = time.monotonic()

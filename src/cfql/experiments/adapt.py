@@ -73,6 +73,8 @@ REPRODUCE_QUICK_VARIANTS = ("nominal", "left-motor-reversed", "ir-swapped", "ir-
 FIXED = ("best-table", "best-reflex", "reactive", "braitenberg", "ql", "fql", "cfql")
 #: Starts of online learning.
 STARTS = ("scratch", "nominal")
+#: The policy of the best reflex's fixed tasks is this prefix and the reflex's name.
+BEST_REFLEX = "best-reflex="
 #: The share of the ceiling a learner must reach (steps to 90 %).
 REACH_SHARE = 0.9
 #: Budgets of the ceiling search: (training arenas, rounds).
@@ -283,6 +285,8 @@ def _robot(variant: str) -> Any:
 
 
 def _fixed_policy(task: AdaptTask) -> Any:
+    if task.policy.startswith(BEST_REFLEX):
+        return baseline(task.policy.removeprefix(BEST_REFLEX))
     if task.policy in LEARNERS:
         return GreedyPolicy(task.policy, np.asarray(task.table))
     if task.policy in ("ceiling", "best-table"):
@@ -375,8 +379,9 @@ def second_tasks(cfg: AdaptConfig, first: dict[str, dict[str, Any]]) -> list[Ada
         for i in range(cfg.seeds):
             tasks.append(AdaptTask("fixed", v, "ceiling", "", i, cfg, ceiling))
             tasks.append(AdaptTask("fixed", v, "best-table", "", i, cfg, nominal_best))
-            # The best reflex may be the hand-written table itself: one task serves both.
-            for b in dict.fromkeys((reflex, "reactive", "braitenberg")):
+            # A key of its own: the best reflex may be the hand-written table itself.
+            tasks.append(AdaptTask("fixed", v, f"{BEST_REFLEX}{reflex}", "", i, cfg))
+            for b in ("reactive", "braitenberg"):
                 tasks.append(AdaptTask("fixed", v, b, "", i, cfg))
             for a in cfg.learners:
                 q = _nested(res("nominal", "nominal", a, i)["q"])
@@ -403,8 +408,7 @@ def run_adapt(cfg: AdaptConfig, run: Runner) -> dict[str, Any]:
 
 
 def task_count(cfg: AdaptConfig) -> int:
-    """The number of tasks of :func:`first_tasks` and :func:`second_tasks` together, at most
-    (one fewer per variant and seed when the best reflex is the hand-written table)."""
+    """The number of tasks of :func:`first_tasks` and :func:`second_tasks` together."""
     per = 5 + len(cfg.learners) + 2 * len(cfg.online)  # Ceiling, 4 fixed rules, learners.
     return len(first_tasks(cfg)) + len(cfg.variants) * cfg.seeds * per
 
@@ -492,7 +496,7 @@ def analyse(cfg: AdaptConfig, first: dict[str, dict[str, Any]],
         c_val = np.array([np.mean(get("fixed", v, "ceiling", "", i)["validation"])
                           for i in seeds])
         fixed: dict[str, Any] = {}
-        for label, name in (("best-table", "best-table"), ("best-reflex", reflex),
+        for label, name in (("best-table", "best-table"), ("best-reflex", BEST_REFLEX + reflex),
                             ("reactive", "reactive"), ("braitenberg", "braitenberg"),
                             *((a, a) for a in cfg.learners)):
             m = np.array([get("fixed", v, name, "", i)["test"] for i in seeds])
