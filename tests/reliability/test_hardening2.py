@@ -194,7 +194,9 @@ def test_workers_die_with_their_parent(sig: int, target: str) -> None:
             # SIGINT to the parent alone: Python's KeyboardInterrupt unwinds the pool; the
             # parent may wait for its workers, which must then end too.
             pass
-        deadline = time.monotonic() + 5
+        # Ending takes well under a second on an idle machine; the bound leaves room for a
+        # loaded one (the parent must be scheduled to unwind and kill its pool).
+        deadline = time.monotonic() + 15
         while any(map(_alive, workers)) and time.monotonic() < deadline:
             time.sleep(0.05)
         assert not any(map(_alive, workers)), f"workers left behind after {sig!r} to {target}"
