@@ -233,15 +233,27 @@ def test_reproduce_quick_runs_a_few_variants_and_the_full_run_all() -> None:
     assert set(quick.variants) < set(A.VARIANTS)
     full = ReproConfig("arena.toml", seeds=20).adapt_config()
     assert full == A.AdaptConfig()
+    # Fewer seeds than the 20-seed run (e.g. --seeds 1): the quick share, at most that many.
+    few = ReproConfig("arena.toml", seeds=1).adapt_config()
+    assert few.variants == A.REPRODUCE_QUICK_VARIANTS and few.seeds == 1
 
 
-def test_faults_prints_its_deprecation_on_stderr(capsys: pytest.CaptureFixture[str]) -> None:
+def test_faults_prints_its_deprecation_on_stderr(capsys: pytest.CaptureFixture[str],
+                                                monkeypatch: pytest.MonkeyPatch,
+                                                tmp_path: Path) -> None:
+    """Once its input is checked (a refusal stays one line on stderr), before any work."""
     from cfql.commands.faults import DEPRECATION
+    from cfql.experiments import faults as F
 
-    # A missing arena: the line comes first, then the error, and nothing runs.
-    assert main(["faults", "--arena", "/no/such/arena.toml", "--out", "/tmp/unused"]) == 2
-    err = capsys.readouterr().err
-    assert err.splitlines()[0] == DEPRECATION
+    def stop(*_a: object, **_k: object) -> None:
+        raise RuntimeError("stopped before the experiment")
+
+    monkeypatch.setattr(F, "run_faults", stop)
+    assert main(["faults", "--arena", "/no/such/arena.toml", "--out", str(tmp_path / "a")]) == 2
+    assert DEPRECATION not in capsys.readouterr().err
+    with pytest.raises(RuntimeError, match="stopped"):
+        main(["faults", "--out", str(tmp_path / "b")])
+    assert capsys.readouterr().err.splitlines()[0] == DEPRECATION
     assert "cfql adapt" in DEPRECATION
 
 

@@ -7,7 +7,7 @@ See :mod:`cfql.experiments.faults` for the protocol.
 
 Deprecated: ``cfql adapt`` measures robots whose sensors or motors differ from the nominal ones
 (robot files, docs/robots.md); docs/migration.md says which robot file replaces each
-condition. It still runs, with a deprecation line on stderr.
+condition. It still runs, with a deprecation line on stderr once its input is checked.
 """
 
 from __future__ import annotations
@@ -58,7 +58,6 @@ def run(args: argparse.Namespace) -> int:
     from cfql.sim import load_arena
     from cfql.sim.arena import resolve_arena
 
-    print(DEPRECATION, file=sys.stderr)
     arena = resolve_arena(args.arena)
     load_arena(arena)  # Validate before any work.
     out = output_dir(args.out)
@@ -71,6 +70,7 @@ def run(args: argparse.Namespace) -> int:
         base_seed=args.base_seed,
         quick=bool(args.quick),
     )
+    print(DEPRECATION, file=sys.stderr)  # After the checks: a refusal stays one line.
     tty = sys.stderr.isatty()
 
     def progress(what: str) -> None:

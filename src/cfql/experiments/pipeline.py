@@ -124,10 +124,11 @@ class ReproConfig:
 
     def adapt_config(self) -> Any:
         """The robot-variant study's configuration (:class:`cfql.experiments.adapt.AdaptConfig`,
-        the report's "What learning is for"): ``--quick`` a few variants of ``cfql adapt
-        --quick`` (:data:`cfql.experiments.adapt.REPRODUCE_QUICK_VARIANTS`), else every variant
-        with ``cfql adapt``'s defaults (at most ``seeds`` seed indices); ``bench_steps`` (a
-        test knob) two variants and tiny budgets."""
+        the report's "What learning is for"): the 20-seed run (``seeds`` >= 20, not quick)
+        every variant with ``cfql adapt``'s defaults; ``--quick`` and fewer seeds a few
+        variants (:data:`cfql.experiments.adapt.REPRODUCE_QUICK_VARIANTS`) with the budgets of
+        ``cfql adapt --quick`` and at most 2 seed indices; ``bench_steps`` (a test knob) two
+        variants and tiny budgets."""
         from cfql.experiments import adapt as A
 
         if self.bench_steps is not None:
@@ -136,8 +137,8 @@ class ReproConfig:
                 learners=("fql", "cfql"), online=("cfql",), nominal_steps=self.bench_steps,
                 online_steps=self.bench_steps, checkpoint_every=max(1, self.bench_steps // 2),
                 poses=2, curve_poses=2, eval_steps=40, quick=True, search="tiny")
-        if self.quick:
-            return A.AdaptConfig.reproduce_quick_config()
+        if self.quick or self.seeds < DEFAULT_SEEDS:
+            return replace(A.AdaptConfig.reproduce_quick_config(), seeds=min(self.seeds, 2))
         return replace(A.AdaptConfig(), seeds=min(self.seeds, A.AdaptConfig.seeds))
 
 
