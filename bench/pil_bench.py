@@ -151,8 +151,8 @@ def render(result: dict[str, Any]) -> str:
     for b, v in first["cycles_by_behaviour"].items():
         lines.append(f"| {b} | {v['steps']} | {v['median']} | {v['max']} |")
     if result.get("robots"):
-        lines += ["", "Robot variants (`cfql navigate --mcu atmega328p --robot R`, 16 MHz, the "
-                  "same 3 starts), against the host run of `cfql navigate --robot R`:", "",
+        lines += ["", f"Robot variants (`cfql navigate --mcu {T.HEADLINE_MCU} --robot R`, 16 MHz, "
+                  "the same 3 starts), against the host run of `cfql navigate --robot R`:", "",
                   "| robot | cycles median | cycles max | reached (3 starts) | bit-equal to the "
                   "host |", "|---|---:|---:|---|---|"]
         for r in result["robots"]:
