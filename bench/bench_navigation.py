@@ -103,18 +103,18 @@ def main() -> None:
     with ProcessPoolExecutor(args.jobs) as pool:
         runs = list(pool.map(_one, jobs, chunksize=4))
     for x, e, a in ((x, e, a) for x in args.ablate for e in args.engines for a in args.agents):
-        if True:
-            rs = [r for r in runs if r["engine"] == e and r["agent"] == a and r["ablate"] == x]
-            ok = [r for r in rs if r["reached"]]
-            ratio = [r["path_m"] / r["shortest_m"] for r in ok if r["shortest_m"]]
-            print(f"{x + ' off' if x != 'none' else 'full':12s} {e:7s} {a:5s} success {len(ok)}/{len(rs)} "
-                  f"({100 * len(ok) / len(rs):.1f} %), wedged {sum(r['wedged'] for r in rs)}, "
-                  f"median path / shortest {np.median(ratio) if ratio else math.nan:.2f}")
-            kinds: dict[str, list[bool]] = {}
-            for r in rs:
-                kinds.setdefault(r["arena"].split("-")[1], []).append(r["reached"])
-            print("                     by kind: " + ", ".join(f"{k} {sum(v)}/{len(v)}"
-                                                 for k, v in sorted(kinds.items())))
+        rs = [r for r in runs if r["engine"] == e and r["agent"] == a and r["ablate"] == x]
+        ok = [r for r in rs if r["reached"]]
+        ratio = [r["path_m"] / r["shortest_m"] for r in ok if r["shortest_m"]]
+        label = "full" if x == "none" else (x + " off" if x in ABLATIONS else x)
+        print(f"{label:12s} {e:7s} {a:5s} success {len(ok)}/{len(rs)} "
+              f"({100 * len(ok) / len(rs):.1f} %), wedged {sum(r['wedged'] for r in rs)}, "
+              f"median path / shortest {np.median(ratio) if ratio else math.nan:.2f}")
+        kinds: dict[str, list[bool]] = {}
+        for r in rs:
+            kinds.setdefault(r["arena"].split("-")[1], []).append(r["reached"])
+        print("                     by kind: " + ", ".join(f"{k} {sum(v)}/{len(v)}"
+                                                       for k, v in sorted(kinds.items())))
     if args.json:
         Path(args.json).write_text(json.dumps(runs, indent=1))
 

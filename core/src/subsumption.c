@@ -71,10 +71,15 @@ uint8_t cfql_subsumption_step(cfql_wander_t *w, cfql_escape_t *e,
     }
     /* Node F: the explore layer's wall follower, in navigation only; it
      * reports avoid where an obstacle is sensed. */
+#if CFQL_EXPLORE
     if ((x != NULL) && (mode == (uint8_t)CFQL_MODE_NAVIGATE) &&
         cfql_explore_follow(x, explore, s, avoid, out)) {
         return (uint8_t)(avoid ? CFQL_BEHAVIOUR_AVOID : CFQL_BEHAVIOUR_WANDER);
     }
+#else
+    (void)x;
+    (void)explore;
+#endif
     /* Node A, second part: the learner. */
     if (avoid) {
         return (uint8_t)(CFQL_BEHAVIOUR_AVOID | CFQL_SUBSUMPTION_LEARNER);

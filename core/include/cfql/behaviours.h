@@ -154,7 +154,8 @@ void cfql_wander_watch(cfql_wander_t *w, const cfql_sensors_t *s, uint8_t drives
  * light value above CFQL_LIGHT_NEAR_THRESHOLD), when the wall has been out
  * of both rays for `lost_steps` steps, or after `follow_steps` steps (then
  * it takes no wall for `cool_steps` steps, so it cannot circle an obstacle
- * for ever). follow_steps = 0 disables the layer.
+ * for ever). follow_steps = 0 disables the layer at run time, CFQL_EXPLORE 0
+ * at compile time.
  *
  * While following, the robot's steps report CFQL_BEHAVIOUR_AVOID when an
  * IR value exceeds the avoid level (the follower is the avoid layer's
@@ -162,6 +163,15 @@ void cfql_wander_watch(cfql_wander_t *w, const cfql_sensors_t *s, uint8_t drives
  * CFQL_BEHAVIOUR_WANDER otherwise. The stuck watch and the escape reflex
  * keep their priority above the follower; the avoid and seek learners act
  * only where it does not follow. */
+#ifndef CFQL_EXPLORE
+/* 1: the explore layer is wired (node F of cfql_subsumption_step()). 0:
+ * compiled out, the controller as it was without it (about 640 B less
+ * flash in the Navigation sketch with the size profile and fixed
+ * behaviours, which then fits the Gemma's 5310 B); its state and
+ * parameters stay in the robot, unused, so the struct layouts do not
+ * depend on this option. */
+#define CFQL_EXPLORE 1
+#endif
 #ifndef CFQL_EXPLORE_LEVEL_DEFAULT
 /* About 4.3 cm of IR range left on the wall side: the robot keeps about
  * 0.7 cm between its body and a wall it runs along. */
@@ -184,8 +194,8 @@ void cfql_wander_watch(cfql_wander_t *w, const cfql_sensors_t *s, uint8_t drives
 #define CFQL_EXPLORE_COOL_STEPS_DEFAULT 200u
 #endif
 
-/* Byte-sized fields where the range allows: two CFQL robots must fit the
- * ATtiny85's 512 bytes of RAM (core/scripts/avr_check.py). */
+/* Byte-sized fields where the range allows: every byte of the robot counts
+ * on an ATtiny85 (512 bytes of RAM). */
 typedef struct {
     uint16_t level;        /* IR level kept on the wall side, ADC units. */
     uint16_t follow_steps; /* Longest following, steps; 0 = never follow. */

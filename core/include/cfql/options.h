@@ -43,4 +43,8 @@
  * 150 B of flash less (cfql/cfql.h). */
 /* #define CFQL_CFQL_SCHEDULE 0 */
 
+/* No explore layer (the wall follower): about 640 B of flash less, as the
+ * Gemma's Navigation build needs (cfql/behaviours.h). */
+/* #define CFQL_EXPLORE 0 */
+
 #endif /* CFQL_OPTIONS_H */
