@@ -13,17 +13,39 @@
  *   A  obstacle avoidance (either IR above avoid_level): its escape reflex
  *      first, then (F) the explore layer's wall follower unless the light
  *      is near (it also drives while it follows a wall it lost, below the
- *      avoid level, and then suppresses seek too), then its learner; suppresses stop, seek and wander;
+ *      avoid level, and then suppresses seek too), then its learner;
+ *      suppresses stop, seek and wander;
  *   S  stop (both light values near): suppresses seek and wander;
  *   T  search target (either light value above seek->level): its learner;
  *      suppresses wander;
  *   W  wander: always active.
- * x == NULL leaves the explore layer out (the controller without it).
+ * x == NULL (or CFQL_EXPLORE 0) leaves the explore layer out (the
+ * controller without it).
  * In CFQL_MODE_AVOID only A is wired (escape reflex, then learner) and the
  * stuck watch is idle; in CFQL_MODE_SEEK only U and T (the paper's
  * per-behaviour learning experiments, Figs. 11-14).
  */
 #include "cfql/robot.h"
+
+/* Node F: 1 when the wall follower drives (navigation only, and only when
+ * compiled in: CFQL_EXPLORE), with the wheels in *out. */
+CFQL_INLINE uint8_t subsumption_explore(cfql_explore_t *x, const cfql_explore_params_t *p,
+                                        uint8_t mode, uint8_t avoid, const cfql_sensors_t *s,
+                                        cfql_wheels_t *out)
+{
+#if CFQL_EXPLORE
+    return (uint8_t)((x != NULL) && (mode == (uint8_t)CFQL_MODE_NAVIGATE) &&
+                     cfql_explore_follow(x, p, s, avoid, out));
+#else
+    (void)x;
+    (void)p;
+    (void)mode;
+    (void)avoid;
+    (void)s;
+    (void)out;
+    return 0u;
+#endif
+}
 
 /* Why the watch sits above everything: the robot's two IR rays miss
  * obstacles touched at 60-90 degrees from the heading (wall ends, posts),
@@ -69,17 +91,11 @@ uint8_t cfql_subsumption_step(cfql_wander_t *w, cfql_escape_t *e,
     } else {
         cfql_escape_reset(e);
     }
-    /* Node F: the explore layer's wall follower, in navigation only; it
-     * reports avoid where an obstacle is sensed. */
-#if CFQL_EXPLORE
-    if ((x != NULL) && (mode == (uint8_t)CFQL_MODE_NAVIGATE) &&
-        cfql_explore_follow(x, explore, s, avoid, out)) {
+    /* Node F: the explore layer's wall follower; it reports avoid where an
+     * obstacle is sensed. */
+    if (subsumption_explore(x, explore, mode, avoid, s, out)) {
         return (uint8_t)(avoid ? CFQL_BEHAVIOUR_AVOID : CFQL_BEHAVIOUR_WANDER);
     }
-#else
-    (void)x;
-    (void)explore;
-#endif
     /* Node A, second part: the learner. */
     if (avoid) {
         return (uint8_t)(CFQL_BEHAVIOUR_AVOID | CFQL_SUBSUMPTION_LEARNER);
