@@ -41,6 +41,14 @@ cfql_explore_params_t cfql_explore_default_params(void)
 #endif
 #endif
 
+/* A light value above this with the wall out of both IR rays ends the
+ * following: the light is in view past the wall's end, and the search
+ * target takes over. Well above the search target's level (130), which
+ * the ambient part of a light behind a wall reaches near that wall. */
+#ifndef CFQL_EXPLORE_SEEN_LEVEL
+#define CFQL_EXPLORE_SEEN_LEVEL 200u
+#endif
+
 /* Steps of arc away from the wall side after the wall leaves both IR
  * rays: 16 steps at (80, 32) are about 2.3 cm, most of the body's radius. */
 #ifndef CFQL_EXPLORE_CLEAR_STEPS
@@ -155,9 +163,10 @@ uint8_t cfql_explore_follow(cfql_explore_t *x, const cfql_explore_params_t *p,
     /* The light near: the stop and search target layers take over. A
      * light merely above the search target's level is no sign that the
      * way to it is free: behind a wall, the ambient part of its light is
-     * above that level near the wall. Leaving the wall when the light is
-     * brighter on its free side (bug style) was measured and lost (see
-     * docs/navigation.md). */
+     * above that level near the wall. Handing every such step to the
+     * search target was measured and lost (docs/controller.md); the
+     * follower lets go at a wall's end when the light is well above it
+     * (CFQL_EXPLORE_SEEN_LEVEL, below). */
     if (near) {
         explore_leave(x, 0u);
         return 0u;
@@ -169,7 +178,8 @@ uint8_t cfql_explore_follow(cfql_explore_t *x, const cfql_explore_params_t *p,
     }
     if (wall == 0u && other == 0u) {
         x->lost++;
-        if (x->lost >= CFQL_PARAM(p->lost_steps, EXPLORE_LOST_STEPS)) {
+        if (x->lost >= CFQL_PARAM(p->lost_steps, EXPLORE_LOST_STEPS) ||
+            s->light[0] > CFQL_EXPLORE_SEEN_LEVEL || s->light[1] > CFQL_EXPLORE_SEEN_LEVEL) {
             explore_leave(x, 0u);
             return 0u;
         }

@@ -66,6 +66,17 @@ def test_a_near_light_or_follow_steps_zero_leaves_the_obstacle_to_the_learner(ag
     assert all(r.step([200, 0, 0, 0]).wheels in FIG9 for _ in range(3))
 
 
+@pytest.mark.parametrize("agent", AGENTS)
+def test_the_follower_lets_go_at_a_wall_end_where_the_light_is_in_view(agent: str) -> None:
+    r = Robot(agent, seed=3)
+    assert r.step([200, 0, 0, 0]).wheels == ARC_RIGHT
+    # The wall lost with the light at 180 (above the seek level, below 200): still following.
+    assert r.step([0, 0, 180, 180]).behaviour_name == "wander"
+    # Above 200 (CFQL_EXPLORE_SEEN_LEVEL): the search target takes over, and stays on.
+    outs = [r.step([0, 0, 210, 180]) for _ in range(3)]
+    assert all(o.behaviour_name == "seek" for o in outs)
+
+
 def test_the_follower_takes_no_wall_for_cool_steps_after_following_steps() -> None:
     r = Robot("cfql", seed=4, explore_follow_steps=50, explore_cool_steps=30, learning=False)
     outs = [r.step([100, 0, 0, 0]) for _ in range(49 + 30 + 2)]
