@@ -43,7 +43,7 @@
  * 150 B of flash less (cfql/cfql.h). */
 /* #define CFQL_CFQL_SCHEDULE 0 */
 
-/* No explore layer (the wall follower): about 360 B of flash less, as the
+/* No explore layer (the wall follower): about 390 B of flash less, as the
  * Gemma's Navigation build needs (cfql/behaviours.h). */
 /* #define CFQL_EXPLORE 0 */
 
