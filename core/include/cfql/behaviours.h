@@ -151,7 +151,9 @@ void cfql_wander_watch(cfql_wander_t *w, const cfql_sensors_t *s, uint8_t drives
  * corridor, a door) the robot rounds the end as a polygon: an arc away
  * from the wall side for 16 steps (clearing the end), then a turn on the
  * spot towards the wall side, in periods of 64 steps. It leaves the wall when the light is near (a
- * light value above CFQL_LIGHT_NEAR_THRESHOLD), when the wall has been out
+ * light value above CFQL_LIGHT_NEAR_THRESHOLD), when the wall is out of both
+ * rays and a light value is above 200 (the light in view past the wall's
+ * end, core/src/explore.c), when the wall has been out
  * of both rays for `lost_steps` steps, or after `follow_steps` steps (then
  * it takes no wall for `cool_steps` steps, so it cannot circle an obstacle
  * for ever). follow_steps = 0 disables the layer at run time, CFQL_EXPLORE 0
