@@ -114,6 +114,7 @@ CONTROLLER_CFQL_SOURCES = [
     "core/src/avoid.c",
     "core/src/seek.c",
     "core/src/stop.c",
+    "core/src/explore.c",
     "core/src/subsumption.c",
 ]
 
