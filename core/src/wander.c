@@ -113,15 +113,11 @@ static uint8_t cfql_wander_close(uint16_t a, uint16_t b, uint8_t band)
 void cfql_wander_watch(cfql_wander_t *w, const cfql_sensors_t *s, uint8_t drives)
 {
     uint16_t sum;
-    /* The light readings and half the IR readings: a robot that follows a
-     * wall in the shadow of a light sees its light unchanged, its IR
-     * readings not; a pinned one sees both unchanged. */
-    sum = (uint16_t)(s->light[0] + s->light[1] + (uint16_t)((uint16_t)(s->ir[0] + s->ir[1]) >> 1));
     if (!drives || CFQL_PARAM(w->p.stuck_steps, WANDER_STUCK_STEPS) == 0u) {
         w->still = 0u;
         w->windows = 0u;
         w->unstick = drives ? w->unstick : 0u;
-        w->ref = sum;
+        w->ref = (uint16_t)(s->light[0] + s->light[1]);
         return;
     }
     if (w->unstick != 0u) {
@@ -138,6 +134,7 @@ void cfql_wander_watch(cfql_wander_t *w, const cfql_sensors_t *s, uint8_t drives
         return;
     }
     w->still = 0u;
+    sum = (uint16_t)(s->light[0] + s->light[1]);
     if (cfql_wander_close(sum, w->ref, CFQL_PARAM(w->p.stuck_band, WANDER_STUCK_BAND))) {
         w->windows++;
     } else {
