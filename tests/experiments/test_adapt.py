@@ -241,19 +241,19 @@ def test_reproduce_quick_runs_a_few_variants_and_the_full_run_all() -> None:
 def test_faults_prints_its_deprecation_on_stderr(capsys: pytest.CaptureFixture[str],
                                                 monkeypatch: pytest.MonkeyPatch,
                                                 tmp_path: Path) -> None:
-    """Once its input is checked (a refusal stays one line on stderr), before any work."""
+    """Once its outputs are written (a refusal, early or late, stays one line on stderr)."""
     from cfql.commands.faults import DEPRECATION
     from cfql.experiments import faults as F
 
-    def stop(*_a: object, **_k: object) -> None:
-        raise RuntimeError("stopped before the experiment")
-
-    monkeypatch.setattr(F, "run_faults", stop)
+    monkeypatch.setattr(F, "run_faults", lambda cfg, progress: {
+        "degradation": {"degrades_least": "cfql"}})
+    monkeypatch.setattr(F, "faults_markdown", lambda doc: "faults\n")
+    monkeypatch.setattr(F, "faults_figure", lambda doc, path: path.write_bytes(b"png"))
     assert main(["faults", "--arena", "/no/such/arena.toml", "--out", str(tmp_path / "a")]) == 2
     assert DEPRECATION not in capsys.readouterr().err
-    with pytest.raises(RuntimeError, match="stopped"):
-        main(["faults", "--out", str(tmp_path / "b")])
-    assert capsys.readouterr().err.splitlines()[0] == DEPRECATION
+    assert main(["faults", "--out", str(tmp_path / "b")]) == 0
+    assert capsys.readouterr().err.splitlines() == [DEPRECATION]
+    assert (tmp_path / "b" / "faults.md").read_text() == "faults\n"
     assert "cfql adapt" in DEPRECATION
 
 

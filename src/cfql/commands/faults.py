@@ -70,7 +70,6 @@ def run(args: argparse.Namespace) -> int:
         base_seed=args.base_seed,
         quick=bool(args.quick),
     )
-    print(DEPRECATION, file=sys.stderr)  # After the checks: a refusal stays one line.
     tty = sys.stderr.isatty()
 
     def progress(what: str) -> None:
@@ -83,5 +82,6 @@ def run(args: argparse.Namespace) -> int:
         atomic_write_bytes(stage / "faults.md", F.faults_markdown(doc).encode())
         F.faults_figure(doc, stage / "faults.png")
     least = doc["degradation"]["degrades_least"]
+    print(DEPRECATION, file=sys.stderr)  # Once the outputs are written: a refusal stays one line.
     print(f"faults: {least.upper() if least else '?'} degrades least -> {out}/faults.md")
     return 0
