@@ -3,11 +3,11 @@
 Conditions: sensor noise x1 (default), x2 and x5, the left IR sensor stuck at 0, the left IR
 sensor stuck at its maximum (1023) and the left light sensor dead (0). Writes ``faults.json``,
 ``faults.md`` (the table, and which learner degrades least) and ``faults.png`` into ``--out``.
-See :mod:`cfql.experiments.faults` for the protocol.
+The protocol is in docs/reliability.md, section 4 "Sensor faults".
 
 Deprecated: ``cfql adapt`` measures robots whose sensors or motors differ from the nominal ones
 (robot files, docs/robots.md); docs/migration.md says which robot file replaces each
-condition. It still runs, with a deprecation line on stderr once its input is checked.
+condition. It still runs, with a deprecation line on stderr once its outputs are written.
 """
 
 from __future__ import annotations
