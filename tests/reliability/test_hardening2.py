@@ -179,9 +179,13 @@ def _alive(pid: int) -> bool:
 @pytest.mark.parametrize("target", ["parent", "group"])
 def test_workers_die_with_their_parent(sig: int, target: str) -> None:
     env = dict(os.environ, PYTHONPATH=str(REPO / "src") + os.pathsep + str(REPO))
+    # A command started in the background of a non-interactive shell (a CI script's `cmd &`)
+    # inherits SIGINT ignored, and Python then keeps it ignored: the parent gets SIGINT's
+    # default disposition, as a program started from a terminal has it.
     parent = subprocess.Popen([sys.executable, "-m", "tests.reliability.sleeper"], cwd=str(REPO),
                               env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                              start_new_session=True)
+                              start_new_session=True,
+                              preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     try:
         line = parent.stdout.readline().decode()
         workers = [int(p) for p in line.split()]
@@ -194,9 +198,7 @@ def test_workers_die_with_their_parent(sig: int, target: str) -> None:
             # SIGINT to the parent alone: Python's KeyboardInterrupt unwinds the pool; the
             # parent may wait for its workers, which must then end too.
             pass
-        # Ending takes well under a second on an idle machine; the bound leaves room for a
-        # loaded one (the parent must be scheduled to unwind and kill its pool).
-        deadline = time.monotonic() + 15
+        deadline = time.monotonic() + 5
         while any(map(_alive, workers)) and time.monotonic() < deadline:
             time.sleep(0.05)
         assert not any(map(_alive, workers)), f"workers left behind after {sig!r} to {target}"
