@@ -22,19 +22,22 @@ ARENA = str(ROOT / "arenas" / "reference.toml")
 KEYS = ("trajectory", "sensors", "steps", "reached", "path_length_m", "turning_rad",
         "collisions", "robot")
 STEPS = 400
+#: From start 1 the robot meets a wall within these steps (from start 0 it reaches the light
+#: without an IR reading that swapped cables would change).
+START = 1
 #: A motor variant and two sensor variants.
 VARIANTS = ("left-motor-reversed", "ir-swapped", "dead-left-ir")
 
 
 @pytest.mark.parametrize("robot", VARIANTS)
 def test_variant_run_on_the_mcu_equals_the_host(robot: str) -> None:
-    mcu = navigate_mcu(ARENA, 0, 0, STEPS, "atmega328p", robot=robot)
-    host = navigate_run(ARENA, "cfql", 0, 0, STEPS, robot=robot)
+    mcu = navigate_mcu(ARENA, 0, START, STEPS, "atmega328p", robot=robot)
+    host = navigate_run(ARENA, "cfql", 0, START, STEPS, robot=robot)
     assert mcu["mcu"]["host_equal"] is True and mcu["mcu"]["first_mismatch_step"] is None
     for key in KEYS:
         assert mcu[key] == host[key], key
     assert mcu["robot"] == robot
-    nominal = navigate_run(ARENA, "cfql", 0, 0, STEPS)
+    nominal = navigate_run(ARENA, "cfql", 0, START, STEPS)
     assert nominal["trajectory"] != host["trajectory"], "the variant changed nothing"
     # The controller's own step stays far inside the 32 ms period at 16 MHz.
     assert mcu["mcu"]["busy_share_max"] < 0.05
