@@ -114,6 +114,7 @@ CONTROLLER_CFQL_SOURCES = [
     "core/src/avoid.c",
     "core/src/seek.c",
     "core/src/stop.c",
+    "core/src/explore.c",
     "core/src/subsumption.c",
 ]
 
@@ -160,14 +161,18 @@ GROUPS: list[Group] = [
         defines=("-DCFQL_CFQL_Q_BITS=8", "-DCFQL_Q_SHIFT=4"),
     ),
     # The whole controller in every build profile of the MCU benchmark (no flash target: the
-    # proof image holds the batch step and two robots; the firmware's flash and whether it
-    # fits each part are the benchmark's figures).
+    # proof image holds the single and the batch step of one robot; the firmware's flash and
+    # whether it fits each part are the benchmark's figures). The default profile's image
+    # (8.6 KB with the explore layer) is over the ATtiny85's 8 KB, so it is proved on the
+    # ATmega328P alone, where a product shows as a mul instruction and a quotient or a float
+    # as a libgcc call.
     *[
         Group(
             "controller_cfql" + ("" if p == "default" else "_" + p.replace("-", "_")),
             "core/scripts/avr/main_controller_cfql.c",
             CONTROLLER_CFQL_SOURCES,
             [("cfql_robot_cfql_t", "cfql/robot.h", None)],
+            mcus=(T.HEADLINE_MCU,) if p == "default" else MCUS,
             profile=p,
         )
         for p in T.PROFILES

@@ -97,6 +97,7 @@ cfql_robot_cfql_params_t cfql_robot_cfql_default_params(void)
 #if !CFQL_FIXED_BEHAVIOURS
     p.avoid_level = CFQL_AVOID_LEVEL_DEFAULT;
     p.escape = cfql_escape_default_params();
+    p.explore = cfql_explore_default_params();
     p.seek_enc = cfql_seek_default_params();
     cfql_seek_actions(p.seek_actions, CFQL_SEEK_INNER_DEFAULT, CFQL_SEEK_OUTER_DEFAULT);
     p.seek_prior = CFQL_SEEK_PRIOR_CQL_DEFAULT;
@@ -220,6 +221,7 @@ int cfql_robot_cfql_init(cfql_robot_cfql_t *r, const cfql_robot_cfql_params_t *p
     seek.q_init = 0u;
     if ((rc = cfql_wander_init(&r->wander, &p->wander)) != CFQL_OK ||
         (rc = cfql_escape_init(&r->escape, NULL)) != CFQL_OK ||
+        (rc = cfql_explore_init(&r->explore, NULL)) != CFQL_OK ||
         (rc = cfql_cfql_init(&r->avoid, &p->avoid)) != CFQL_OK ||
         (rc = cfql_cql_init(&r->seek, &seek)) != CFQL_OK) {
         return rc;
@@ -235,6 +237,7 @@ int cfql_robot_cfql_init(cfql_robot_cfql_t *r, const cfql_robot_cfql_params_t *p
     r->p.seek.high = 1u;
     if ((rc = cfql_wander_init(&r->wander, &r->p.wander)) != CFQL_OK ||
         (rc = cfql_escape_init(&r->escape, &r->p.escape)) != CFQL_OK ||
+        (rc = cfql_explore_init(&r->explore, &r->p.explore)) != CFQL_OK ||
         (rc = cfql_cfql_init(&r->avoid, &r->p.avoid)) != CFQL_OK ||
         (rc = cfql_cql_init(&r->seek, &r->p.seek)) != CFQL_OK) {
         return rc;

@@ -40,6 +40,7 @@ CFQL_INLINE void robot_float_defaults(CFQL_ROBOT_PARAMS_T *p)
     p->avoid_level = CFQL_AVOID_LEVEL_DEFAULT;
     p->wander = cfql_wander_default_params();
     p->escape = cfql_escape_default_params();
+    p->explore = cfql_explore_default_params();
 }
 
 CFQL_INLINE void robot_float_seek_defaults(CFQL_ROBOT_PARAMS_T *p)
@@ -79,6 +80,7 @@ CFQL_INLINE int robot_float_init(CFQL_ROBOT_T *r, const CFQL_ROBOT_PARAMS_T *p)
     r->p.seek.high = 1u;
     if ((rc = cfql_wander_init(&r->wander, &r->p.wander)) != CFQL_OK ||
         (rc = cfql_escape_init(&r->escape, &r->p.escape)) != CFQL_OK ||
+        (rc = cfql_explore_init(&r->explore, &r->p.explore)) != CFQL_OK ||
         (rc = CFQL_ROBOT_AVOID_INIT(&r->avoid, &r->p.avoid)) != CFQL_OK ||
         (rc = cfql_ql_init(&r->seek, &r->p.seek)) != CFQL_OK) {
         return rc;

@@ -76,7 +76,8 @@ CFQL_INLINE uint8_t robot_step(CFQL_ROBOT_T *r, const cfql_sensors_t *s, cfql_wh
         r->last_learned |= CFQL_LEARNED_SEEK;
     }
     /* (2) The wiring; (3) the winning layer's learner acts on x_t. */
-    b = cfql_subsumption_step(&r->wander, &r->escape, ROBOT_PARAMS(&r->p.escape), r->p.mode,
+    b = cfql_subsumption_step(&r->wander, &r->escape, ROBOT_PARAMS(&r->p.escape), &r->explore,
+                              ROBOT_PARAMS(&r->p.explore), r->p.mode,
                               CFQL_PARAM(r->p.avoid_level, AVOID_LEVEL),
                               ROBOT_PARAMS(&r->p.seek_enc), s, out);
     if (b == (uint8_t)(CFQL_BEHAVIOUR_AVOID | CFQL_SUBSUMPTION_LEARNER)) {

@@ -113,11 +113,18 @@ static uint8_t cfql_wander_close(uint16_t a, uint16_t b, uint8_t band)
 void cfql_wander_watch(cfql_wander_t *w, const cfql_sensors_t *s, uint8_t drives)
 {
     uint16_t sum;
+    sum = (uint16_t)(s->light[0] + s->light[1]);
+#if CFQL_EXPLORE
+    /* And half the IR readings: a robot that follows a wall in the shadow
+     * of a light sees its light unchanged, its IR readings not; a pinned
+     * one sees both unchanged. */
+    sum = (uint16_t)(sum + (uint16_t)((uint16_t)(s->ir[0] + s->ir[1]) >> 1));
+#endif
     if (!drives || CFQL_PARAM(w->p.stuck_steps, WANDER_STUCK_STEPS) == 0u) {
         w->still = 0u;
         w->windows = 0u;
         w->unstick = drives ? w->unstick : 0u;
-        w->ref = (uint16_t)(s->light[0] + s->light[1]);
+        w->ref = sum;
         return;
     }
     if (w->unstick != 0u) {
@@ -134,7 +141,6 @@ void cfql_wander_watch(cfql_wander_t *w, const cfql_sensors_t *s, uint8_t drives
         return;
     }
     w->still = 0u;
-    sum = (uint16_t)(s->light[0] + s->light[1]);
     if (cfql_wander_close(sum, w->ref, CFQL_PARAM(w->p.stuck_band, WANDER_STUCK_BAND))) {
         w->windows++;
     } else {

@@ -275,6 +275,11 @@ static void test_no_gap(void)
     cfql_robot_fql_t rf;
     cfql_robot_cfql_t rc;
     size_t i;
+    /* Without the wall follower, which would drive the dark avoid steps
+     * instead of the learner (tested in tests/controller/test_explore.py). */
+    pq.explore.follow_steps = 0u;
+    pf.explore.follow_steps = 0u;
+    pc.explore.follow_steps = 0u;
     CHECK(cfql_robot_ql_init(&rq, &pq) == CFQL_OK);
     CHECK(cfql_robot_fql_init(&rf, &pf) == CFQL_OK);
     CHECK(cfql_robot_cfql_init(&rc, &pc) == CFQL_OK);
@@ -452,7 +457,10 @@ static void test_modes_and_limits(void)
             CHECK(cfql_robot_fql_step(&rf, &s, &w) == b);
             CHECK(w.left >= -100 && w.left <= 100 && w.right >= -100 && w.right <= 100);
             CHECK(cfql_robot_cfql_step(&rc, &s, &w) == b);
-            CHECK(w.left >= 0 && w.left <= 100 && w.right >= 0 && w.right <= 100);
+            /* Turns on the spot (the escape reflex, the stuck watch, the
+             * wall follower) are (-v, v) or (v, -v). */
+            CHECK((w.left >= 0 && w.left <= 100 && w.right >= 0 && w.right <= 100) ||
+                  (w.left == -w.right && w.left >= -100 && w.left <= 100));
         }
         if (mode == CFQL_MODE_AVOID) {
             CHECK(seen[CFQL_BEHAVIOUR_AVOID] == 5000);

@@ -53,7 +53,8 @@ static void layers_init(layers_t *l)
 
 static uint8_t step(layers_t *l, uint8_t mode, const cfql_sensors_t *s, cfql_wheels_t *out)
 {
-    return cfql_subsumption_step(&l->w, &l->e, &l->ep, mode, 50, &l->sp, s, out);
+    /* Without the explore layer (NULL): the wiring of the other layers. */
+    return cfql_subsumption_step(&l->w, &l->e, &l->ep, NULL, NULL, mode, 50, &l->sp, s, out);
 }
 
 /* One step from fresh layers (idle watch, no blocked steps): the winner

@@ -78,6 +78,9 @@ _WANDER = ("speed", "turn_speed", "turn_shift", "turn_bits", "seed", "stuck_step
            "unstick_steps")
 #: Escape reflex of the avoid layer, keyword ``escape_<field>`` (cfql/behaviours.h).
 _ESCAPE = ("level", "patience", "steps", "speed")
+#: Explore layer (the wall follower), keyword ``explore_<field>`` (cfql/behaviours.h);
+#: ``explore_follow_steps=0`` turns it off.
+_EXPLORE = ("level", "speed", "turn", "lost_steps", "follow_steps", "cool_steps")
 
 
 def _core() -> tuple[Any, Any]:
@@ -160,6 +163,8 @@ def _make_params(
             _set_field(p.wander, key[7:], value, key)
         elif key.startswith("escape_") and key[7:] in _ESCAPE:
             _set_field(p.escape, key[7:], value, key)
+        elif key.startswith("explore_") and key[8:] in _EXPLORE:
+            _set_field(p.explore, key[8:], value, key)
         elif key.startswith("avoid_"):
             _set_field(learner("avoid"), key[6:], value, key)
         elif key.startswith("seek_"):
@@ -211,7 +216,9 @@ class RobotBatch:
             ``seek_prior``, ``seek_actions`` (3 x (left, right)), ``avoid_actions`` (ql, fql),
             ``seek_level``, ``seek_bright_low``,
             ``seek_bright_high``, ``seek_diff_band``, ``wander_<field>``, ``escape_<field>``
-            (``level``, ``patience``, ``steps``, ``speed``), and learner parameter
+            (``level``, ``patience``, ``steps``, ``speed``), ``explore_<field>`` (``level``,
+            ``speed``, ``turn``, ``lost_steps``, ``follow_steps``, ``cool_steps``; the
+            wall follower, ``explore_follow_steps=0`` turns it off), and learner parameter
             fields as ``avoid_<field>`` / ``seek_<field>`` (e.g. ``avoid_epsilon=0.1``,
             ``seek_alpha_shift=3``). Defaults and their sources are in docs/controller.md.
 

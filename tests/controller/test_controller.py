@@ -114,7 +114,9 @@ def test_learning_modes_drive_every_step(agent: str, mode: str) -> None:
 
 @pytest.mark.parametrize("agent", AGENTS)
 def test_learning_happens_one_step_later_and_never_across_a_gap(agent: str) -> None:
-    robot = Robot(agent, seed=5)
+    # Without the wall follower, which would drive the dark steps after the first avoid step
+    # (its own gap is tested in tests/controller/test_explore.py).
+    robot = Robot(agent, seed=5, explore_follow_steps=0)
     seq = [
         ([200, 0, 0, 0], "avoid", 0),
         ([0, 0, 200, 220], "seek", LEARNED_AVOID),
@@ -282,15 +284,21 @@ def test_frozen_robot_is_greedy_and_never_learns(agent: str) -> None:
 
 
 @pytest.mark.parametrize("agent", AGENTS)
-def test_wheels_within_limits(agent: str) -> None:
+@pytest.mark.parametrize("explore", [True, False])
+def test_wheels_within_limits(agent: str, explore: bool) -> None:
     rng = np.random.default_rng(9)
-    batch = RobotBatch(agent, 16, range(16))
+    batch = RobotBatch(agent, 16, range(16), **({} if explore else {"explore_follow_steps": 0}))
     for _ in range(400):
         w, b, _ = batch.step(random_sensors(rng, 16))
         assert np.abs(w).max() <= 100
         assert set(b.tolist()) <= {0, 1, 2, 3}
         if agent == "cfql":
-            assert w.min() >= 0  # Non-negative actions (Fig. 9).
+            # Non-negative actions (Fig. 9); the wall follower's hand-written turns on the
+            # spot are the one exception.
+            ok = w.min(axis=1) >= 0
+            if explore:
+                ok |= w[:, 0] == -w[:, 1]
+            assert ok.all()
 
 
 @pytest.mark.parametrize("agent", AGENTS)

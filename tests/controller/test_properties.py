@@ -18,13 +18,20 @@ reading = st.tuples(sensor, sensor, sensor, sensor)
 
 @settings(max_examples=300, deadline=None)
 @given(readings=st.lists(reading, min_size=1, max_size=40),
-       agent=st.sampled_from(["ql", "fql", "cfql"]), seed=st.integers(0, 2**32 - 1))
+       agent=st.sampled_from(["ql", "fql", "cfql"]), seed=st.integers(0, 2**32 - 1),
+       explore=st.booleans())
 def test_every_step_follows_priority_and_reward_tables(readings: list, agent: str,
-                                                       seed: int) -> None:
-    robot = Robot(agent, seed=seed)
+                                                       seed: int, explore: bool) -> None:
+    robot = Robot(agent, seed=seed, **({} if explore else {"explore_follow_steps": 0}))
     for s in readings:
         out = robot.step(list(s))
-        assert out.behaviour_name == expected_behaviour(s)
+        expected = expected_behaviour(s)
+        if explore and expected == "seek":
+            # The wall follower keeps rounding a wall it lost, below the avoid level, where
+            # the light is seen but not near (reported as wander).
+            assert out.behaviour_name in ("seek", "wander")
+        else:
+            assert out.behaviour_name == expected
         assert out.reward_avoid_paper == paper_avoid(s[0], s[1])
         assert out.reward_seek_paper == paper_seek(s[2], s[3])
         assert all(-100 <= w <= 100 for w in out.wheels)

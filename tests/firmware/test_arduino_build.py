@@ -27,8 +27,9 @@ BUILDS = [
     ("LearnedPolicy", "arduino:avr:uno"),
     ("TinyObstacleAvoidance", "arduino:avr:gemma"),
 ]
-#: The options of the Gemma build of Navigation, as the size profile with fixed behaviours.
-TINY_DEFINES = T.PROFILES[T.TINY_PROFILE].defines
+#: The options of the Gemma build of Navigation: the size profile with fixed behaviours and
+#: without the explore layer (the wall follower), which does not fit there (cfql/behaviours.h).
+GEMMA_DEFINES = T.PROFILES[T.TINY_PROFILE].defines
 #: The Gemma's program storage (what its bootloader leaves of the ATtiny85's 8 KB).
 GEMMA_FLASH = 5310
 
@@ -115,20 +116,21 @@ def test_navigation_fits_a_bare_attiny85(
 def test_the_options_file_builds_c_and_cpp_alike(
     sketchbook_libraries: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
-    """The size profile with the behaviours' parameters fixed, set in the library's
-    cfql/options.h (the docs' recipe), builds the sketch (C++) and the core (C) with the same
-    options: the image is the one that every file given the same -D flags gives, and the whole
-    robot, linked with the IDE's -flto, fits the Gemma's 5310 bytes."""
+    """The size profile with the behaviours' parameters fixed and without the explore layer,
+    set in the library's cfql/options.h (the docs' recipe), builds the sketch (C++) and the core
+    (C) with the same options: the image is the one that every file given the same -D flags
+    gives, and the whole robot, linked with the IDE's -flto, fits the Gemma's 5310 bytes."""
     sketch = sketchbook_libraries / "cfql" / "examples" / "Navigation"
     bare = {"upload.maximum_size": "8192"}  # The fit to the Gemma is checked last.
     flags = arduino.compile_sketch(sketch, "arduino:avr:gemma", sketchbook_libraries,
-                                   tmp_path / "flags", bare, defines=TINY_DEFINES)
-    lines = "\n".join(f"#define {d.replace('=', ' ')}" for d in TINY_DEFINES)
+                                   tmp_path / "flags", bare, defines=GEMMA_DEFINES)
+    lines = "\n".join(f"#define {d.replace('=', ' ')}" for d in GEMMA_DEFINES)
     libs = copied_library(tmp_path, lines)
     b = arduino.compile_sketch(libs / "cfql" / "examples" / "Navigation", "arduino:avr:gemma",
                                libs, tmp_path / "file", bare)
     with capsys.disabled():
-        print(f"\n  Navigation for arduino:avr:gemma, size profile, fixed behaviours: flash "
+        print(f"\n  Navigation for arduino:avr:gemma, size profile, fixed behaviours, no "
+              f"explore layer: flash "
               f"{b.flash_bytes} of {b.flash_max} B, RAM {b.ram_bytes} B")
     assert (b.flash_bytes, b.ram_bytes) == (flags.flash_bytes, flags.ram_bytes)
     assert b.flash_bytes <= GEMMA_FLASH
@@ -143,7 +145,7 @@ def test_c_and_cpp_files_that_disagree_on_the_options_do_not_link(
     field that could still be set). It must not link, and the error names the options the
     sketch saw."""
     sketch = sketchbook_libraries / "cfql" / "examples" / "Navigation"
-    prefs = {"compiler.c.extra_flags": " ".join(f"-D{d}" for d in TINY_DEFINES),
+    prefs = {"compiler.c.extra_flags": " ".join(f"-D{d}" for d in GEMMA_DEFINES),
              "upload.maximum_size": "8192"}
     with pytest.raises(arduino.ArduinoBuildError,
                        match="undefined reference to `cfql_options_size0_fixed0_qbits16"):

@@ -137,6 +137,95 @@ cfql_wheels_t cfql_wander_step(cfql_wander_t *w);
  * that does not drive resets the watch. */
 void cfql_wander_watch(cfql_wander_t *w, const cfql_sensors_t *s, uint8_t drives);
 
+/* ---- Explore: wall following --------------------------------------- */
+
+/* A light behind a wall is not in view, and a random walk rarely finds the
+ * gap that leads to it. The explore layer (core/src/explore.c) is a wall
+ * follower, hand-written and integer only: when an obstacle is sensed
+ * (avoid active) and the light is not near, the robot takes the wall on
+ * the side of the higher IR reading and follows it: an arc away from it
+ * while that side's IR exceeds `level`, an arc towards it otherwise; a turn
+ * on the spot away from it while the other IR exceeds `level` (a wall
+ * ahead: a concave corner) or its own side exceeds 2 * level (the nose on
+ * the wall). When the wall leaves both IR rays (its end: a gap, a
+ * corridor, a door) the robot rounds the end as a polygon: an arc away
+ * from the wall side for 16 steps (clearing the end), then a turn on the
+ * spot towards the wall side, in periods of 64 steps. It leaves the wall when the light is near (a
+ * light value above CFQL_LIGHT_NEAR_THRESHOLD), when the wall is out of both
+ * rays and a light value is above 200 (the light in view past the wall's
+ * end, core/src/explore.c), when the wall has been out
+ * of both rays for `lost_steps` steps, or after `follow_steps` steps (then
+ * it takes no wall for `cool_steps` steps, so it cannot circle an obstacle
+ * for ever). follow_steps = 0 disables the layer at run time, CFQL_EXPLORE 0
+ * at compile time.
+ *
+ * While following, the robot's steps report CFQL_BEHAVIOUR_AVOID when an
+ * IR value exceeds the avoid level (the follower is the avoid layer's
+ * hand-written part there, as the escape reflex is) and
+ * CFQL_BEHAVIOUR_WANDER otherwise. The stuck watch and the escape reflex
+ * keep their priority above the follower; the avoid and seek learners act
+ * only where it does not follow. */
+#ifndef CFQL_EXPLORE
+/* 1: the explore layer is wired (node F of cfql_subsumption_step()). 0:
+ * compiled out, the controller as it was without it (about 390 B less
+ * flash in the Navigation sketch with the size profile and fixed
+ * behaviours, which then fits the Gemma's 5310 B); its state and
+ * parameters stay in the robot, unused, so the struct layouts do not
+ * depend on this option. */
+#define CFQL_EXPLORE 1
+#endif
+#ifndef CFQL_EXPLORE_LEVEL_DEFAULT
+/* About 4.3 cm of IR range left on the wall side: the robot keeps about
+ * 0.7 cm between its body and a wall it runs along. */
+#define CFQL_EXPLORE_LEVEL_DEFAULT 150u
+#endif
+#ifndef CFQL_EXPLORE_SPEED_DEFAULT
+#define CFQL_EXPLORE_SPEED_DEFAULT 80
+#endif
+#ifndef CFQL_EXPLORE_TURN_DEFAULT
+/* Arcs (speed - turn, speed): (32, 80) turns with a radius of about 6 cm. */
+#define CFQL_EXPLORE_TURN_DEFAULT 48
+#endif
+#ifndef CFQL_EXPLORE_LOST_STEPS_DEFAULT
+#define CFQL_EXPLORE_LOST_STEPS_DEFAULT 160u
+#endif
+#ifndef CFQL_EXPLORE_FOLLOW_STEPS_DEFAULT
+#define CFQL_EXPLORE_FOLLOW_STEPS_DEFAULT 3000u
+#endif
+#ifndef CFQL_EXPLORE_COOL_STEPS_DEFAULT
+#define CFQL_EXPLORE_COOL_STEPS_DEFAULT 200u
+#endif
+
+/* Byte-sized fields where the range allows: every byte of the robot counts
+ * on an ATtiny85 (512 bytes of RAM). */
+typedef struct {
+    uint16_t level;        /* IR level kept on the wall side, ADC units. */
+    uint16_t follow_steps; /* Longest following, steps; 0 = never follow. */
+    uint8_t speed;         /* Outer wheel of an arc, speed units, 1..limit. */
+    uint8_t turn;          /* The inner wheel is speed - turn, 0..speed. */
+    uint8_t lost_steps;    /* Steps without the wall that end following. */
+    uint8_t cool_steps;    /* No new wall for this long after follow_steps. */
+} cfql_explore_params_t;
+
+/* The layer's state; its parameters stay with the owner (the robot's
+ * params), as the escape reflex's do. */
+typedef struct {
+    uint8_t side;    /* 0: no wall; 1: wall on the left; 2: on the right. */
+    uint8_t lost;    /* Steps in a row without the wall in either IR. */
+    uint16_t time;   /* Following: its steps so far; no wall: the steps left
+                        before a wall may be taken again. */
+} cfql_explore_t;
+
+cfql_explore_params_t cfql_explore_default_params(void);
+/* CFQL_ERR_NULL / CFQL_ERR_PARAM on bad arguments; no wall. With
+ * CFQL_FIXED_BEHAVIOURS, p is not read and may be NULL. */
+int cfql_explore_init(cfql_explore_t *x, const cfql_explore_params_t *p);
+/* The follower's step: `avoid` = an IR value above the avoid level. 1
+ * and the wheels in *out when the follower drives this step, 0 otherwise
+ * (the other layers drive). */
+uint8_t cfql_explore_follow(cfql_explore_t *x, const cfql_explore_params_t *p,
+                            const cfql_sensors_t *s, uint8_t avoid, cfql_wheels_t *out);
+
 /* ---- Obstacle avoidance (highest priority): activation ---------------- */
 
 #ifndef CFQL_AVOID_LEVEL_DEFAULT

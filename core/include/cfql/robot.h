@@ -49,15 +49,16 @@ typedef enum {
 /* The whole subsumption wiring in one function (core/src/subsumption.c
  * lists its nodes): unstick, then obstacle avoidance (escape reflex, then
  * learner), then stop, then search target, then wander. It feeds wander's
- * stuck watch (cfql_wander_watch()), steps the escape reflex and the
- * behaviours that need no learner, and returns the winner
+ * stuck watch (cfql_wander_watch()), steps the escape reflex, the explore
+ * layer (x; NULL leaves it out) and the behaviours that need no learner, and returns the winner
  * (cfql_behaviour_t): with *out set when the winner drove, or with
  * CFQL_SUBSUMPTION_LEARNER added when the avoid or seek learner must set
  * *out. In CFQL_MODE_AVOID only obstacle avoidance is wired (the watch
  * stays idle, the escape reflex frees a pinned robot); in CFQL_MODE_SEEK
  * only the watch and the search target. */
 uint8_t cfql_subsumption_step(cfql_wander_t *w, cfql_escape_t *e,
-                              const cfql_escape_params_t *escape, uint8_t mode,
+                              const cfql_escape_params_t *escape, cfql_explore_t *x,
+                              const cfql_explore_params_t *explore, uint8_t mode,
                               uint16_t avoid_level, const cfql_seek_params_t *seek,
                               const cfql_sensors_t *s, cfql_wheels_t *out);
 
@@ -115,6 +116,7 @@ typedef struct {
     float seek_prior;      /* Bias of the phototactic action in the search
                               target's choice (cfql_seek_choose_ql()). */
     cfql_escape_params_t escape; /* Escape reflex of the avoid layer. */
+    cfql_explore_params_t explore; /* Wall follower and heading by the light. */
 } cfql_robot_ql_params_t;
 
 typedef struct {
@@ -123,6 +125,7 @@ typedef struct {
     cfql_ql_t avoid;
     cfql_ql_t seek;
     cfql_escape_t escape;
+    cfql_explore_t explore;
     cfql_rng_t seek_rng;       /* Exploration of the search target's policy. */
     uint32_t seek_epsilon_u32; /* p.seek.epsilon scaled to the PRNG range. */
     uint32_t steps;
@@ -156,6 +159,7 @@ typedef struct {
     int16_t seek_actions[CFQL_ACTIONS][2];
     float seek_prior;
     cfql_escape_params_t escape;
+    cfql_explore_params_t explore;
 } cfql_robot_fql_params_t;
 
 typedef struct {
@@ -164,6 +168,7 @@ typedef struct {
     cfql_fql_t avoid;
     cfql_ql_t seek;
     cfql_escape_t escape;
+    cfql_explore_t explore;
     cfql_rng_t seek_rng;       /* Exploration of the search target's policy. */
     uint32_t seek_epsilon_u32; /* p.seek.epsilon scaled to the PRNG range. */
     uint32_t steps;
@@ -195,7 +200,7 @@ void cfql_robot_fql_step_batch(cfql_robot_fql_t *robots, size_t n,
 /* Fields as in cfql_robot_ql_params_t, integers only. With
  * CFQL_FIXED_BEHAVIOURS (cfql/behaviours.h) the fields of compile-time
  * parameters are absent: avoid_level, seek_enc, seek_actions, seek_prior
- * and escape (and of wander only the seed is read). */
+ * escape and explore (and of wander only the seed is read). */
 typedef struct {
     uint8_t mode;
     uint8_t learning;
@@ -215,6 +220,7 @@ typedef struct {
                               target's choice, fixed point
                               (cfql_seek_choose_cql()). */
     cfql_escape_params_t escape;
+    cfql_explore_params_t explore;
 #endif
 } cfql_robot_cfql_params_t;
 
@@ -237,6 +243,7 @@ typedef struct {
     cfql_cfql_t avoid;
     cfql_cql_t seek;
     cfql_escape_t escape;
+    cfql_explore_t explore;
     uint16_t seek_rng;         /* Exploration of the search target's policy
                                   (cfql_xorshift16_next()). */
     uint32_t steps;

@@ -7,7 +7,7 @@
 
 volatile uint16_t avr_in[4];
 volatile int16_t avr_out[4];
-static cfql_robot_cfql_t robot[2];
+static cfql_robot_cfql_t robot[1];
 
 int main(void)
 {
@@ -18,8 +18,7 @@ int main(void)
     int8_t rewards[2];
     uint8_t i;
     p.mode = (uint8_t)(avr_in[0] & 3u);
-    if (cfql_robot_cfql_init(&robot[0], &p) != CFQL_OK ||
-        cfql_robot_cfql_init(&robot[1], &p) != CFQL_OK) {
+    if (cfql_robot_cfql_init(&robot[0], &p) != CFQL_OK) {
         return 1;
     }
     for (;;) {
@@ -35,7 +34,8 @@ int main(void)
         for (i = 0; i < 8u; ++i) {
             sensors[i] = avr_in[i & 3u];
         }
-        cfql_robot_cfql_step_batch(robot, 2u, sensors, wheels, behaviours, rewards);
+        cfql_robot_cfql_step_batch(robot, (size_t)(avr_in[1] & 1u), sensors, wheels, behaviours,
+                                   rewards);
         avr_out[3] = (int16_t)(wheels[0] + behaviours[1] + rewards[0]);
     }
 }

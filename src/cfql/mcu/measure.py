@@ -334,8 +334,8 @@ def profiles(trace: Path, default: dict[str, Any], build: Build) -> dict[str, An
     ``default`` (built into ``build``) and one more build per other profile (its own folder
     under ``build.folder``).
 
-    Raises BenchError when a profile's outputs differ from the default's (they must be equal
-    bit for bit).
+    Raises BenchError when the outputs of a profile with ``same_outputs`` differ from the
+    default's (they must be equal bit for bit).
     """
     out: dict[str, Any] = {}
     for prof in T.PROFILES.values():
@@ -351,7 +351,8 @@ def profiles(trace: Path, default: dict[str, Any], build: Build) -> dict[str, An
                 for n in PROFILE_NAMES if n in res[mcu]}
             for n, fig in out[prof.name][mcu].items():
                 ref = out["default"][mcu][n].get("outputs_sha256")
-                if "outputs_sha256" in fig and ref is not None and fig["outputs_sha256"] != ref:
+                if (prof.same_outputs and "outputs_sha256" in fig and ref is not None
+                        and fig["outputs_sha256"] != ref):
                     raise BenchError(f"profile {prof.name}: {mcu}/{n} outputs differ from the "
                                      "default's")
     return out

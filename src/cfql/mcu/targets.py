@@ -99,13 +99,15 @@ LTO_FLAG = "-flto"
 class Profile:
     """A named build of the core: its ``-D`` options (``NAME=VALUE``) and whether it uses LTO.
 
-    Every profile gives the default's outputs bit for bit (the benchmark checks it).
+    Every profile with ``same_outputs`` gives the default's outputs bit for bit (the benchmark
+    checks it); one without leaves a layer out, so its navigation differs.
     """
 
     name: str
     defines: tuple[str, ...]
     lto: bool
     doc: str
+    same_outputs: bool = True
 
     def cflags(self) -> list[str]:
         """The profile's extra compile flags: ``-D`` options, then ``-flto`` if it uses LTO."""
@@ -122,9 +124,12 @@ PROFILES: dict[str, Profile] = {
                                              "fixed at compile time (cfql/behaviours.h)"),
     "fixed-lto": Profile("fixed-lto", _FIXED, True, "the fixed profile linked with -flto, as "
                                                     "the Arduino IDE links"),
+    "tiny": Profile("tiny", (*_FIXED, "CFQL_EXPLORE=0"), True,
+                    "the fixed-lto profile without the explore layer (cfql/behaviours.h), "
+                    "which does not fit a 4 KB part", same_outputs=False),
 }
 #: The profile of a configuration's build for ``TINY_MCU`` (the smallest that fits it).
-TINY_PROFILE = "fixed-lto"
+TINY_PROFILE = "tiny"
 #: The option that fixes the behaviours' parameters; a core test that sets them does not
 #: apply to a build with it (core/CMakeLists.txt leaves those tests out).
 FIXED_BEHAVIOURS_DEFINE = _FIXED[-1]
