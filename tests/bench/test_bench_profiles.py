@@ -1,8 +1,8 @@
 """The build profiles of cfql.mcu.targets (the CFQL learner's size profile, and with it the
 behaviours' parameters fixed at compile time) give the default's outputs bit for bit on the
 recorded trace bench/traces/reference.csv, on the host and on the emulated MCUs (the committed
-outputs of bench/results/mcu.json are the default's); in the tiny profile (-flto) the fixed
-controller runs on the smallest part."""
+outputs of bench/results/mcu.json are the default's); in the tiny profile (-flto, no explore
+layer) the fixed controller runs on the smallest part, with outputs of its own."""
 
 from __future__ import annotations
 
@@ -79,11 +79,13 @@ def test_fixed_controller_fits_and_runs_the_smallest_part_with_lto(tmp_path: Pat
     assert row["flash_bytes"] <= part.flash_bytes
     assert row["ram_bytes"] + row["stack_peak_bytes"] <= part.ram_bytes
     assert row["host_bit_exact"] is True
-    head = committed[T.HEADLINE_MCU]["controller_cfql"]["outputs_sha256"]
-    assert row["outputs_sha256"] == head
-    # The committed tiny-profile figures are this build's.
+    # The committed tiny-profile figures are this build's; its outputs are the default's only
+    # if the profile says so (it leaves the explore layer out, so it navigates otherwise).
     tiny = committed["profiles"][T.TINY_PROFILE][T.TINY_MCU]["controller_cfql"]
     assert (tiny["flash_bytes"], tiny["ram_bytes"]) == (row["flash_bytes"], row["ram_bytes"])
+    assert row["outputs_sha256"] == tiny["outputs_sha256"]
+    head = committed[T.HEADLINE_MCU]["controller_cfql"]["outputs_sha256"]
+    assert (row["outputs_sha256"] == head) == prof.same_outputs
 
 
 @needs_avr

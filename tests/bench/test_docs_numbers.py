@@ -20,11 +20,11 @@ RESULTS = BENCH / "results"
 CLAIMS: list[tuple[str, str]] = [
     ("docs/firmware.md",
      "**the whole CFQL controller runs on the emulated ATtiny45 in "
-     "{mcu:profiles.fixed-lto.attiny45.controller_cfql.flash_bytes} B of flash and "
-     "{mcu:profiles.fixed-lto.attiny45.controller_cfql.ram_bytes} + "
-     "{mcu:profiles.fixed-lto.attiny45.controller_cfql.stack_peak_bytes} B of RAM and stack**"),
+     "{mcu:profiles.tiny.attiny45.controller_cfql.flash_bytes} B of flash and "
+     "{mcu:profiles.tiny.attiny45.controller_cfql.ram_bytes} + "
+     "{mcu:profiles.tiny.attiny45.controller_cfql.stack_peak_bytes} B of RAM and stack**"),
     ("docs/firmware.md",
-     "its learner's longest step is {mcu:profiles.fixed-lto.attiny45.cfql.cycles_per_step_max} "
+     "its learner's longest step is {mcu:profiles.tiny.attiny45.cfql.cycles_per_step_max} "
      "cycles. Without `-flto` the same build misses the ATtiny45 "
      "({mcu:profiles.fixed.attiny45.controller_cfql.flash_bytes} B) and the size profile's "
      "longest step is {mcu:profiles.size.attiny85.cfql.cycles_per_step_max} cycles"),
@@ -59,13 +59,24 @@ CLAIMS: list[tuple[str, str]] = [
      "measures a {options:q-bits-8.atmega328p.cfql.state_bytes}-byte learner state "
      "({options:q-bits-8.atmega328p.cfql.ram_bytes} B static RAM)"),
     ("docs/performance.md",
-     "`fixed-lto` profile: {mcu:profiles.fixed-lto.attiny45.controller_cfql.flash_bytes} B, and it "
+     "`tiny` profile: {mcu:profiles.tiny.attiny45.controller_cfql.flash_bytes} B, and it "
      "runs there)"),
     ("core/README.md",
      "| {mcu:profiles.fixed-lto.atmega328p.controller_cfql.flash_bytes} / "
      "{mcu:profiles.fixed-lto.attiny85.controller_cfql.flash_bytes} B flash, "
      "{mcu:profiles.fixed-lto.attiny85.controller_cfql.ram_bytes} B RAM + "
      "{mcu:profiles.fixed-lto.attiny85.controller_cfql.stack_peak_bytes} B stack |"),
+    ("core/README.md",
+     "| {mcu:profiles.tiny.atmega328p.controller_cfql.flash_bytes} / "
+     "{mcu:profiles.tiny.attiny85.controller_cfql.flash_bytes} B flash, "
+     "{mcu:profiles.tiny.attiny85.controller_cfql.ram_bytes} B RAM + "
+     "{mcu:profiles.tiny.attiny85.controller_cfql.stack_peak_bytes} B stack |"),
+    ("README.md",
+     "| whole controller, flash / static RAM (ATmega328P) | "
+     "{mcu:atmega328p.controller_ql.flash_bytes} B / {mcu:atmega328p.controller_ql.ram_bytes} B | "
+     "{mcu:atmega328p.controller_fql.flash_bytes} B / {mcu:atmega328p.controller_fql.ram_bytes} B | "
+     "{mcu:atmega328p.controller_cfql.flash_bytes} B / "
+     "{mcu:atmega328p.controller_cfql.ram_bytes} B |"),
     ("docs/algorithms.md",
      "CFQL step median {mcu:atmega328p.cfql.cycles_per_step_median}, max "
      "{mcu:atmega328p.cfql.cycles_per_step_max} cycles (ATtiny85: "
@@ -75,10 +86,10 @@ CLAIMS: list[tuple[str, str]] = [
      "median ({mcu:atmega328p.cfql.cycles_per_step_median}) and FQL/CFQL ratio "
      "({host:ratios.fql_over_cfql_cycles_median_atmega328p}x)"),
     ("docs/algorithms.md",
-     "The whole controller fits an ATtiny45 in one build profile only, `fixed-lto` "
-     "({mcu:profiles.fixed-lto.attiny45.controller_cfql.flash_bytes} B of flash, "
-     "{mcu:profiles.fixed-lto.attiny45.controller_cfql.ram_bytes} + "
-     "{mcu:profiles.fixed-lto.attiny45.controller_cfql.stack_peak_bytes} B of RAM and stack;"),
+     "The whole controller fits an ATtiny45 in one build profile only, `tiny` "
+     "({mcu:profiles.tiny.attiny45.controller_cfql.flash_bytes} B of flash, "
+     "{mcu:profiles.tiny.attiny45.controller_cfql.ram_bytes} + "
+     "{mcu:profiles.tiny.attiny45.controller_cfql.stack_peak_bytes} B of RAM and stack;"),
 ]
 _FIELD = re.compile(r"\{(\w+):([^}]+)\}")
 
