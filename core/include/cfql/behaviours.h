@@ -167,9 +167,10 @@ void cfql_wander_watch(cfql_wander_t *w, const cfql_sensors_t *s, uint8_t drives
  * only where it does not follow. */
 #ifndef CFQL_EXPLORE
 /* 1: the explore layer is wired (node F of cfql_subsumption_step()). 0:
- * compiled out, the controller as it was without it (about 390 B less
+ * compiled out, the controller as it was without it (about 530 B less
  * flash in the Navigation sketch with the size profile and fixed
- * behaviours, which then fits the Gemma's 5310 B); its state and
+ * behaviours, which then fits the Gemma's 5310 B; the build profile
+ * tiny, the ATtiny45's); its state and
  * parameters stay in the robot, unused, so the struct layouts do not
  * depend on this option. */
 #define CFQL_EXPLORE 1

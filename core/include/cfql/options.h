@@ -43,7 +43,7 @@
  * of state and about 150 B of flash more (cfql/cfql.h). */
 /* #define CFQL_CFQL_SCHEDULE 1 */
 
-/* No explore layer (the wall follower): about 390 B of flash less, as the
+/* No explore layer (the wall follower): about 530 B of flash less, as the
  * Gemma's Navigation build needs (cfql/behaviours.h). */
 /* #define CFQL_EXPLORE 0 */
 
