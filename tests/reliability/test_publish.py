@@ -162,13 +162,16 @@ def _steps_of(out: Path) -> set[int]:
 @pytest.mark.slow
 def test_kill_a_real_reproduce_at_random_moments(tmp_path: Path) -> None:
     """A real (tiny) ``cfql reproduce``, killed at random moments; each run uses its own
-    ``--learn-steps``, so a folder mixing two runs would name two budgets."""
+    ``--learn-steps``, so a folder mixing two runs would name two budgets. ``--bench-steps``
+    keeps the benchmark tiny too (without it one run took 137 s idle and over 300 s on a
+    loaded CI machine; with it 20 s)."""
     out = tmp_path / "results"
     env = dict(os.environ, PYTHONPATH=str(REPO / "src"))
 
     def argv(steps: int) -> list[str]:
         return [sys.executable, "-m", "cfql", "reproduce", "--seeds", "1", "--learn-steps",
-                str(steps), "--max-steps", "50", "--jobs", "1", "--out", str(out)]
+                str(steps), "--max-steps", "50", "--bench-steps", "20", "--jobs", "1",
+                "--out", str(out)]
 
     t0 = time.monotonic()
     assert subprocess.run(argv(30), env=env, capture_output=True, timeout=300).returncode == 0
