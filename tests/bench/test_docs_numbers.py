@@ -73,8 +73,10 @@ CLAIMS: list[tuple[str, str]] = [
      "{mcu:profiles.tiny.attiny85.controller_cfql.stack_peak_bytes} B stack |"),
     ("README.md",
      "| whole controller, flash / static RAM (ATmega328P) | "
-     "{mcu:atmega328p.controller_ql.flash_bytes} B / {mcu:atmega328p.controller_ql.ram_bytes} B | "
-     "{mcu:atmega328p.controller_fql.flash_bytes} B / {mcu:atmega328p.controller_fql.ram_bytes} B | "
+     "{mcu:atmega328p.controller_ql.flash_bytes} B / "
+     "{mcu:atmega328p.controller_ql.ram_bytes} B | "
+     "{mcu:atmega328p.controller_fql.flash_bytes} B / "
+     "{mcu:atmega328p.controller_fql.ram_bytes} B | "
      "{mcu:atmega328p.controller_cfql.flash_bytes} B / "
      "{mcu:atmega328p.controller_cfql.ram_bytes} B |"),
     ("docs/algorithms.md",
