@@ -126,7 +126,8 @@ PROFILES: dict[str, Profile] = {
                                                     "the Arduino IDE links"),
     "tiny": Profile("tiny", (*_FIXED, "CFQL_EXPLORE=0"), True,
                     "the fixed-lto profile without the explore layer (cfql/behaviours.h), "
-                    "which does not fit a 4 KB part", same_outputs=False),
+                    "without which the controller does not fit a 4 KB part",
+                    same_outputs=False),
 }
 #: The profile of a configuration's build for ``TINY_MCU`` (the smallest that fits it).
 TINY_PROFILE = "tiny"
