@@ -13,8 +13,9 @@
  *  - init() returns 0 or a negative status and never reads past the struct;
  *  - the active behaviour is 0..3 and is the one the documented wiring
  *    selects (obstacle sensed -> avoid; else both light
- *    > 300 -> stop; else light sensed -> seek; else wander; the AVOID and
- *    SEEK modes wire one layer to the motors);
+ *    > 300 -> stop; else light sensed -> seek; else wander; the stuck
+ *    watch's unstick turn and the explore layer's following of a lost wall
+ *    report wander; the AVOID and SEEK modes wire one layer to the motors);
  *  - wheel commands lie within +-CFQL_SPEED_LIMIT; stop gives (0, 0); the
  *    CFQL robot's obstacle avoidance gives non-negative commands (Fig. 9)
  *    unless its documented spin option maps them to Fig. 8's signed ones;
@@ -69,19 +70,38 @@ static uint8_t expected_behaviour(uint8_t mode, const cfql_sensors_t *s, uint16_
     return CFQL_BEHAVIOUR_WANDER;
 }
 
-/* The behaviour the wiring selects, composed with the stuck watch, which
- * is run on a copy of the robot's wander state from before the step: while
- * its unstick pivot runs it suppresses every driving behaviour in
- * navigation and seek modes, never stop, and it is idle in avoid mode
- * (cfql_subsumption_step() in robot.h). The watch's own rules are
- * unit-tested in core/tests. */
+/* The behaviour the wiring selects, composed with the stuck watch and the
+ * explore layer, each run on a copy of the robot's state from before the
+ * step. While the watch's unstick pivot runs it suppresses every driving
+ * behaviour in navigation and seek modes, never stop, and it is idle in
+ * avoid mode. The explore layer's wall follower (navigation mode only)
+ * reports avoid where an obstacle is sensed and wander where it follows a
+ * wall that has left both IR rays; it lets go before the light is near,
+ * so it never hides stop (cfql_subsumption_step() in robot.h). The watch's
+ * and the follower's own rules are unit-tested in core/tests and
+ * tests/controller. */
 static uint8_t wired_behaviour(uint8_t mode, const cfql_sensors_t *s, uint16_t avoid_level,
-                               const cfql_seek_params_t *seek, cfql_wander_t watch)
+                               const cfql_seek_params_t *seek, cfql_wander_t watch,
+                               cfql_explore_t explore, const cfql_explore_params_t *xp)
 {
     uint8_t b = expected_behaviour(mode, s, avoid_level, seek);
     uint8_t drives = (uint8_t)(mode != CFQL_MODE_AVOID && b != CFQL_BEHAVIOUR_STOP);
+    cfql_wheels_t unused;
     cfql_wander_watch(&watch, s, drives);
-    return (drives && watch.unstick != 0u) ? (uint8_t)CFQL_BEHAVIOUR_WANDER : b;
+    if (drives && watch.unstick != 0u) {
+        return CFQL_BEHAVIOUR_WANDER;
+    }
+#if CFQL_EXPLORE
+    if (mode == (uint8_t)CFQL_MODE_NAVIGATE && b != CFQL_BEHAVIOUR_AVOID &&
+        cfql_explore_follow(&explore, xp, s, 0u, &unused)) {
+        return CFQL_BEHAVIOUR_WANDER;
+    }
+#else
+    (void)explore;
+    (void)xp;
+    (void)unused;
+#endif
+    return b;
 }
 
 static void check_common(uint8_t b, uint8_t want, cfql_wheels_t w, const cfql_sensors_t *s,
@@ -137,11 +157,13 @@ static void check_float_table(const float *q, size_t n)
             int8_t br;                                                                       \
             uint8_t b;                                                                       \
             cfql_wander_t watch_before;                                                      \
+            cfql_explore_t explore_before;                                                   \
             read_sensors(f, &s, flat);                                                       \
             watch_before = r.wander;                                                         \
+            explore_before = r.explore;                                                      \
             b = cfql_robot_##X##_step(&r, &s, &w);                                           \
             check_common(b, wired_behaviour(p.mode, &s, p.avoid_level, &p.seek_enc,          \
-                                            watch_before),                                   \
+                                            watch_before, explore_before, &r.p.explore),     \
                          w, &s, r.last_reward_avoid_paper, r.last_reward_seek_paper);        \
             /* The learner's Fig. 9 actions are non-negative; only the escape reflex turns  \
              * on the spot, (-v, v) or (v, -v). */                                           \
