@@ -7,7 +7,7 @@
 #
 #   scripts/setup.sh --reproduce   only what `cfql reproduce` needs (`make reproduce`): a C compiler
 #                                  for the core's bindings and the `reproduce` extra (NumPy, SciPy,
-#                                  cffi, tqdm, matplotlib, Pillow); no AVR, Arduino, browser or
+#                                  cffi, tqdm, matplotlib, Pillow, MuJoCo); no AVR, Arduino, browser or
 #                                  test tools.
 set -euo pipefail
 cd "$(dirname "$0")/.."

@@ -53,6 +53,19 @@ def test_the_cli_reports_a_missing_extra_in_one_line(tmp_path: Path) -> None:
     assert len(lines) == 1 and "pip install cfql[plot]" in lines[0], res.stderr
 
 
+def test_reproduce_without_mujoco_stops_before_any_work(tmp_path: Path) -> None:
+    # Its transfer runs need MuJoCo; it used to stop at the first of them, after minutes.
+    out = tmp_path / "results"
+    res = _without("mujoco", f"""
+        from cfql.cli import main
+        sys.exit(main(["reproduce", "--quick", "--out", {str(out)!r}]))
+    """)
+    assert res.returncode == 2
+    lines = res.stderr.strip().splitlines()
+    assert len(lines) == 1 and "pip install 'cfql[mujoco]'" in lines[0], res.stderr
+    assert "reproduce:" not in res.stdout + res.stderr and not out.exists()
+
+
 def test_another_missing_module_is_not_blamed_on_the_extra() -> None:
     with pytest.raises(ModuleNotFoundError) as info:
         require("matplotlib.no_such_submodule", "figures")

@@ -121,6 +121,10 @@ def run(args: argparse.Namespace) -> int:
         bench_steps=args.bench_steps,
         robot=robot,
     )
+    if cfg.transfer:  # Its "Does it transfer?" runs need MuJoCo: say so before any work.
+        from cfql.sim.mujoco._lazy import mujoco
+
+        mujoco()
     command = _command_line(args)
     with progress_bar("reproduce") as (on_total, on_task):
         metrics = P.reproduce(
