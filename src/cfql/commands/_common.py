@@ -155,6 +155,18 @@ def add_engine_option(p: argparse.ArgumentParser) -> None:
                         "(pip install 'cfql[mujoco]')")
 
 
+def require_engine(engine: str) -> None:
+    """Stops before any work when ``engine`` needs a package that is not installed.
+
+    Raises:
+        DependencyNotInstalled: One line with the engine's install line (exit 2).
+    """
+    if engine == "mujoco":
+        from cfql.sim.mujoco._lazy import mujoco
+
+        mujoco()
+
+
 def add_robot_option(p: argparse.ArgumentParser) -> None:
     """``--robot NAME|FILE.toml``: the simulated robot variant (default nominal)."""
     p.add_argument("--robot", default="nominal", metavar="NAME|FILE",

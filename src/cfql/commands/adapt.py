@@ -33,6 +33,7 @@ from cfql.commands._common import (
     output_dir,
     positive_int,
     progress_bar,
+    require_engine,
     seeds_int,
     steps_int,
 )
@@ -167,10 +168,7 @@ def run(args: argparse.Namespace) -> int:
 
     cfg = config_of(args)
     out = output_dir(args.out)
-    if cfg.engine == "mujoco":  # Without the package: its install line, before any work.
-        from cfql.sim.mujoco._lazy import mujoco
-
-        mujoco()
+    require_engine(cfg.engine)
     jobs = effective_jobs(args.jobs)
     command = _command_line(args)
     t0 = time.monotonic()

@@ -23,6 +23,7 @@ from cfql.commands._common import (
     jobs_int,
     output_dir,
     progress_bar,
+    require_engine,
     seeds_int,
     steps_int,
 )
@@ -121,10 +122,8 @@ def run(args: argparse.Namespace) -> int:
         bench_steps=args.bench_steps,
         robot=robot,
     )
-    if cfg.transfer:  # Its "Does it transfer?" runs need MuJoCo: say so before any work.
-        from cfql.sim.mujoco._lazy import mujoco
-
-        mujoco()
+    if cfg.transfer:  # Its "Does it transfer?" runs need MuJoCo.
+        require_engine("mujoco")
     command = _command_line(args)
     with progress_bar("reproduce") as (on_total, on_task):
         metrics = P.reproduce(
