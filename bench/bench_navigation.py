@@ -10,7 +10,8 @@ over the shortest collision-free path of the project's planner (runs that reache
 Usage::
 
     python3 bench/bench_navigation.py [--arenas 20] [--seeds 5] [--engines cfql mujoco]
-        [--agents ql fql cfql] [--max-steps 10000] [--jobs 2] [--json OUT]
+        [--agents ql fql cfql] [--first-arena 0 | --arena-file reference ...]
+        [--max-steps 10000] [--jobs 2] [--json OUT]
 """
 
 from __future__ import annotations
@@ -52,13 +53,18 @@ def _one(job: tuple[str, str, str, int, int, int, str]) -> dict[str, Any]:
     from cfql.controller import RobotBatch
     from cfql.experiments.planner import scene_from_arena, shortest_path
     from cfql.runs import drive_to_goal, run_world
+    from cfql.sim.arena import resolve_arena
 
     engine, agent, name, start, seed, max_steps, ablate = job
-    text, arena = generate_navigation(int(name.rsplit("-", 1)[1]))
-    with tempfile.TemporaryDirectory() as tmp:
-        path = Path(tmp) / f"{name}.toml"
-        path.write_text(text)
-        _, world = run_world(str(path), seed, engine=engine)
+    if not name.startswith("nav-") or name.endswith(".toml"):
+        arena, world = run_world(str(resolve_arena(name)), seed, engine=engine)
+        name = arena.name
+    else:
+        text, _ = generate_navigation(int(name.rsplit("-", 1)[1]))
+        with tempfile.TemporaryDirectory() as tmp:
+            path = Path(tmp) / f"{name}.toml"
+            path.write_text(text)
+            arena, world = run_world(str(path), seed, engine=engine)
     world.reset_to_start(start)
     robot = RobotBatch(agent, 1, [seed], mode="navigate", **_overrides(ablate))
     xy: list[tuple[float, float]] = []
@@ -85,6 +91,9 @@ def main() -> None:
 
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--arenas", type=int, default=20)
+    ap.add_argument("--first-arena", type=int, default=0,
+                    help="generator seed of the first arena (the defaults' arenas are 0..19: "
+                    "choose parameters on others, for example --first-arena 100)")
     ap.add_argument("--seeds", type=int, default=5)
     ap.add_argument("--engines", nargs="+", default=["cfql"])
     ap.add_argument("--agents", nargs="+", default=["ql", "fql", "cfql"])
@@ -93,13 +102,16 @@ def main() -> None:
     ap.add_argument("--ablate", nargs="+", default=["none"],
                     help="hand-written layers turned off in turn: " + ", ".join(ABLATIONS)
                     + " (none: the full controller), or KEY=INT,... controller overrides")
+    ap.add_argument("--arena-file", nargs="+", default=[],
+                    help="arena TOML files or shipped arena names (reference, ...) to run "
+                    "instead of the generated suite")
     ap.add_argument("--first-seed", type=int, default=0, help="first run seed")
     ap.add_argument("--json", help="write every run's figures here")
     args = ap.parse_args()
     seeds = range(args.first_seed, args.first_seed + args.seeds)
+    names = args.arena_file or navigation_names(args.arenas, args.first_arena)
     jobs = [(e, a, n, k, s, args.max_steps, x) for x in args.ablate for e in args.engines
-            for a in args.agents for n in navigation_names(args.arenas) for k in range(3)
-            for s in seeds]
+            for a in args.agents for n in names for k in range(3) for s in seeds]
     with ProcessPoolExecutor(args.jobs) as pool:
         runs = list(pool.map(_one, jobs, chunksize=4))
     for x, e, a in ((x, e, a) for x in args.ablate for e in args.engines for a in args.agents):
@@ -112,7 +124,8 @@ def main() -> None:
               f"median path / shortest {np.median(ratio) if ratio else math.nan:.2f}")
         kinds: dict[str, list[bool]] = {}
         for r in rs:
-            kinds.setdefault(r["arena"].split("-")[1], []).append(r["reached"])
+            kind = r["arena"].split("-")[1] if r["arena"].startswith("nav-") else r["arena"]
+            kinds.setdefault(kind, []).append(r["reached"])
         print("                     by kind: " + ", ".join(f"{k} {sum(v)}/{len(v)}"
                                                        for k, v in sorted(kinds.items())))
     if args.json:

@@ -118,10 +118,10 @@ def measure_robot(robot: str, seed: int, max_steps: int) -> dict[str, Any]:
 
 
 def wall_time_1000(mcu: str, seed: int) -> float:
-    """Seconds of a 1000-step run (start 1 takes longer than 1000 steps; build cached)."""
+    """Seconds of a 1000-step run (start 0 takes longer than 1000 steps; build cached)."""
     build_firmware(mcu)
     t0 = time.perf_counter()
-    run = navigate_mcu(str(ARENA), 1, seed, 1000, mcu)
+    run = navigate_mcu(str(ARENA), 0, seed, 1000, mcu)
     dt = time.perf_counter() - t0
     if run["steps"] != 1000:
         raise PilError(f"the timed run made {run['steps']} steps, not 1000")

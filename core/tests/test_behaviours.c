@@ -276,7 +276,7 @@ static void test_wander_stuck_watch(void)
     cfql_sensors_t still = sensors(0, 0, 120, 118);
     cfql_wheels_t out;
     unsigned t;
-    CHECK(p.stuck_steps == 64u && p.stuck_band == 16u && p.unstick_steps == 48u);
+    CHECK(p.stuck_steps == 64u && p.stuck_band == 8u && p.unstick_steps == 48u);
     p.unstick_steps = 0u;
     CHECK(cfql_wander_init(&w, &p) == CFQL_ERR_PARAM);
     p = cfql_wander_default_params();

@@ -70,7 +70,7 @@ typedef enum {
 #define CFQL_WANDER_STUCK_STEPS_DEFAULT 64u
 #endif
 #ifndef CFQL_WANDER_STUCK_BAND_DEFAULT
-#define CFQL_WANDER_STUCK_BAND_DEFAULT 16u
+#define CFQL_WANDER_STUCK_BAND_DEFAULT 8u
 #endif
 #ifndef CFQL_WANDER_UNSTICK_STEPS_DEFAULT
 #define CFQL_WANDER_UNSTICK_STEPS_DEFAULT 48u
@@ -86,12 +86,17 @@ typedef struct {
     uint32_t seed;      /* PRNG seed of the turn decisions. */
     uint8_t stuck_steps;   /* Watch window, driving steps: the robot is
                               stuck after two windows in a row at whose ends
-                              light_l + light_r is within stuck_band of the
-                              previous end's (0 = never; default 64, 2 s). */
-    uint8_t stuck_band;    /* Change of light_l + light_r below which the
-                              robot has not moved, ADC units (default 16: a
-                              pinned robot's readings jitter by +-5 each with
-                              sensor noise and heading slip). */
+                              the watched sum (light_l + light_r, plus half
+                              of ir_l + ir_r with the explore layer) is
+                              within stuck_band of the previous end's
+                              (0 = never; default 64, 2 s). */
+    uint8_t stuck_band;    /* Change of the watched sum below which the
+                              robot has not moved, ADC units (default 8:
+                              a pinned body does not move at all, and its
+                              sum changes over a window by 1-3 on average
+                              with sensor noise; a wider band also takes a
+                              wall follower in a light's shadow, whose IR
+                              readings it holds near one level, for stuck). */
     uint8_t unstick_steps; /* Length of the turn on the spot that frees a
                               stuck robot, steps, >= 1 (default 48, about
                               3.7 rad at speed 80). */
