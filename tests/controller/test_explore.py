@@ -137,11 +137,11 @@ def _reached(arena: Path, agent: str, seed: int, steps: int, engine: str = "cfql
 def test_a_light_behind_a_wall_with_a_gap_is_found_with_the_follower(tmp_path: Path) -> None:
     arena = tmp_path / "wall_gap.toml"
     arena.write_text(WALL_GAP)
-    runs = [(a, s) for a in AGENTS for s in range(4)]
+    runs = [(a, s) for a in AGENTS for s in range(8)]
     with_layer = sum(_reached(arena, a, s, 6000) for a, s in runs)
     without = sum(_reached(arena, a, s, 6000, **OFF) for a, s in runs)
-    # Not every run: at the defaults the follower finds the gap (1.75 body diameters) in 6 of
-    # these 12 runs, and 1 run finds it without the follower; in the others it keeps turning
+    # Not every run: at the defaults the follower finds the gap (1.75 body diameters) in 13 of
+    # these 24 runs, and no run finds it without the follower; in the others it keeps turning
     # at the wall end next to the gap and takes the wall beyond it.
     assert with_layer >= len(runs) // 3, (with_layer, without)
     assert without <= len(runs) // 3 and without < with_layer, (with_layer, without)
