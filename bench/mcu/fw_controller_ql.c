@@ -18,7 +18,9 @@ uint16_t bench_init(void)
 
 uint8_t bench_step(const cfql_sensors_t *s, uint8_t *out)
 {
-    cfql_wheels_t w;
+    /* Zeroed: linked with -flto, avr-gcc 5.4 cannot tell that every path of
+     * the step sets it (-Werror=maybe-uninitialized). */
+    cfql_wheels_t w = {0, 0};
     uint8_t behaviour = cfql_robot_ql_step(&robot, s, &w);
     (void)bench_put_wheels(out, w);
     out[4] = behaviour;
