@@ -59,8 +59,13 @@ CLAIMS: list[tuple[str, str]] = [
      "measures a {options:q-bits-8.atmega328p.cfql.state_bytes}-byte learner state "
      "({options:q-bits-8.atmega328p.cfql.ram_bytes} B static RAM)"),
     ("docs/performance.md",
-     "`tiny` profile: {mcu:profiles.tiny.attiny45.controller_cfql.flash_bytes} B, and it "
-     "runs there)"),
+     "the `tiny` profile, gives {mcu:profiles.tiny.attiny45.controller_cfql.flash_bytes} B, "
+     "and it runs there"),
+    ("docs/compactness.md",
+     "with the explore layer {mcu:profiles.fixed-lto.attiny85.controller_cfql.flash_bytes} B "
+     "(`fixed-lto`), without `-flto` {mcu:profiles.fixed.attiny85.controller_cfql.flash_bytes} B "
+     "(`fixed`), the size profile alone "
+     "{mcu:profiles.size.attiny85.controller_cfql.flash_bytes} B"),
     ("core/README.md",
      "| {mcu:profiles.fixed-lto.atmega328p.controller_cfql.flash_bytes} / "
      "{mcu:profiles.fixed-lto.attiny85.controller_cfql.flash_bytes} B flash, "
