@@ -93,8 +93,9 @@ typedef struct {
     uint8_t stuck_band;    /* Change of the watched sum below which the
                               robot has not moved, ADC units (default 8:
                               a pinned body does not move at all, and its
-                              sum changes over a window by 1-3 on average
-                              with sensor noise; a wider band also takes a
+                              sum changes over a window by 1.4 to 3.2 on
+                              average with sensor noise, measured by
+                              bench/bench_stuck.py; a wider band takes a
                               wall follower in a light's shadow, whose IR
                               readings it holds near one level, for stuck). */
     uint8_t unstick_steps; /* Length of the turn on the spot that frees a
