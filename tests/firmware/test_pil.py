@@ -165,10 +165,11 @@ def test_cli_without_arduino_builder_is_one_line(tmp_path: Path) -> None:
 @pytest.mark.parametrize("mcu", MCUS)
 @pytest.mark.parametrize("start", [0, 1, 2])
 def test_reference_starts_reach_the_light_as_on_the_host(mcu: str, start: int) -> None:
-    run = navigate_mcu(ARENA, start=start, seed=0, max_steps=4000, mcu=mcu)
+    # The navigation budget of `cfql navigate` (start 0 takes 5704 steps at seed 0).
+    run = navigate_mcu(ARENA, start=start, seed=0, max_steps=10_000, mcu=mcu)
     # A robot whose driver cannot reverse cannot turn on the spot out of a contact.
     assert run["reached"] is True or not reverses(mcu)
-    assert_equals_host(run, start, 0, 4000)
+    assert_equals_host(run, start, 0, 10_000)
     assert {row[4] for row in run["trajectory"]} >= ({"avoid", "seek", "stop"} if
                                                      run["reached"] else {"avoid"})
 
