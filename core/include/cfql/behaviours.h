@@ -131,7 +131,8 @@ cfql_wheels_t cfql_wander_step(cfql_wander_t *w);
  * mode: wander, search target or obstacle avoidance, see
  * cfql_subsumption_step()). The robot's two IR rays miss obstacles touched at
  * 60-90 degrees (wall ends, posts), so the layers can push into one for
- * thousands of steps. A robot whose summed light readings, sampled at the
+ * thousands of steps. A robot whose summed light readings (plus half its
+ * summed IR readings, with the explore layer), sampled at the
  * ends of windows of stuck_steps driving steps, stayed within stuck_band
  * for two windows in a row has not moved (one sum, not two values, to keep
  * the robot within the ATtiny85's RAM); its next unstick_steps steps are a turn
