@@ -143,7 +143,7 @@ def test_a_light_behind_a_wall_with_a_gap_is_found_with_the_follower(tmp_path: P
     # Not every run: at the defaults the follower finds the gap (1.75 body diameters) in 13 of
     # these 24 runs, and no run finds it without the follower; in the others it keeps turning
     # at the wall end next to the gap and takes the wall beyond it.
-    assert with_layer >= len(runs) // 3, (with_layer, without)
+    assert with_layer >= len(runs) // 2, (with_layer, without)
     assert without <= len(runs) // 3 and without < with_layer, (with_layer, without)
 
 
