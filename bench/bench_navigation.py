@@ -19,6 +19,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import sys
 import tempfile
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
@@ -88,6 +89,9 @@ def _one(job: tuple[str, str, str, int, int, int, str]) -> dict[str, Any]:
 
 def main() -> None:
     from cfql.benchmark.navsuite import navigation_names
+    from cfql.errors import InputError
+    from cfql.sim.arena import resolve_arena
+    from cfql.sim.load import load_arena
 
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--arenas", type=int, default=20)
@@ -110,6 +114,12 @@ def main() -> None:
     args = ap.parse_args()
     seeds = range(args.first_seed, args.first_seed + args.seeds)
     names = args.arena_file or navigation_names(args.arenas, args.first_arena)
+    try:  # A bad --arena-file: one line, before any run.
+        for name in args.arena_file:
+            load_arena(resolve_arena(name))
+    except InputError as e:
+        print(f"bench_navigation: {e}", file=sys.stderr)
+        raise SystemExit(2) from None
     jobs = [(e, a, n, k, s, args.max_steps, x) for x in args.ablate for e in args.engines
             for a in args.agents for n in names for k in range(3) for s in seeds]
     with ProcessPoolExecutor(args.jobs) as pool:
