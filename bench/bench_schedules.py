@@ -44,7 +44,9 @@ CONFIGS = (
 )
 
 
-def _score(policy: Any, seed_index: int, poses: int) -> float:
+def validation_score(policy: Any, seed_index: int, poses: int) -> float:
+    """``policy``'s mean progress score on the validation arenas, on the poses of seed index
+    ``seed_index`` (``poses`` per arena, 1000 steps each)."""
     from cfql.benchmark import suite
 
     evals = eval_arenas(policy, suite.validation_names(False), poses, 1000, seed_index)
@@ -61,15 +63,17 @@ def _run(job: tuple[str, str, int, int, int, int, int]) -> float:
     params = learner_params(agent, schedule, rate_shift, epsilon_shift)
     run = train(agent, suite.arena(suite.train_name(seed_index)), steps,
                 train_seed(agent, "fig8", seed_index), learner_params=params)
-    return _score(GreedyPolicy(agent, run["q"]), seed_index, poses)
+    return validation_score(GreedyPolicy(agent, run["q"]), seed_index, poses)
 
 
-def _best_table(job: tuple[int, int]) -> float:
+def best_table_score(job: tuple[int, int]) -> float:
+    """The best table's (the study's quick search) :func:`validation_score` for ``(seed index,
+    poses)``."""
     from cfql.benchmark import best_table
 
     seed_index, poses = job
     policy = best_table.policy_of(search_result("best-table", BenchConfig(search="quick")))
-    return _score(policy, seed_index, poses)
+    return validation_score(policy, seed_index, poses)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -90,7 +94,7 @@ def main(argv: list[str] | None = None) -> int:
     jobs = [(a, c[1], c[2], c[3], max(1, round(TRAIN_STEPS * c[4] * args.steps_scale)), i,
              args.poses) for c in CONFIGS for a in AGENTS for i in range(args.seeds)]
     with ProcessPoolExecutor(args.jobs) as pool:
-        best = list(pool.map(_best_table, [(i, args.poses) for i in range(args.seeds)]))
+        best = list(pool.map(best_table_score, [(i, args.poses) for i in range(args.seeds)]))
         scores = list(pool.map(_run, jobs))
     ref = float(np.mean(best))
     rows, k = [], 0

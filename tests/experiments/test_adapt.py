@@ -121,17 +121,6 @@ def test_search_keys_name_the_robot() -> None:
             == best_table.search_key("table", cands, arenas, rounds, 0, "fig8", None))
 
 
-@pytest.mark.parametrize("schedule", ["constant", "tuned"])
-@pytest.mark.parametrize("agent", ["ql", "fql", "cfql"])
-def test_train_from_without_a_table_is_the_benchmarks_training(agent: str,
-                                                                schedule: str) -> None:
-    arena = suite.arena(suite.train_name(0))
-    params = learner_params(agent, schedule)
-    ref = train(agent, arena, 700, 5, robot="ir-swapped", learner_params=params)
-    got = A.train_from(agent, arena, 700, 5, None, robot="ir-swapped", params=params)
-    assert np.array_equal(got["q"], ref["q"])
-
-
 def test_training_tasks_use_the_configured_schedule() -> None:
     """Nominal training and online runs train with the config's schedule (the benchmark's
     by default), not with the learners' constant defaults."""
@@ -147,16 +136,6 @@ def test_training_tasks_use_the_configured_schedule() -> None:
     constant = replace(cfg, schedule="constant")
     got = A.run_adapt_task(A.AdaptTask("nominal", "nominal", "fql", "", 0, constant))
     assert np.array_equal(np.asarray(got["result"]["q"]), train("fql", arena, 600, seed)["q"])
-
-
-def test_train_from_starts_from_the_given_table() -> None:
-    arena = suite.arena(suite.train_name(1))
-    q0 = train("fql", arena, 400, 3)["q"]
-    seen = A.train_from("fql", arena, 200, 9, q0, checkpoints=[0, 200],
-                        on_checkpoint=lambda step, q: q)["checkpoints"]
-    assert np.array_equal(seen[0], q0)
-    scratch = A.train_from("fql", arena, 200, 9, None)["q"]
-    assert not np.array_equal(seen[1], scratch)
 
 
 def _bad_robot(tmp_path: Path) -> str:

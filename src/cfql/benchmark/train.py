@@ -80,17 +80,18 @@ def _reward(agent: str, reward: str, before: np.ndarray, after: np.ndarray, coll
     return (level if agent == "cfql" else scaled), scaled
 
 
-def train(agent: str, arena: Any, steps: int, seed: int, reward: str = "progress",
+def train(agent: str, arena: Any | Sequence[Any], steps: int, seed: int, reward: str = "progress",
           episode_steps: int = EPISODE_STEPS, checkpoints: Sequence[int] = (),
           on_checkpoint: Callable[[int, np.ndarray], Any] | None = None,
           params: Any = None, actions: str = "fig8", core: Any = None,
           learner_params: dict[str, Any] | None = None, engine: str = "cfql",
-          robot: Any = None) -> dict[str, Any]:
+          robot: Any = None, q0: np.ndarray | None = None) -> dict[str, Any]:
     """Train one learner; returns its q table, the reward it collected and checkpoint results.
 
     Args:
         agent: ``"ql"``, ``"fql"`` or ``"cfql"``.
-        arena: The training :class:`~cfql.sim.Arena`.
+        arena: The training :class:`~cfql.sim.Arena`, or a sequence of them: episode ``e``
+            then runs in ``arena[e % len(arena)]`` (one world per arena, one noise stream).
         steps: Learning steps in all, >= 1.
         seed: Seed of the learner's exploration, the poses and the simulator noise.
         reward: ``"progress"`` or ``"paper"``.
@@ -104,6 +105,8 @@ def train(agent: str, arena: Any, steps: int, seed: int, reward: str = "progress
             ``epsilon``, ``decay_period``).
         engine: ``"cfql"`` or ``"mujoco"`` (:func:`cfql.sim.engines.make_world`).
         robot: The robot variant (:mod:`cfql.sim.robot`; None: the nominal robot).
+        q0: The q table to start from (None: the learner's initial table); set before the
+            first step, so the streams are those of a run from the initial table.
 
     Returns:
         ``{"q": (9, 3) table, "rewards_paper_scale": per-step rewards on the QL/FQL scale,
@@ -119,8 +122,15 @@ def train(agent: str, arena: Any, steps: int, seed: int, reward: str = "progress
     pose_seq, sim_seq = root.spawn(2)
     learner = new_learner(agent, reward, int(learner_seed), actions, core,
                           **(learner_params or {}))
+    if q0 is not None:
+        learner.q = np.asarray(q0)
     pose_rng, sim_rng = np.random.default_rng(pose_seq), np.random.default_rng(sim_seq)
-    world = make_world(engine, arena, 1, params or SimParams(), sim_rng, robot=robot)
+    arenas = list(arena) if isinstance(arena, Sequence) else [arena]
+    if not arenas:
+        raise ValueError("train needs at least one arena")
+    worlds = [make_world(engine, a, 1, params or SimParams(), sim_rng, robot=robot)
+              for a in arenas]
+    world = worlds[0]
     step_m, pairs = forward_step_m(world.params), action_pairs(actions)
     marks = sorted(set(int(c) for c in checkpoints))
     results: list[Any] = []
@@ -130,6 +140,7 @@ def train(agent: str, arena: Any, steps: int, seed: int, reward: str = "progress
     collisions = 0
     for t in range(steps):
         if t % episode_steps == 0:
+            world = worlds[(t // episode_steps) % len(worlds)]
             world.reset(random_poses(world, 1, pose_rng))
             learner.forget()
             sensors = world.sense()

@@ -17,8 +17,8 @@ seeds; hierarchical intervals over seeds and test arenas, :func:`cfql.stats.hier
 3. **Online learning** on the variant: each learner trains on the variant in the training
    arena of seed index i, from scratch (:func:`cfql.benchmark.train.train`, the study's own
    training with the learners' schedule, :func:`cfql.benchmark.schedules.learner_params`) and
-   from the nominal-trained table of the same seed index (:func:`train_from`, the same loop and
-   schedule with the learner's q table set first). The nominal training (item 2) uses the same
+   from the nominal-trained table of the same seed index (the same training, its ``q0``: the
+   learner's q table set first). The nominal training (item 2) uses the same
    schedule; its frozen policy is its last table (the benchmark's early stopping on the
    nominal validation arenas is not applied). Every
    ``checkpoint_every`` steps the frozen greedy policy is scored on the validation arenas (the
@@ -43,7 +43,7 @@ is then scored in ``engine`` like every other policy.
 from __future__ import annotations
 
 import hashlib
-from collections.abc import Callable, Sequence
+from collections.abc import Callable
 from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 from typing import Any
@@ -202,60 +202,6 @@ def online_seed(agent: str, seed_index: int) -> int:
     return int.from_bytes(hashlib.sha256(text.encode()).digest()[:4], "big") & 0x7FFFFFFF
 
 
-def train_from(agent: str, arena: Any, steps: int, seed: int, q0: np.ndarray | None,
-               checkpoints: Sequence[int] = (),
-               on_checkpoint: Callable[[int, np.ndarray], Any] | None = None,
-               engine: str = "cfql", robot: Any = None,
-               params: dict[str, Any] | None = None) -> dict[str, Any]:
-    """:func:`cfql.benchmark.train.train` (progress reward, fig8) started from q table ``q0``.
-
-    The same streams, learner (:func:`cfql.benchmark.train.new_learner` with the parameter
-    overrides ``params``, as ``train``'s ``learner_params``), episodes and rewards as
-    ``train``; only the learner's q table is set to ``q0`` before the first step (None: left as
-    ``train`` starts it, and then the result equals ``train``'s, which the tests check).
-    Returns ``{"q", "checkpoints"}``.
-    """
-    from cfql.benchmark import train as T
-    from cfql.benchmark.evaluate import random_poses
-    from cfql.rewards import action_pairs, forward_step_m
-    from cfql.runs import TRAIN_SPAWN_KEY
-    from cfql.sim import SimParams
-    from cfql.sim.engines import make_world
-
-    if steps < 1:
-        raise ValueError(f"steps must be >= 1 (got {steps})")
-    root = np.random.SeedSequence(seed, spawn_key=TRAIN_SPAWN_KEY)
-    learner_seed = int(root.generate_state(1)[0])
-    pose_seq, sim_seq = root.spawn(2)
-    learner = T.new_learner(agent, "progress", learner_seed, "fig8", **(params or {}))
-    if q0 is not None:
-        learner.q = np.asarray(q0)
-    pose_rng, sim_rng = np.random.default_rng(pose_seq), np.random.default_rng(sim_seq)
-    world = make_world(engine, arena, 1, SimParams(), sim_rng, robot=robot)
-    step_m, pairs = forward_step_m(world.params), action_pairs("fig8")
-    marks = sorted(set(int(c) for c in checkpoints))
-    results: list[Any] = []
-    if marks and marks[0] == 0 and on_checkpoint is not None:
-        results.append(on_checkpoint(0, learner.q))
-    for t in range(steps):
-        if t % T.EPISODE_STEPS == 0:
-            world.reset(random_poses(world, 1, pose_rng))
-            learner.forget()
-            sensors = world.sense()
-            pose = world.poses
-        out = learner.act(int(sensors[0, 0]), int(sensors[0, 1]))
-        wheels = pairs[out] if agent == "ql" else out
-        collided = bool(world.step(np.asarray(wheels, dtype=np.int16).reshape(1, 2))[0])
-        after = world.poses
-        sensors = world.sense()
-        own, _ = T._reward(agent, "progress", pose, after, collided, sensors, step_m)
-        learner.learn(own, int(sensors[0, 0]), int(sensors[0, 1]))
-        pose = after
-        if on_checkpoint is not None and t + 1 in marks:
-            results.append(on_checkpoint(t + 1, learner.q))
-    return {"q": learner.q, "checkpoints": results}
-
-
 # --------------------------------------------------------------------------- running
 
 
@@ -329,13 +275,9 @@ def run_adapt_task(task: AdaptTask) -> dict[str, Any]:
         arena = suite.arena(suite.train_name(task.seed_index))
         seed = online_seed(task.policy, task.seed_index)
         params = learner_params(task.policy, cfg.schedule)
-        if task.start == "scratch":
-            run = train(task.policy, arena, cfg.online_steps, seed, checkpoints=marks,
-                        on_checkpoint=point, engine=cfg.engine, robot=robot,
-                        learner_params=params)
-        else:
-            run = train_from(task.policy, arena, cfg.online_steps, seed,
-                             np.asarray(task.table), marks, point, cfg.engine, robot, params)
+        run = train(task.policy, arena, cfg.online_steps, seed, checkpoints=marks,
+                    on_checkpoint=point, engine=cfg.engine, robot=robot, learner_params=params,
+                    q0=None if task.start == "scratch" else np.asarray(task.table))
         final = GreedyPolicy(task.policy, run["q"])
         result = {"curve": run["checkpoints"], "test": _scores(final, test, cfg.poses, task,
                                                                robot)}

@@ -1,0 +1,53 @@
+"""bench/bench_learning_levers.py: a smoke run, its bad input, and the docs' table is the
+committed one."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[2]
+SCRIPT = ROOT / "bench" / "bench_learning_levers.py"
+
+
+def _run(*args: str) -> subprocess.CompletedProcess[str]:
+    return subprocess.run([sys.executable, str(SCRIPT), *args], capture_output=True, text=True,
+                          cwd=ROOT, timeout=600)
+
+
+def test_a_smoke_run_writes_every_lever(tmp_path: Path) -> None:
+    out = tmp_path / "levers.json"
+    proc = _run("--seeds", "1", "--poses", "1", "--steps-scale", "0.02", "--jobs", "1",
+                "--out", str(out))
+    assert proc.returncode == 0, proc.stderr
+    doc = json.loads(out.read_text())
+    assert [r["lever"] for r in doc["rows"]][0] == "the benchmark's setting"
+    assert len(doc["rows"]) == 9 and doc["steps"] == 400
+    started = doc["rows"][-1]
+    assert started["from_best_table"] and not doc["rows"][0]["from_best_table"]
+    for agent in ("ql", "fql", "cfql"):
+        for row in doc["rows"]:
+            (table,) = row[agent]["tables"]
+            assert len(table) == 9 and set(table) <= set("012")
+            assert all(g >= 0 for g in row[agent]["gaps"][0])
+    assert "the benchmark's setting" in proc.stdout
+
+
+def test_bad_input_exits_2_and_writes_nothing(tmp_path: Path) -> None:
+    out = tmp_path / "levers.json"
+    proc = _run("--seeds", "0", "--out", str(out))
+    assert proc.returncode == 2
+    assert proc.stderr.strip().count("\n") == 0 and "--seeds" in proc.stderr
+    assert not out.exists()
+
+
+def test_the_docs_table_is_the_committed_one() -> None:
+    doc = json.loads((ROOT / "bench" / "results" / "levers.json").read_text())
+    text = (ROOT / "docs" / "learning-benchmark.md").read_text()
+    for r in doc["rows"]:
+        cells = [f"{r[a]['mean']:.0f} ({r[a]['share_of_best_table']:.2f}), {r[a]['min']:.0f}, "
+                 f"{r[a]['seeds_below_fail_share']}" for a in ("ql", "fql", "cfql")]
+        assert f"| {r['lever']} | " + " | ".join(cells) + " |" in text
+    assert f"{doc['best_table']['mean']:.1f}" in text
