@@ -35,7 +35,7 @@ from typing import Any
 
 import numpy as np
 
-from bench_schedules import AGENTS, validation_score
+from bench_schedules import AGENTS, best_table_score, cell, learner_summary, validation_score
 from cfql.benchmark import TRAIN_STEPS
 from cfql.benchmark.schedules import SCHEDULES
 from cfql.benchmark.study import FAIL_SHARE, BenchConfig, search_result, train_seed
@@ -126,8 +126,6 @@ def main(argv: list[str] | None = None) -> int:
         print("bench_learning_levers: --seeds 1..20, --poses, --jobs >= 1 and "
               "--steps-scale > 0", file=sys.stderr)
         return 2
-    from bench_schedules import best_table_score
-
     best_result = search_result("best-table", BenchConfig(search="quick"))
     t0 = time.perf_counter()
     steps = max(1, round(TRAIN_STEPS * args.steps_scale))
@@ -144,14 +142,10 @@ def main(argv: list[str] | None = None) -> int:
                                "episode_steps": episode, "training_arenas": n_arenas or 1,
                                "from_best_table": from_best}
         for a in AGENTS:
-            s = [r[0] for r in runs[k:k + args.seeds]]
             q = [r[1] for r in runs[k:k + args.seeds]]
-            k += args.seeds
-            frac = [x / b for x, b in zip(s, best, strict=True)]
-            row[a] = {"scores": s, "mean": float(np.mean(s)), "min": float(min(s)),
-                      "share_of_best_table": float(np.mean(s)) / ref,
-                      "seeds_below_fail_share": int(sum(f < FAIL_SHARE for f in frac)),
+            row[a] = {**learner_summary([r[0] for r in runs[k:k + args.seeds]], best, ref),
                       "tables": [_table(x) for x in q], "gaps": [_gaps(a, x) for x in q]}
+            k += args.seeds
         rows.append(row)
     out = {"command": "python3 bench/bench_learning_levers.py" + "".join(
                f" {x}" for x in (argv if argv is not None else sys.argv[1:])),
@@ -165,9 +159,7 @@ def main(argv: list[str] | None = None) -> int:
     print("| lever | " + " | ".join(a.upper() for a in AGENTS) + " |")
     print("|---|" + "---|" * len(AGENTS))
     for r in rows:
-        cells = [f"{r[a]['mean']:.0f} ({r[a]['share_of_best_table']:.2f}), {r[a]['min']:.0f}, "
-                 f"{r[a]['seeds_below_fail_share']}" for a in AGENTS]
-        print(f"| {r['lever']} | " + " | ".join(cells) + " |")
+        print(f"| {r['lever']} | " + " | ".join(cell(r[a]) for a in AGENTS) + " |")
     base = rows[0]
     print(f"\nThe benchmark's setting, per seed: greedy table (state 3 x left + right, "
           f"0 left / 1 forward / 2 right; the best table {out['best_table']['table']}), "

@@ -76,6 +76,21 @@ def best_table_score(job: tuple[int, int]) -> float:
     return validation_score(policy, seed_index, poses)
 
 
+def learner_summary(scores: list[float], best: list[float], ref: float) -> dict[str, Any]:
+    """One learner's scores over the seed indices beside the best table's on the same poses
+    (``best``, paired by seed; ``ref`` their mean): the figures of a table cell."""
+    frac = [x / b for x, b in zip(scores, best, strict=True)]
+    return {"scores": scores, "mean": float(np.mean(scores)), "min": float(min(scores)),
+            "share_of_best_table": float(np.mean(scores)) / ref,
+            "seeds_below_fail_share": int(sum(f < FAIL_SHARE for f in frac))}
+
+
+def cell(summary: dict[str, Any]) -> str:
+    """A :func:`learner_summary` as a markdown cell: mean (share), worst seed, failed seeds."""
+    return (f"{summary['mean']:.0f} ({summary['share_of_best_table']:.2f}), "
+            f"{summary['min']:.0f}, {summary['seeds_below_fail_share']}")
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--seeds", type=int, default=6, help="seed indices (default 6)")
@@ -103,13 +118,9 @@ def main(argv: list[str] | None = None) -> int:
                                "epsilon_shift": epsilon_shift,
                                "steps": jobs[k][4]}
         for a in AGENTS:
-            s = scores[k:k + args.seeds]
-            k += args.seeds
-            frac = [x / b for x, b in zip(s, best, strict=True)]
-            row[a] = {"scores": s, "mean": float(np.mean(s)), "min": float(min(s)),
-                      "share_of_best_table": float(np.mean(s)) / ref,
-                      "seeds_below_fail_share": int(sum(f < FAIL_SHARE for f in frac)),
+            row[a] = {**learner_summary(scores[k:k + args.seeds], best, ref),
                       "params": learner_params(a, schedule, rate_shift, epsilon_shift)}
+            k += args.seeds
         rows.append(row)
     out = {"command": "python3 bench/bench_schedules.py" + "".join(
                f" {x}" for x in (argv if argv is not None else sys.argv[1:])),
@@ -123,9 +134,8 @@ def main(argv: list[str] | None = None) -> int:
     print("| configuration | steps | " + " | ".join(a.upper() for a in AGENTS) + " |")
     print("|---|---|" + "---|" * len(AGENTS))
     for r in rows:
-        cells = [f"{r[a]['mean']:.0f} ({r[a]['share_of_best_table']:.2f}), {r[a]['min']:.0f}, "
-                 f"{r[a]['seeds_below_fail_share']}" for a in AGENTS]
-        print(f"| {r['config']} | {r['steps']} | " + " | ".join(cells) + " |")
+        print(f"| {r['config']} | {r['steps']} | " + " | ".join(cell(r[a]) for a in AGENTS)
+              + " |")
     print(f"({out['seconds']} s) -> {args.out}")
     return 0
 

@@ -1,5 +1,5 @@
-"""bench/bench_learning_levers.py: a smoke run, its bad input, and the docs' table is the
-committed one."""
+"""bench/bench_learning_levers.py: a smoke run and its bad input (its docs table is checked
+with the sensitivity table's, tests/benchmark/test_schedules.py)."""
 
 from __future__ import annotations
 
@@ -41,13 +41,3 @@ def test_bad_input_exits_2_and_writes_nothing(tmp_path: Path) -> None:
     assert proc.returncode == 2
     assert proc.stderr.strip().count("\n") == 0 and "--seeds" in proc.stderr
     assert not out.exists()
-
-
-def test_the_docs_table_is_the_committed_one() -> None:
-    doc = json.loads((ROOT / "bench" / "results" / "levers.json").read_text())
-    text = (ROOT / "docs" / "learning-benchmark.md").read_text()
-    for r in doc["rows"]:
-        cells = [f"{r[a]['mean']:.0f} ({r[a]['share_of_best_table']:.2f}), {r[a]['min']:.0f}, "
-                 f"{r[a]['seeds_below_fail_share']}" for a in ("ql", "fql", "cfql")]
-        assert f"| {r['lever']} | " + " | ".join(cells) + " |" in text
-    assert f"{doc['best_table']['mean']:.1f}" in text

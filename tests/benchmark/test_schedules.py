@@ -98,12 +98,16 @@ def test_tuned_is_the_sensitivity_tables_pick() -> None:
     assert DEFAULT_SCHEDULE == "tuned"
 
 
-def test_the_docs_table_is_the_committed_one() -> None:
+@pytest.mark.parametrize(("results", "label"), [
+    ("schedules.json", lambda r: f"| {r['config']} | {r['steps']} | "),  # bench_schedules.py
+    ("levers.json", lambda r: f"| {r['lever']} | "),  # bench_learning_levers.py
+])
+def test_the_docs_table_is_the_committed_one(results: str, label) -> None:
     root = Path(__file__).resolve().parents[2]
-    doc = json.loads((root / "bench" / "results" / "schedules.json").read_text())
+    doc = json.loads((root / "bench" / "results" / results).read_text())
     text = (root / "docs" / "learning-benchmark.md").read_text()
     for r in doc["rows"]:
         cells = [f"{r[a]['mean']:.0f} ({r[a]['share_of_best_table']:.2f}), {r[a]['min']:.0f}, "
                  f"{r[a]['seeds_below_fail_share']}" for a in ("ql", "fql", "cfql")]
-        assert f"| {r['config']} | {r['steps']} | " + " | ".join(cells) + " |" in text
+        assert label(r) + " | ".join(cells) + " |" in text
     assert f"best table's {doc['best_table']['mean']:.1f}" in text
