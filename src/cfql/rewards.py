@@ -101,7 +101,10 @@ def progress_level(before: np.ndarray, after: np.ndarray, collided: np.ndarray,
     """
     b, a = np.asarray(before, dtype=np.float64), np.asarray(after, dtype=np.float64)
     along = (a[:, 0] - b[:, 0]) * np.cos(b[:, 2]) + (a[:, 1] - b[:, 1]) * np.sin(b[:, 2])
-    level = np.clip(np.floor(2.0 * along / step_m + 0.5) + 2.0, 0.0, 4.0).astype(np.uint8)
+    # np.minimum / np.maximum: the same values as np.clip at a fraction of its call overhead
+    # (this runs once per control step of every evaluation).
+    level = np.minimum(np.maximum(np.floor(2.0 * along / step_m + 0.5) + 2.0, 0.0),
+                       4.0).astype(np.uint8)
     level[np.asarray(collided, dtype=bool)] = 0
     return level
 

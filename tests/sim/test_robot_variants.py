@@ -261,3 +261,41 @@ def test_a_geometry_the_simulator_cannot_step_is_refused() -> None:
 def test_an_unknown_robot_name_lists_the_shipped_ones() -> None:
     with pytest.raises(InputError, match="shipped: .*big-body"):
         load_robot("no-such-robot")
+
+
+def _reference_readings(robot: Robot, true: list[int], adc_max: int = 1023) -> list[int]:
+    """One robot's wired readings, element by element (the mapping's definition)."""
+    out = [0, 0, 0, 0]
+    for base, kind in ((0, "ir"), (2, "light")):
+        for s in (0, 1):
+            gain, offset = getattr(robot, f"{kind}_gain")[s], getattr(robot, f"{kind}_offset")[s]
+            v = 0 if getattr(robot, f"{kind}_dead")[s] else \
+                min(max(round(gain * true[base + s] + offset), 0), adc_max)
+            out[base + getattr(robot, f"{kind}_channel")[s]] = v
+    return out
+
+
+def _reference_wheels(robot: Robot, cmd: list[int], limit: int) -> list[int]:
+    out = [0, 0]
+    for i in (0, 1):
+        m = robot.motor_channel[i]
+        out[m] = min(max(round(robot.motor_sign[m] * robot.motor_gain[m] * cmd[i]), -limit),
+                     limit)
+    return out
+
+
+@pytest.mark.parametrize("robot", [load_robot(n) for n in SHIPPED] + [
+    Robot(name="mixed", ir_gain=(0.37, 2.5), ir_offset=(-20.5, 7.5), ir_dead=(False, True),
+          light_gain=(1.0, 0.5), light_offset=(3.0, 0.0), light_channel=(1, 0),
+          motor_sign=(-1, 1), motor_gain=(0.7, 1.3), motor_channel=(1, 0))],
+    ids=lambda r: r.name)
+def test_the_batched_mappings_equal_the_element_by_element_definition(robot: Robot) -> None:
+    world = RobotWorld(_world("cfql", None, n=64), robot)  # Mapping only: no geometry needed.
+    rng = np.random.default_rng(7)
+    true = rng.integers(0, 1024, size=(64, 4)).astype(np.uint16)
+    cmd = rng.integers(-100, 101, size=(64, 2))
+    limit = int(world.params.speed_limit)
+    assert world.map_readings(true).tolist() == [_reference_readings(robot, t)
+                                                 for t in true.tolist()]
+    assert world.map_wheels(cmd).tolist() == [_reference_wheels(robot, c, limit)
+                                              for c in cmd.tolist()]

@@ -107,6 +107,29 @@ def random_poses(world: Any, n: int, rng: np.random.Generator) -> np.ndarray:
                      "is too small)")
 
 
+#: Start poses of recent evaluations: ``(id(arena), params, n, seed)`` -> ``(arena, poses)``.
+#: Experiments evaluate many policies from the same poses (every checkpoint of a curve, every
+#: fixed policy of a seed index), and drawing them tests each candidate's clearance in Python.
+#: The arena is held in the value, so its id cannot be reused while the entry lives.
+_POSES: dict[tuple[Any, ...], tuple[Any, np.ndarray]] = {}
+_POSES_MAX = 512
+
+
+def _start_poses(world: Any, n: int, seed: int, rng: np.random.Generator) -> np.ndarray:
+    """:func:`random_poses` of ``world`` from ``rng``, the pose stream of ``seed``
+    (:func:`_streams`), memoised: a pure function of the arena, parameters, n and seed."""
+    key = (id(world.arena), world.params, n, seed)
+    hit = _POSES.get(key)
+    if hit is not None and hit[0] is world.arena:
+        return hit[1]
+    poses = random_poses(world, n, rng)
+    poses.setflags(write=False)
+    if len(_POSES) >= _POSES_MAX:
+        _POSES.clear()
+    _POSES[key] = (world.arena, poses)
+    return poses
+
+
 def _streams(seed: int) -> tuple[np.random.Generator, ...]:
     seqs = np.random.SeedSequence(seed, spawn_key=EVAL_SPAWN_KEY).spawn(3)
     return tuple(np.random.default_rng(s) for s in seqs)
@@ -121,7 +144,8 @@ def rollout(policy: BatchPolicy, world: Any, steps: int, rng: np.random.Generato
     collisions = np.zeros(n, dtype=np.int64)
     met = np.zeros(n, dtype=bool)
     pose = world.poses
-    cells = [{(int(x // CELL_M), int(y // CELL_M))} for x, y in pose[:, :2]]
+    cells = _Cells(n)
+    cells.add(pose)
     sensors = world.sense()
     met |= (sensors[:, :2] > 0).any(axis=1)
     for _ in range(steps):
@@ -132,16 +156,50 @@ def rollout(policy: BatchPolicy, world: Any, steps: int, rng: np.random.Generato
         levels += progress_level(pose, after, collided, step_m)
         collisions += collided
         met |= (sensors[:, :2] > 0).any(axis=1)
-        for c, (x, y) in zip(cells, after[:, :2].tolist(), strict=True):
-            c.add((int(x // CELL_M), int(y // CELL_M)))
+        cells.add(after)
         pose = after
     return {
         "paper_reward": paper,
         "progress_reward": levels / 2.0 - steps,  # Sum of level / 2 - 1 over the steps.
         "collisions": collisions,
-        "coverage_cells": np.array([len(c) for c in cells], dtype=np.int64),
+        "coverage_cells": cells.counts(),
         "met_obstacle": met,
     }
+
+
+class _Cells:
+    """The distinct :data:`CELL_M` grid cells each of n robots has visited.
+
+    Poses are buffered and folded into one sorted array of distinct (robot, cell) codes every
+    :attr:`FOLD` steps, so memory stays bounded by the cells visited, not the steps."""
+
+    FOLD = 256
+    #: Cell indices are offset by this and packed with the robot index into 63 bits.
+    _HALF = 1 << 20
+
+    def __init__(self, n: int) -> None:
+        if n >= 1 << 21:
+            raise ValueError(f"at most {(1 << 21) - 1} robots (got {n})")
+        self.n = n
+        self._robot = np.arange(n, dtype=np.int64) << 42
+        self._seen = np.zeros(0, dtype=np.int64)
+        self._buffer: list[np.ndarray] = []
+
+    def add(self, poses: np.ndarray) -> None:
+        """Visit each robot's cell at ``poses`` (n, >= 2) [x_m, y_m, ...]."""
+        ij = np.floor_divide(poses[:, :2], CELL_M).astype(np.int64) + self._HALF
+        self._buffer.append(self._robot | (ij[:, 0] << 21) | ij[:, 1])
+        if len(self._buffer) >= self.FOLD:
+            self._fold()
+
+    def _fold(self) -> None:
+        self._seen = np.unique(np.concatenate([self._seen, *self._buffer]))
+        self._buffer = []
+
+    def counts(self) -> np.ndarray:
+        """(n,) int64: the number of distinct cells each robot has visited."""
+        self._fold()
+        return np.bincount(self._seen >> 42, minlength=self.n).astype(np.int64)
 
 
 def summary_of(values: np.ndarray) -> dict[str, Any]:
@@ -182,7 +240,7 @@ def evaluate(policy: BatchPolicy, arena: Any, poses: int = 40, steps: int = 1000
     pose_rng, sim_rng, policy_rng = _streams(seed)
     world = make_world(engine, arena, poses, params or SimParams(), sim_rng, robot=robot)
     extra = {} if recorded_name(robot) is None else {"robot": recorded_name(robot)}
-    start = random_poses(world, poses, pose_rng)
+    start = _start_poses(world, poses, seed, pose_rng)
     world.reset(start)
     totals = rollout(policy, world, steps, policy_rng)
     per_pose = []

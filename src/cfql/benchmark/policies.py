@@ -297,14 +297,21 @@ class GreedyPolicy:
         if table is not None:
             self._learner.q = np.asarray(table)
         self._pairs = action_pairs(actions)
+        # The greedy action is a pure function of the two IR readings once the table is fixed,
+        # and a batch meets few distinct pairs: each is asked of the learner once.
+        self._memo: dict[tuple[int, int], tuple[int, int]] = {}
+
+    def _greedy(self, a: int, b: int) -> tuple[int, int]:
+        w = self._learner.greedy(a, b)
+        pair = self._pairs[w] if self.agent == "ql" else w
+        self._memo[a, b] = out = (int(pair[0]), int(pair[1]))
+        return out
 
     def act(self, sensors: np.ndarray, rng: np.random.Generator) -> np.ndarray:
-        greedy = self._learner.greedy
-        out = np.empty((len(sensors), 2), dtype=np.int16)
-        for i, (a, b) in enumerate(np.asarray(sensors)[:, :2].tolist()):
-            w = greedy(a, b)
-            out[i] = self._pairs[w] if self.agent == "ql" else w
-        return out
+        memo, miss = self._memo, self._greedy
+        rows = [memo.get((a, b)) or miss(a, b)
+                for a, b in np.asarray(sensors)[:, :2].tolist()]
+        return np.array(rows, dtype=np.int16).reshape(len(rows), 2)
 
 
 def baseline(name: str, actions: str = "fig8") -> BatchPolicy:

@@ -198,19 +198,15 @@ class Robot:
 NOMINAL = Robot()
 
 
-def _sensor_map(readings: np.ndarray, gain: Pair, offset: Pair, channel: Pair, dead: Pair,
-                adc_max: int) -> np.ndarray:
-    """(N, 2) true readings of physical sensors 0, 1 -> (N, 2) ADC channels."""
-    out = np.empty(readings.shape, dtype=np.uint16)
-    for s in (0, 1):
-        if dead[s]:
-            out[:, channel[s]] = 0
-            continue
-        v = readings[:, s].astype(np.float64)
-        if gain[s] != 1.0 or offset[s] != 0.0:
-            v = np.rint(gain[s] * v + offset[s])
-        out[:, channel[s]] = np.clip(v, 0, adc_max).astype(np.uint16)
-    return out
+def _sensor_maps(r: Robot) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, bool]:
+    """The four sensors' gains, offsets, live flags and ADC columns (IR then light), and
+    whether all gains are 1 and all offsets 0."""
+    gain = np.array(r.ir_gain + r.light_gain, dtype=np.float64)
+    offset = np.array(r.ir_offset + r.light_offset, dtype=np.float64)
+    live = ~np.array(r.ir_dead + r.light_dead, dtype=bool)
+    column = np.array([r.ir_channel[0], r.ir_channel[1],
+                       2 + r.light_channel[0], 2 + r.light_channel[1]], dtype=np.intp)
+    return gain, offset, live, column, bool((gain == 1.0).all() and (offset == 0.0).all())
 
 
 class RobotWorld:
@@ -234,6 +230,7 @@ class RobotWorld:
         # Per command i: the physical motor it drives and that motor's sign * gain.
         self._motor = tuple(int(r.motor_channel[i]) for i in (0, 1))
         self._factor = tuple(float(r.motor_sign[m]) * float(r.motor_gain[m]) for m in self._motor)
+        self._gain, self._offset, self._live, self._column, self._unit = _sensor_maps(r)
 
     def __getattr__(self, name: str) -> Any:
         # Only called for names not found on the wrapper: the inner world's state and methods.
@@ -248,13 +245,18 @@ class RobotWorld:
         self.__dict__.update(state)
 
     def map_readings(self, readings: np.ndarray) -> np.ndarray:
-        """(N, 4) uint16 true readings -> (N, 4) uint16 readings the firmware sees."""
-        r = self.robot
-        out = np.empty_like(readings)
-        out[:, :2] = _sensor_map(readings[:, :2], r.ir_gain, r.ir_offset, r.ir_channel,
-                                 r.ir_dead, self._adc_max)
-        out[:, 2:] = _sensor_map(readings[:, 2:], r.light_gain, r.light_offset,
-                                 r.light_channel, r.light_dead, self._adc_max)
+        """(N, 4) uint16 true readings -> (N, 4) uint16 readings the firmware sees.
+
+        Each physical sensor's reading becomes ``rint(gain * reading + offset)`` clipped to
+        ``0..adc_max`` (0 when dead), on the ADC channel it is wired to."""
+        v = np.asarray(readings)
+        if self._unit:
+            v = np.minimum(v, self._adc_max)
+        else:
+            v = np.minimum(np.maximum(np.rint(self._gain * v + self._offset), 0),
+                           self._adc_max)
+        out = np.empty(v.shape, dtype=np.uint16)
+        out[:, self._column] = v * self._live
         return out
 
     def map_wheels(self, wheels: Any) -> np.ndarray:
@@ -273,9 +275,8 @@ class RobotWorld:
         if w.shape != (n, 2):
             raise ValueError(f"wheels must have shape ({n}, 2) (got {w.shape})")
         out = np.empty((n, 2), dtype=np.int16)
-        for i in (0, 1):
-            v = np.rint(self._factor[i] * w[:, i].astype(np.float64))
-            out[:, self._motor[i]] = np.clip(v, -self._limit, self._limit)
+        out[:, self._motor] = np.minimum(np.maximum(np.rint(w * self._factor), -self._limit),
+                                         self._limit)
         return out
 
     def _inner_wheels(self, wheels: Any) -> Any:

@@ -330,7 +330,10 @@ def inverse_widths(table: np.ndarray) -> np.ndarray:
     return np.ascontiguousarray(1.0 / np.diff(table[:, 0]))
 
 
-@functools.lru_cache(maxsize=32)
+# 256: an experiment's worker meets the 24 test, 4 validation and several training arenas, in
+# up to three geometries (robot radius, IR ray angles) of the robot variants; with fewer entries
+# than that, an LRU cache fed in cycles misses every time. An entry is about 120 kB.
+@functools.lru_cache(maxsize=256)
 def _cell_lists(seg: bytes, circ: bytes, light: tuple[float, float], radius_m: float,
                 range_m: float, offsets_rad: tuple[float, ...], nx: int, ny: int,
                 cell_m: float) -> tuple[tuple[np.ndarray, np.ndarray], ...]:
