@@ -64,3 +64,27 @@ def test_start_poses_are_memoised_per_arena_parameters_size_and_seed() -> None:
     again = World(load_arena(resolve_arena("cluttered")), 6, SimParams.noiseless())
     b = ev._start_poses(again, 6, 5, ev._streams(5)[0])
     assert b is not a and np.array_equal(b, a)
+
+
+@pytest.mark.parametrize("name", ["reactive", "wall-left", "fuzzy-onehot", "braitenberg",
+                                  "random", "cfql"])
+@pytest.mark.parametrize("robot", [None, "ir-gain-half"])
+def test_evaluate_many_equals_one_evaluation_per_arena(name: str, robot: str | None) -> None:
+    from cfql.benchmark.policies import baseline
+
+    policy = GreedyPolicy("cfql", np.arange(27).reshape(9, 3) * 37 % 1000) if name == "cfql" \
+        else baseline(name)
+    assert policy.row_wise == (name != "random")
+    arenas = [load_arena(resolve_arena(a)) for a in ("cluttered", "open", "reference")]
+    seeds = [4, 9, 4]
+    together = ev.evaluate_many(policy, arenas, 5, 120, seeds, robot=robot)
+    alone = [ev.evaluate(policy, a, 5, 120, s, robot=robot)
+             for a, s in zip(arenas, seeds, strict=True)]
+    assert together == alone
+    assert len({str(d["per_pose"]) for d in together}) == 3
+
+
+def test_evaluate_many_wants_one_seed_per_arena() -> None:
+    arena = load_arena(resolve_arena("open"))
+    with pytest.raises(ValueError, match="one seed per arena"):
+        ev.evaluate_many(GreedyPolicy("ql"), [arena, arena], 2, 5, [1])

@@ -138,33 +138,65 @@ def _streams(seed: int) -> tuple[np.random.Generator, ...]:
 def rollout(policy: BatchPolicy, world: Any, steps: int, rng: np.random.Generator
             ) -> dict[str, np.ndarray]:
     """Drive every robot of ``world`` from its current pose; per-robot totals as arrays."""
-    n, step_m = world.n_robots, forward_step_m(world.params)
+    return _rollout([world], steps, lambda sensors: policy.act(sensors, rng))[0]
+
+
+def rollout_many(policy: BatchPolicy, worlds: list[Any], steps: int,
+                 rngs: list[np.random.Generator]) -> list[dict[str, np.ndarray]]:
+    """:func:`rollout` of each world with its ``rng``, the same totals.
+
+    A row-wise policy (``policy.row_wise``: its commands for stacked readings are the stack of
+    its commands for each block, and it draws nothing from ``rng``) drives every world's
+    robots in one :meth:`act` per step, so the Python work of a step is done once for all the
+    worlds; any other policy drives each world in turn."""
+    if len(worlds) > 1 and getattr(policy, "row_wise", False):
+        return _rollout(worlds, steps, lambda sensors: policy.act(sensors, rngs[0]))
+    return [rollout(policy, w, steps, r) for w, r in zip(worlds, rngs, strict=True)]
+
+
+def _rollout(worlds: list[Any], steps: int, act: Any) -> list[dict[str, np.ndarray]]:
+    """Drive ``worlds`` in lockstep, ``act`` mapping the stacked readings to stacked commands."""
+    sizes = [w.n_robots for w in worlds]
+    cuts = np.cumsum(sizes)[:-1].tolist()
+    n = sum(sizes)
+
+    def joined(parts: list[np.ndarray]) -> np.ndarray:
+        return parts[0] if len(parts) == 1 else np.concatenate(parts)
+
+    step_m = forward_step_m(worlds[0].params) if len(worlds) == 1 else joined(
+        [np.full(k, forward_step_m(w.params)) for w, k in zip(worlds, sizes, strict=True)])
     paper = np.zeros(n, dtype=np.int64)
     levels = np.zeros(n, dtype=np.int64)
     collisions = np.zeros(n, dtype=np.int64)
     met = np.zeros(n, dtype=bool)
-    pose = world.poses
+    pose = joined([w.poses for w in worlds])
     cells = _Cells(n)
     cells.add(pose)
-    sensors = world.sense()
+    sensors = joined([w.sense() for w in worlds])
     met |= (sensors[:, :2] > 0).any(axis=1)
     for _ in range(steps):
-        collided = world.step(policy.act(sensors, rng))
-        after = world.poses
-        sensors = world.sense()
+        wheels = act(sensors)
+        blocks = np.split(wheels, cuts) if cuts else [wheels]
+        collided = joined([w.step(b) for w, b in zip(worlds, blocks, strict=True)])
+        after = joined([w.poses for w in worlds])
+        sensors = joined([w.sense() for w in worlds])
         paper += paper_reward(sensors)
         levels += progress_level(pose, after, collided, step_m)
         collisions += collided
         met |= (sensors[:, :2] > 0).any(axis=1)
         cells.add(after)
         pose = after
-    return {
+    totals = {
         "paper_reward": paper,
         "progress_reward": levels / 2.0 - steps,  # Sum of level / 2 - 1 over the steps.
         "collisions": collisions,
         "coverage_cells": cells.counts(),
         "met_obstacle": met,
     }
+    if not cuts:
+        return [totals]
+    split = {k: np.split(v, cuts) for k, v in totals.items()}
+    return [{k: split[k][j] for k in totals} for j in range(len(worlds))]
 
 
 class _Cells:
@@ -231,18 +263,43 @@ def evaluate(policy: BatchPolicy, arena: Any, poses: int = 40, steps: int = 1000
         The ``eval.json`` content: ``summary`` (each of :data:`FIELDS` as ``{median, mean,
         ci95}``, plus ``ceiling_runs`` and ``no_obstacle_runs`` counts) and ``per_pose``.
     """
+    return evaluate_many(policy, [arena], poses, steps, [seed], params, engine, robot)[0]
+
+
+def evaluate_many(policy: BatchPolicy, arenas: list[Any], poses: int = 40, steps: int = 1000,
+                  seeds: list[int] | None = None, params: Any = None, engine: str = "cfql",
+                  robot: Any = None) -> list[dict[str, Any]]:
+    """:func:`evaluate` of ``policy`` on each arena with its seed (default: all 0), the same
+    documents; a row-wise policy runs all the arenas together (:func:`rollout_many`)."""
     from cfql.sim import SimParams
     from cfql.sim.engines import make_world
     from cfql.sim.robot import recorded_name
 
     if poses < 1 or steps < 1:
         raise ValueError(f"poses and steps must be >= 1 (got {poses}, {steps})")
-    pose_rng, sim_rng, policy_rng = _streams(seed)
-    world = make_world(engine, arena, poses, params or SimParams(), sim_rng, robot=robot)
+    seeds = [0] * len(arenas) if seeds is None else list(seeds)
+    if len(seeds) != len(arenas):
+        raise ValueError(f"one seed per arena (got {len(seeds)} for {len(arenas)})")
     extra = {} if recorded_name(robot) is None else {"robot": recorded_name(robot)}
-    start = _start_poses(world, poses, seed, pose_rng)
-    world.reset(start)
-    totals = rollout(policy, world, steps, policy_rng)
+    worlds, starts, rngs = [], [], []
+    for arena, seed in zip(arenas, seeds, strict=True):
+        pose_rng, sim_rng, policy_rng = _streams(seed)
+        world = make_world(engine, arena, poses, params or SimParams(), sim_rng, robot=robot)
+        start = _start_poses(world, poses, seed, pose_rng)
+        world.reset(start)
+        worlds.append(world)
+        starts.append(start)
+        rngs.append(policy_rng)
+    all_totals = rollout_many(policy, worlds, steps, rngs)
+    return [_document(policy, arena, engine, poses, steps, seed, start, totals, extra)
+            for arena, seed, start, totals in zip(arenas, seeds, starts, all_totals,
+                                                  strict=True)]
+
+
+def _document(policy: BatchPolicy, arena: Any, engine: str, poses: int, steps: int, seed: int,
+              start: np.ndarray, totals: dict[str, np.ndarray], extra: dict[str, Any]
+              ) -> dict[str, Any]:
+    """The ``eval.json`` content of one arena's totals."""
     per_pose = []
     for i in range(poses):
         rec: dict[str, Any] = {"pose": i, "start_pose": [round(float(v), 6) for v in start[i]]}

@@ -56,7 +56,11 @@ LEARNERS = ("ql", "fql", "cfql")
 
 
 class BatchPolicy(Protocol):
-    """What :func:`cfql.benchmark.evaluate.evaluate` drives."""
+    """What :func:`cfql.benchmark.evaluate.evaluate` drives.
+
+    A policy may also set ``row_wise = True``: each robot's command is a function of its own
+    readings only and ``act`` draws nothing from ``rng``, so the evaluation may stack the
+    readings of several arenas' robots into one call (every policy here but ``random``)."""
 
     name: str
 
@@ -90,6 +94,8 @@ _REACTIVE = np.array([1, 0, 0, 2, 0, 0, 2, 2, 0], dtype=np.int64)
 class ConstantPolicy:
     """One fixed action index at every step (``spin`` = left, ``forward``)."""
 
+    row_wise = True
+
     def __init__(self, name: str, action: int, actions: str = "fig8") -> None:
         self.name, self._pair = name, action_pairs(actions)[action]
 
@@ -101,6 +107,7 @@ class RandomPolicy:
     """A uniformly random action index per robot and step, from ``rng``."""
 
     name = "random"
+    row_wise = False
 
     def __init__(self, actions: str = "fig8") -> None:
         self._pairs = action_pairs(actions)
@@ -113,6 +120,7 @@ class ReactivePolicy:
     """The hand-written table over Table 1's 9 states."""
 
     name = "reactive"
+    row_wise = True
 
     def __init__(self, actions: str = "fig8") -> None:
         self._pairs = action_pairs(actions)
@@ -125,6 +133,7 @@ class BraitenbergPolicy:
     """Crossed inhibition by the IR readings, no phototaxis."""
 
     name = "braitenberg"
+    row_wise = True
 
     def act(self, sensors: np.ndarray, rng: np.random.Generator) -> np.ndarray:
         out = np.empty((len(sensors), 2), dtype=np.int16)
@@ -136,6 +145,8 @@ class BraitenbergPolicy:
 
 class TablePolicy:
     """A deterministic table over Table 1's 9 states: action index ``table[state]``."""
+
+    row_wise = True
 
     def __init__(self, name: str, table: np.ndarray, actions: str = "fig8") -> None:
         t = np.asarray(table, dtype=np.int64)
@@ -149,6 +160,8 @@ class TablePolicy:
 
 class WheelsPolicy:
     """One fixed wheel command ``(left, right)``, speed units, at every step."""
+
+    row_wise = True
 
     def __init__(self, name: str, wheels: tuple[int, int]) -> None:
         self.name, self.wheels = name, np.asarray(wheels, dtype=np.int16).reshape(2)
@@ -167,6 +180,8 @@ class ReflexPolicy:
     ``turn``: ``"left"`` or ``"right"`` (always that way), or ``"away"`` from the nearer side
     (left when both read the same, as the ``reactive`` table does).
     """
+
+    row_wise = True
 
     def __init__(self, turn: str, actions: str = "fig8") -> None:
         if turn not in REFLEX_TURNS:
@@ -203,6 +218,8 @@ class WallFollowPolicy:
     The wheel commands are integers of its own, not an action set's.
     """
 
+    row_wise = True
+
     def __init__(self, side: str) -> None:
         if side not in ("left", "right"):
             raise ValueError(f"side must be left or right (got {side!r})")
@@ -229,6 +246,8 @@ class FuzzyTablePolicy:
     the learner's membership breakpoints and float32 arithmetic in the C core's order, so it
     equals ``cfql_fql_greedy`` of a q table whose rows peak at ``choice`` (the tests check it).
     """
+
+    row_wise = True
 
     def __init__(self, name: str, choice: np.ndarray, actions: str = "fig8") -> None:
         c = np.asarray(choice, dtype=np.int64)
@@ -289,6 +308,8 @@ def make_learner(agent: str, seed: int | np.random.Generator = 1, actions: str =
 
 class GreedyPolicy:
     """The frozen greedy policy of a learner's obstacle-avoidance q table."""
+
+    row_wise = True
 
     def __init__(self, agent: str, table: np.ndarray | None = None, name: str | None = None,
                  actions: str = "fig8", core: Any = None) -> None:

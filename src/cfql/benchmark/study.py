@@ -222,11 +222,12 @@ def eval_arenas(policy: Any, names: list[str], poses: int, steps: int,
                 seed_index: int) -> dict[str, Any]:
     """Per arena of ``names``: ``policy``'s means over ``poses`` poses of ``steps`` steps, on the
     poses and noise of seed index ``seed_index`` (the same for every policy)."""
-    from cfql.benchmark.evaluate import evaluate
+    from cfql.benchmark.evaluate import evaluate_many
 
     out = {}
-    for name in names:
-        e = evaluate(policy, suite.arena(name), poses, steps, eval_seed(name, seed_index))
+    docs = evaluate_many(policy, [suite.arena(n) for n in names], poses, steps,
+                         [eval_seed(n, seed_index) for n in names])
+    for name, e in zip(names, docs, strict=True):
         pp = e["per_pose"]
         out[name] = {
             "progress": float(np.mean([p["progress_reward"] for p in pp])),
@@ -249,16 +250,16 @@ def transfer_arenas(quick: bool) -> list[str]:
 def transfer_scores(policy: Any, task: BenchTask) -> dict[str, float]:
     """``policy``'s score in each engine, from the same poses and noise streams (the mean
     over :func:`transfer_arenas` of its mean progress over ``transfer_poses`` poses)."""
-    from cfql.benchmark.evaluate import evaluate
+    from cfql.benchmark.evaluate import evaluate_many
 
     cfg, out = task.config, {}
+    names = transfer_arenas(cfg.quick)
     for engine in ("cfql", "mujoco"):
-        scores = []
-        for name in transfer_arenas(cfg.quick):
-            e = evaluate(policy, suite.arena(name), cfg.transfer_poses, cfg.eval_steps,
-                         eval_seed(name, task.seed_index), engine=engine)
-            scores.append(float(np.mean([p["progress_reward"] for p in e["per_pose"]])))
-        out[engine] = float(np.mean(scores))
+        docs = evaluate_many(policy, [suite.arena(n) for n in names], cfg.transfer_poses,
+                             cfg.eval_steps, [eval_seed(n, task.seed_index) for n in names],
+                             engine=engine)
+        out[engine] = float(np.mean([np.mean([p["progress_reward"] for p in e["per_pose"]])
+                                     for e in docs]))
     return out
 
 

@@ -216,14 +216,13 @@ def _search(cfg: AdaptConfig, variant: str) -> dict[str, Any]:
 def _scores(policy: Any, names: list[str], poses: int, task: AdaptTask,
             robot: Any) -> list[float]:
     """``policy``'s mean progress per arena of ``names`` on seed index i's poses."""
-    from cfql.benchmark.evaluate import evaluate
+    from cfql.benchmark.evaluate import evaluate_many
 
-    cfg, out = task.config, []
-    for name in names:
-        e = evaluate(policy, suite.arena(name), poses, cfg.eval_steps,
-                     eval_seed(name, task.seed_index), engine=cfg.engine, robot=robot)
-        out.append(float(np.mean([p["progress_reward"] for p in e["per_pose"]])))
-    return out
+    cfg = task.config
+    docs = evaluate_many(policy, [suite.arena(n) for n in names], poses, cfg.eval_steps,
+                         [eval_seed(n, task.seed_index) for n in names], engine=cfg.engine,
+                         robot=robot)
+    return [float(np.mean([p["progress_reward"] for p in e["per_pose"]])) for e in docs]
 
 
 def _robot(variant: str) -> Any:
