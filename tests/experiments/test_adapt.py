@@ -251,3 +251,14 @@ def test_a_best_reflex_that_is_the_hand_written_table_is_one_task() -> None:
     tasks = A.second_tasks(cfg, first)
     assert len({t.key for t in tasks}) == len(tasks)
     assert len(tasks) == A.task_count(cfg) - len(first)
+
+
+def test_heat_map_numbers_are_white_on_dark_cells_and_black_on_light_ones() -> None:
+    from cfql.experiments.figures import plt
+
+    fig, ax = plt.subplots()
+    im = ax.imshow(np.zeros((1, 1)), cmap="RdYlGn", vmin=-0.5, vmax=1.2)
+    # The darkest red (at or below -0.5, clipped) and green (1.2) cells, the yellow middle.
+    assert [A._ink(im, v) for v in (-3.0, -0.5, 1.2, 0.35, 0.8)] == \
+        ["white", "white", "white", "black", "black"]
+    plt.close(fig)

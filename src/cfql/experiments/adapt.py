@@ -575,12 +575,20 @@ def figure(doc: dict[str, Any], path: Path) -> None:
     for r in range(len(names)):
         for c in range(len(labels)):
             text = "-" if np.isnan(m[r, c]) else f"{m[r, c]:.2f}"
-            ax.text(c, r, text, ha="center", va="center", fontsize=7)
+            ax.text(c, r, text, ha="center", va="center", fontsize=7,
+                    color="black" if np.isnan(m[r, c]) else _ink(im, m[r, c]))
     fig.colorbar(im, ax=ax, label="fraction of the variant's ceiling (test arenas)")
     ax.set_title("Fixed policies and online learning on robot variants", fontsize=10)
     fig.tight_layout()
     fig.savefig(path, dpi=100, metadata={"Software": None})
     plt.close(fig)
+
+
+def _ink(im: Any, value: float) -> str:
+    """Black on a light cell of ``im``'s colour map, white on a dark one (relative luminance
+    below 0.4: the darkest reds and greens of RdYlGn)."""
+    r, g, b, _ = im.cmap(im.norm(np.clip(value, -0.5, 1.2)))
+    return "white" if 0.2126 * r + 0.7152 * g + 0.0722 * b < 0.4 else "black"
 
 
 def _fmt(x: float | None, digits: int = 2) -> str:
