@@ -88,3 +88,17 @@ def test_evaluate_many_wants_one_seed_per_arena() -> None:
     arena = load_arena(resolve_arena("open"))
     with pytest.raises(ValueError, match="one seed per arena"):
         ev.evaluate_many(GreedyPolicy("ql"), [arena, arena], 2, 5, [1])
+
+
+def test_a_row_wise_policy_with_float_commands_is_refused_on_a_robot_variant() -> None:
+    class Floats:
+        name, row_wise = "floats", True
+
+        def act(self, sensors: np.ndarray, rng: np.random.Generator) -> np.ndarray:
+            return np.full((len(sensors), 2), 40.0)
+
+    arenas = [load_arena(resolve_arena(a)) for a in ("open", "cluttered")]
+    with pytest.raises(TypeError, match="integer speed units"):
+        ev.evaluate_many(Floats(), arenas, 2, 5, [1, 2], robot="ir-gain-half")
+    with pytest.raises(TypeError, match="integer speed units"):
+        ev.evaluate(Floats(), arenas[0], 2, 5, 1, robot="ir-gain-half")

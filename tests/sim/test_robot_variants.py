@@ -299,3 +299,12 @@ def test_the_batched_mappings_equal_the_element_by_element_definition(robot: Rob
                                                  for t in true.tolist()]
     assert world.map_wheels(cmd).tolist() == [_reference_wheels(robot, c, limit)
                                               for c in cmd.tolist()]
+
+
+def test_worlds_are_wired_alike_only_with_the_same_robot() -> None:
+    a, b = (_world("cfql", load_robot("ir-swapped")) for _ in range(2))
+    c = _world("cfql", load_robot("left-motor-reversed"))
+    assert a.wired_like(b) and not a.wired_like(c) and not a.wired_like(_world("cfql", None))
+    cmd = np.array([[40, -20], [7, 80], [0, 0]])
+    assert a.map_commands(cmd).tolist() == [_reference_wheels(a.robot, r, 100)
+                                            for r in cmd.tolist()]

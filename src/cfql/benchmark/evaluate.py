@@ -154,8 +154,22 @@ def rollout_many(policy: BatchPolicy, worlds: list[Any], steps: int,
     return [rollout(policy, w, steps, r) for w, r in zip(worlds, rngs, strict=True)]
 
 
+def _wiring(worlds: list[Any]) -> tuple[list[Any], Any, Any]:
+    """``(worlds, commands, readings)``: the worlds to step and the maps of the stacked commands
+    and readings. Worlds of one robot variant (:class:`~cfql.sim.robot.RobotWorld`) wired
+    alike give their inner worlds and the variant's maps, applied once to all the robots."""
+    from cfql.sim.robot import RobotWorld
+
+    first = worlds[0]
+    if len(worlds) > 1 and isinstance(first, RobotWorld) and all(
+            first.wired_like(w) for w in worlds[1:]):
+        return [w.inner for w in worlds], first.map_commands, first.map_readings
+    return worlds, None, None
+
+
 def _rollout(worlds: list[Any], steps: int, act: Any) -> list[dict[str, np.ndarray]]:
     """Drive ``worlds`` in lockstep, ``act`` mapping the stacked readings to stacked commands."""
+    worlds, commands, readings = _wiring(worlds)
     sizes = [w.n_robots for w in worlds]
     cuts = np.cumsum(sizes)[:-1].tolist()
     n = sum(sizes)
@@ -172,14 +186,23 @@ def _rollout(worlds: list[Any], steps: int, act: Any) -> list[dict[str, np.ndarr
     pose = joined([w.poses for w in worlds])
     cells = _Cells(n)
     cells.add(pose)
-    sensors = joined([w.sense() for w in worlds])
+    def sense() -> np.ndarray:
+        raw = joined([w.sense() for w in worlds])
+        return raw if readings is None else readings(raw)
+
+    sensors = sense()
     met |= (sensors[:, :2] > 0).any(axis=1)
     for _ in range(steps):
         wheels = act(sensors)
+        if commands is not None:  # RobotWorld.map_wheels' own check, for the stack.
+            wheels = np.asarray(wheels)
+            if wheels.dtype.kind not in "iu":
+                raise TypeError(f"wheels must be integer speed units (got dtype {wheels.dtype})")
+            wheels = commands(wheels)
         blocks = np.split(wheels, cuts) if cuts else [wheels]
         collided = joined([w.step(b) for w, b in zip(worlds, blocks, strict=True)])
         after = joined([w.poses for w in worlds])
-        sensors = joined([w.sense() for w in worlds])
+        sensors = sense()
         paper += paper_reward(sensors)
         levels += progress_level(pose, after, collided, step_m)
         collisions += collided

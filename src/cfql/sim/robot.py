@@ -274,10 +274,21 @@ class RobotWorld:
             w = w.reshape(1, 2)
         if w.shape != (n, 2):
             raise ValueError(f"wheels must have shape ({n}, 2) (got {w.shape})")
-        out = np.empty((n, 2), dtype=np.int16)
-        out[:, self._motor] = np.minimum(np.maximum(np.rint(w * self._factor), -self._limit),
-                                         self._limit)
+        return self.map_commands(w)
+
+    def map_commands(self, wheels: np.ndarray) -> np.ndarray:
+        """:meth:`map_wheels` of any number of rows, unchecked: (k, 2) integer commands ->
+        (k, 2) int16 physical motor speeds. For stacking the robots of several worlds that
+        share this robot and its parameters (:meth:`wired_like`)."""
+        out = np.empty(wheels.shape, dtype=np.int16)
+        out[:, self._motor] = np.minimum(
+            np.maximum(np.rint(wheels * self._factor), -self._limit), self._limit)
         return out
+
+    def wired_like(self, other: Any) -> bool:
+        """True when ``other`` is a RobotWorld whose readings and commands map as this one's."""
+        return (isinstance(other, RobotWorld) and other.robot == self.robot
+                and (other._adc_max, other._limit) == (self._adc_max, self._limit))
 
     def _inner_wheels(self, wheels: Any) -> Any:
         if isinstance(wheels, _RobotPrepared) and wheels.world is self:
