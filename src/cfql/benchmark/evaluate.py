@@ -186,6 +186,7 @@ def _rollout(worlds: list[Any], steps: int, act: Any) -> list[dict[str, np.ndarr
     pose = joined([w.poses for w in worlds])
     cells = _Cells(n)
     cells.add(pose)
+
     def sense() -> np.ndarray:
         raw = joined([w.sense() for w in worlds])
         return raw if readings is None else readings(raw)
