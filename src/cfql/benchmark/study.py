@@ -218,15 +218,16 @@ def _arenas(task: BenchTask, final: bool) -> list[str]:
     return suite.suite_names(cfg.quick)
 
 
-def eval_arenas(policy: Any, names: list[str], poses: int, steps: int,
-                seed_index: int) -> dict[str, Any]:
+def eval_arenas(policy: Any, names: list[str], poses: int, steps: int, seed_index: int,
+                engine: str = "cfql", robot: Any = None) -> dict[str, Any]:
     """Per arena of ``names``: ``policy``'s means over ``poses`` poses of ``steps`` steps, on the
-    poses and noise of seed index ``seed_index`` (the same for every policy)."""
+    poses and noise of seed index ``seed_index`` (the same for every policy), in ``engine``
+    with the robot variant ``robot`` (None: nominal)."""
     from cfql.benchmark.evaluate import evaluate_many
 
     out = {}
     docs = evaluate_many(policy, [suite.arena(n) for n in names], poses, steps,
-                         [eval_seed(n, seed_index) for n in names])
+                         [eval_seed(n, seed_index) for n in names], engine=engine, robot=robot)
     for name, e in zip(names, docs, strict=True):
         pp = e["per_pose"]
         out[name] = {
@@ -250,16 +251,12 @@ def transfer_arenas(quick: bool) -> list[str]:
 def transfer_scores(policy: Any, task: BenchTask) -> dict[str, float]:
     """``policy``'s score in each engine, from the same poses and noise streams (the mean
     over :func:`transfer_arenas` of its mean progress over ``transfer_poses`` poses)."""
-    from cfql.benchmark.evaluate import evaluate_many
-
     cfg, out = task.config, {}
     names = transfer_arenas(cfg.quick)
     for engine in ("cfql", "mujoco"):
-        docs = evaluate_many(policy, [suite.arena(n) for n in names], cfg.transfer_poses,
-                             cfg.eval_steps, [eval_seed(n, task.seed_index) for n in names],
-                             engine=engine)
-        out[engine] = float(np.mean([np.mean([p["progress_reward"] for p in e["per_pose"]])
-                                     for e in docs]))
+        res = eval_arenas(policy, names, cfg.transfer_poses, cfg.eval_steps, task.seed_index,
+                          engine=engine)
+        out[engine] = float(np.mean([res[n]["progress"] for n in names]))
     return out
 
 

@@ -59,7 +59,7 @@ from cfql.benchmark.policies import (
     baseline,
 )
 from cfql.benchmark.schedules import DEFAULT_SCHEDULE, SCHEDULES, learner_params
-from cfql.benchmark.study import REFLEXES, eval_seed, train_seed
+from cfql.benchmark.study import REFLEXES, eval_arenas, train_seed
 from cfql.stats import hierarchical_ci, hierarchical_means
 
 #: The ten shipped variants, nominal first (the order of every table and figure).
@@ -216,13 +216,10 @@ def _search(cfg: AdaptConfig, variant: str) -> dict[str, Any]:
 def _scores(policy: Any, names: list[str], poses: int, task: AdaptTask,
             robot: Any) -> list[float]:
     """``policy``'s mean progress per arena of ``names`` on seed index i's poses."""
-    from cfql.benchmark.evaluate import evaluate_many
-
     cfg = task.config
-    docs = evaluate_many(policy, [suite.arena(n) for n in names], poses, cfg.eval_steps,
-                         [eval_seed(n, task.seed_index) for n in names], engine=cfg.engine,
-                         robot=robot)
-    return [float(np.mean([p["progress_reward"] for p in e["per_pose"]])) for e in docs]
+    res = eval_arenas(policy, names, poses, cfg.eval_steps, task.seed_index, engine=cfg.engine,
+                      robot=robot)
+    return [res[n]["progress"] for n in names]
 
 
 def _robot(variant: str) -> Any:
@@ -587,7 +584,7 @@ def figure(doc: dict[str, Any], path: Path) -> None:
 def _ink(im: Any, value: float) -> str:
     """Black on a light cell of ``im``'s colour map, white on a dark one (relative luminance
     below 0.4: the darkest reds and greens of RdYlGn)."""
-    r, g, b, _ = im.cmap(im.norm(np.clip(value, -0.5, 1.2)))
+    r, g, b, _ = im.cmap(im.norm(value))  # Beyond the colour bar: its end colours.
     return "white" if 0.2126 * r + 0.7152 * g + 0.0722 * b < 0.4 else "black"
 
 
