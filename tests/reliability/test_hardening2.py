@@ -198,7 +198,9 @@ def test_workers_die_with_their_parent(sig: int, target: str) -> None:
             # SIGINT to the parent alone: Python's KeyboardInterrupt unwinds the pool; the
             # parent may wait for its workers, which must then end too.
             pass
-        deadline = time.monotonic() + 5
+        # A loaded machine can take seconds to unwind the pool; the bound is for liveness,
+        # not speed.
+        deadline = time.monotonic() + 30
         while any(map(_alive, workers)) and time.monotonic() < deadline:
             time.sleep(0.05)
         assert not any(map(_alive, workers)), f"workers left behind after {sig!r} to {target}"

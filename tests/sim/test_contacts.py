@@ -195,3 +195,28 @@ def test_the_outcomes_print_one_line_per_manoeuvre(outcomes) -> None:
     lines = format_outcomes(outcomes).splitlines()
     assert [ln.split()[0] for ln in lines] == list(MANOEUVRES)
     assert "collided  64/64" in lines[list(MANOEUVRES).index("wall_pivot")]
+
+
+def test_overlapping_tests_each_distinct_centre_as_every_pose() -> None:
+    """The check asks its Python test once per distinct centre; its answer is the per-pose
+    one, for repeated centres (every table of a search starts from the same poses), centres
+    deep inside an obstacle and free ones, in any order."""
+    arena = load_arena(ARENAS / "cluttered.toml")
+    world = World(arena, n_robots=1, params=SimParams.noiseless())
+    rng = np.random.default_rng(3)
+    centres = np.column_stack([rng.uniform(0.0, arena.width_m, 300),
+                               rng.uniform(0.0, arena.height_m, 300), rng.uniform(-3, 3, 300)])
+    poses = centres[rng.integers(0, len(centres), 2000)]
+    one_by_one = np.array([world.overlapping(p.reshape(1, 3))[0] for p in poses])
+    assert 0 < one_by_one.sum() < len(poses)  # Both answers occur.
+    deep = [o for o in arena.obstacles if o.contains(*_centre(o))]
+    assert deep
+    assert world.overlapping(np.array([[*_centre(deep[0]), 0.0]] * 3)).all()
+    np.testing.assert_array_equal(world.overlapping(poses), one_by_one)
+
+
+def _centre(obstacle) -> tuple[float, float]:
+    if hasattr(obstacle, "center_m"):
+        return tuple(obstacle.center_m)
+    v = obstacle.vertices()
+    return (sum(p[0] for p in v) / len(v), sum(p[1] for p in v) / len(v))

@@ -165,22 +165,25 @@ def eval_seed(arena_name: str, seed_index: int) -> int:
     return _hash_seed("eval", arena_name, seed_index)
 
 
-def search_result(name: str, cfg: BenchConfig) -> dict[str, Any]:
+def search_result(name: str, cfg: BenchConfig, threads: int = 1) -> dict[str, Any]:
     """The exhaustive search behind comparator ``name`` (``best-table`` or ``best-constant``)
-    at the budget ``cfg.search``, run on the training arenas or loaded from its cache."""
+    at the budget ``cfg.search``, run on the training arenas (``threads`` kernel threads; the
+    result does not depend on them) or loaded from its cache."""
     kind = {v: k for k, v in best_table.KINDS.items()}[name]
     n, table_rounds, constant_rounds = SEARCHES[cfg.search]
     arenas = [suite.arena(a) for a in best_table.training_arenas(n)]
     return best_table.cached_search(kind, arenas, table_rounds if kind == "table"
-                                    else constant_rounds, best_table.SEARCH_SEED)
+                                    else constant_rounds, best_table.SEARCH_SEED,
+                                    threads=threads)
 
 
-def prepare(cfg: BenchConfig) -> None:
+def prepare(cfg: BenchConfig, threads: int = 1) -> None:
     """Run the study's searches once, before its tasks, so every worker loads them from the
-    cache instead of searching again."""
+    cache instead of searching again. Nothing else runs yet, so they may use ``threads``
+    kernel threads (one per worker the tasks will have)."""
     for name in cfg.comparators:
         if name in best_table.KINDS.values():
-            search_result(name, cfg)
+            search_result(name, cfg, threads)
 
 
 def _baseline_policy(task: BenchTask) -> Any:

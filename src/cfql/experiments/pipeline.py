@@ -316,6 +316,7 @@ def reproduce(
     from cfql.sim import SimParams, load_arena
 
     t0 = time.monotonic()
+    cores = os.cpu_count() or 1
     out = Path(out)
     _check_out(out)
     if cfg.seeds < 1:
@@ -351,7 +352,8 @@ def reproduce(
             for t in plan_tasks:
                 progress(t)
         # The exhaustive searches run once, here, into their cache: every worker loads them.
-        prepare_searches(cfg.bench_config())
+        # Nothing else runs yet, so the kernel may use a thread per local core.
+        prepare_searches(cfg.bench_config(), threads=max(1, min(jobs or cores, cores)))
     except BaseException:
         held.close()
         raise

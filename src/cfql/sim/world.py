@@ -227,11 +227,19 @@ class World(PoseChecks):
         self._lib.cfql_sim_overlap(self._scene.cdata, len(q),
                                    self._ffi.cast("double *", self._ffi.from_buffer(q)),
                                    self._ffi.cast("uint8_t *", self._ffi.from_buffer(out)))
+        hit = out.astype(bool)
         if not inside:
-            return out.astype(bool)
-        within = np.array([any(o.contains(x, y) for o in self.arena.obstacles)
-                           for x, y in q[:, :2]], dtype=bool)
-        return out.astype(bool) | within
+            return hit
+        # The Python test runs once per distinct centre the kernel did not flag: a batch that
+        # starts many robots at the same poses (the table search: every table from each pose)
+        # asks it a few dozen times, not once per robot.
+        rest = np.flatnonzero(~hit)
+        if rest.size:
+            centres, where = np.unique(q[rest, :2], axis=0, return_inverse=True)
+            within = np.array([any(o.contains(x, y) for o in self.arena.obstacles)
+                               for x, y in centres.tolist()], dtype=bool)
+            hit[rest] = within[where.reshape(-1)]
+        return hit
 
     def reset(self, poses: Any) -> None:
         """Place the robots and zero the collision counts.
