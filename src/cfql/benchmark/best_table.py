@@ -41,6 +41,7 @@ from __future__ import annotations
 import dataclasses
 import hashlib
 import json
+import struct
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -187,10 +188,37 @@ def candidate_scores(arenas: Sequence[Any], n_candidates: int, wheels_of: Wheels
 
 
 def _kernel_digest() -> str:
-    """SHA-256 of the compiled simulator kernel (a rebuilt kernel may move every robot)."""
+    """SHA-256 of the compiled simulator kernel's code and data (a kernel built otherwise may
+    move every robot): :func:`loaded_sections_digest` of its file."""
     from cfql.sim import _kernel
 
-    return hashlib.sha256(Path(_kernel.__file__).read_bytes()).hexdigest()
+    return loaded_sections_digest(Path(_kernel.__file__).read_bytes())
+
+
+def loaded_sections_digest(binary: bytes) -> str:
+    """SHA-256 of the bytes a shared library runs on: the name and contents of each section of a
+    64-bit little-endian ELF file that is loaded and stored in the file (machine code, constants,
+    initial data), in file order. Every other format is hashed whole.
+
+    Two builds of the same sources with the same compiler and flags differ in their build ID and
+    debug information (the build folder, for one), never in these sections; a search cached by
+    one build stays valid for the other.
+    """
+    sht_progbits, shf_alloc = 1, 0x2
+    if binary[:6] != b"\x7fELF\x02\x01":  # Magic, 64-bit, little-endian.
+        return hashlib.sha256(binary).hexdigest()
+    shoff, = struct.unpack_from("<Q", binary, 0x28)
+    entsize, count, names_at = struct.unpack_from("<HHH", binary, 0x3A)
+    heads = [struct.unpack_from("<IIQQQQ", binary, shoff + i * entsize) for i in range(count)]
+    names_offset = heads[names_at][4]
+    digest = hashlib.sha256()
+    for name_at, kind, flags, _addr, offset, size in sorted(heads, key=lambda h: h[4]):
+        if kind == sht_progbits and flags & shf_alloc:
+            end = binary.index(b"\0", names_offset + name_at)
+            digest.update(binary[names_offset + name_at:end] + b"\0")
+            digest.update(len(binary[offset:offset + size]).to_bytes(8, "little"))
+            digest.update(binary[offset:offset + size])
+    return digest.hexdigest()
 
 
 def _arena_text(arena: Any) -> str:
