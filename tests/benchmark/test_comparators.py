@@ -250,28 +250,16 @@ def test_an_unwritable_cache_still_returns_the_result(tmp_path):
     assert dumps_json(_tiny(blocker)) == dumps_json(_tiny(tmp_path / "ok"))
 
 
-def _sections(binary: bytes) -> dict[str, tuple[int, int]]:
-    """Section name -> (file offset, size) of a 64-bit little-endian ELF file (test's own
-    reader, via the standard layout)."""
-    import struct
-
-    shoff, = struct.unpack_from("<Q", binary, 0x28)
-    entsize, count, names_at = struct.unpack_from("<HHH", binary, 0x3A)
-    heads = [struct.unpack_from("<IIQQQQ", binary, shoff + i * entsize) for i in range(count)]
-    base = heads[names_at][4]
-    return {binary[base + h[0]:binary.index(b"\0", base + h[0])].decode(): (h[4], h[5])
-            for h in heads}
-
-
 def test_the_kernel_digest_follows_code_and_data_not_build_ids_or_debug_info():
     """A rebuild of the same sources gives another build ID and debug information: the search
     cache stays valid. A change in the code or the constants is a new key."""
     from pathlib import Path
 
+    from cfql.mcu.cache import elf_sections
     from cfql.sim import _kernel
 
     binary = Path(_kernel.__file__).read_bytes()
-    sections = _sections(binary)
+    sections = {name: (offset, size) for name, _t, _f, _a, offset, size in elf_sections(binary)}
     base = bt.loaded_sections_digest(binary)
     assert bt._kernel_digest() == base
 

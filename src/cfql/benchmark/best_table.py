@@ -41,7 +41,6 @@ from __future__ import annotations
 import dataclasses
 import hashlib
 import json
-import struct
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -197,27 +196,26 @@ def _kernel_digest() -> str:
 
 def loaded_sections_digest(binary: bytes) -> str:
     """SHA-256 of the bytes a shared library runs on: the name and contents of each section of a
-    64-bit little-endian ELF file that is loaded and stored in the file (machine code, constants,
-    initial data), in file order. Every other format is hashed whole.
+    host ELF file (one :func:`cfql.mcu.cache.elf_problem` accepts) that is loaded and stored in
+    the file (machine code, constants, initial data), in file order. Anything else is hashed
+    whole.
 
     Two builds of the same sources with the same compiler and flags differ in their build ID and
     debug information (the build folder, for one), never in these sections; a search cached by
     one build stays valid for the other.
     """
+    from cfql.mcu.cache import elf_problem, elf_sections
+
     sht_progbits, shf_alloc = 1, 0x2
-    if binary[:6] != b"\x7fELF\x02\x01":  # Magic, 64-bit, little-endian.
+    if elf_problem(binary, 0, len(binary)) is not None:
         return hashlib.sha256(binary).hexdigest()
-    shoff, = struct.unpack_from("<Q", binary, 0x28)
-    entsize, count, names_at = struct.unpack_from("<HHH", binary, 0x3A)
-    heads = [struct.unpack_from("<IIQQQQ", binary, shoff + i * entsize) for i in range(count)]
-    names_offset = heads[names_at][4]
     digest = hashlib.sha256()
-    for name_at, kind, flags, _addr, offset, size in sorted(heads, key=lambda h: h[4]):
+    for name, kind, flags, _addr, offset, size in sorted(elf_sections(binary),
+                                                          key=lambda s: s[4]):
         if kind == sht_progbits and flags & shf_alloc:
-            end = binary.index(b"\0", names_offset + name_at)
-            digest.update(binary[names_offset + name_at:end] + b"\0")
-            digest.update(len(binary[offset:offset + size]).to_bytes(8, "little"))
-            digest.update(binary[offset:offset + size])
+            body = binary[offset:offset + size]
+            digest.update(name.encode("latin-1") + b"\0" + len(body).to_bytes(8, "little"))
+            digest.update(body)
     return digest.hexdigest()
 
 

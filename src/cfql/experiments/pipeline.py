@@ -316,7 +316,6 @@ def reproduce(
     from cfql.sim import SimParams, load_arena
 
     t0 = time.monotonic()
-    cores = os.cpu_count() or 1
     out = Path(out)
     _check_out(out)
     if cfg.seeds < 1:
@@ -353,6 +352,7 @@ def reproduce(
                 progress(t)
         # The exhaustive searches run once, here, into their cache: every worker loads them.
         # Nothing else runs yet, so the kernel may use a thread per local core.
+        cores = os.cpu_count() or 1
         prepare_searches(cfg.bench_config(), threads=max(1, min(jobs or cores, cores)))
     except BaseException:
         held.close()

@@ -182,19 +182,32 @@ def _sections_problem(data: bytes, end: str, cls: int, shoff: int, shentsize: in
     return None
 
 
+def elf_sections(data: bytes) -> list[tuple[str, int, int, int, int, int]]:
+    """``(name, type, flags, address, file offset, size)`` of each section of an ELF image that
+    passed :func:`elf_problem` (either class and byte order), in the order of its table."""
+    cls, end = data[4], "<" if data[5] == 1 else ">"
+    if cls == 1:
+        shoff, = struct.unpack_from(end + "I", data, 32)
+        shentsize, shnum, shstrndx = struct.unpack_from(end + "HHH", data, 46)
+        fmt = end + "6I"
+    else:
+        shoff, = struct.unpack_from(end + "Q", data, 40)
+        shentsize, shnum, shstrndx = struct.unpack_from(end + "HHH", data, 58)
+        fmt = end + "IIQQQQ"
+    heads = [struct.unpack_from(fmt, data, shoff + i * shentsize) for i in range(shnum)]
+    names_off = heads[shstrndx][4]
+    return [(data[names_off + name:data.index(b"\0", names_off + name)].decode("latin-1"),
+             *rest) for name, *rest in heads]
+
+
 def avr_footprint(data: bytes) -> tuple[int, int, int]:
     """``(flash, static RAM, highest flash address + 1)`` of an AVR image that passed
     :func:`elf_problem`, bytes: ``.text + .data``, ``.data + .bss``, and the end of the
     highest section placed in flash (addresses below ``0x800000``)."""
-    shoff, = struct.unpack_from("<I", data, 32)
-    shentsize, shnum, shstrndx = struct.unpack_from("<HHH", data, 46)
-    secs = [struct.unpack_from("<10I", data, shoff + i * shentsize) for i in range(shnum)]
-    names_off = secs[shstrndx][4]
     sizes: dict[str, int] = {}
     flash_end = 0
-    for name, typ, flags, addr, _off, size, *_ in secs:
-        end = data.index(b"\0", names_off + name)
-        sizes[data[names_off + name:end].decode("latin-1")] = size
+    for name, typ, flags, addr, _off, size in elf_sections(data):
+        sizes[name] = size
         if flags & 2 and typ != _SHT_NOBITS and addr < 0x800000:  # SHF_ALLOC, in flash
             flash_end = max(flash_end, addr + size)
     text, dat, bss = (sizes.get(k, 0) for k in (".text", ".data", ".bss"))
