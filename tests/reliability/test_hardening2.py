@@ -198,8 +198,8 @@ def test_workers_die_with_their_parent(sig: int, target: str) -> None:
             # SIGINT to the parent alone: Python's KeyboardInterrupt unwinds the pool; the
             # parent may wait for its workers, which must then end too.
             pass
-        # A loaded machine can take seconds to unwind the pool; the bound is for liveness,
-        # not speed.
+        # The bound is for liveness, not speed. (A rare run leaves the workers alive after
+        # SIGINT to the parent even for 30 s: not understood yet, see the CHANGELOG.)
         deadline = time.monotonic() + 30
         while any(map(_alive, workers)) and time.monotonic() < deadline:
             time.sleep(0.05)
