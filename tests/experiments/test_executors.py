@@ -92,3 +92,36 @@ def test_bad_executor_options() -> None:
         run_tasks(_tasks(), jobs=0)
     with pytest.raises(ValueError, match="unique"):
         run_tasks([Task("plan", "planner", ARENA, start=0)] * 2)
+
+
+def test_a_signal_inside_the_pool_library_is_held_to_its_end() -> None:
+    # Ctrl-C raised inside concurrent.futures' own lock handling leaves a lock held, and the
+    # pool's shutdown then hangs: the executor holds SIGINT off there and raises it afterwards.
+    import signal
+    import threading
+
+    from cfql.experiments.executors import _signals_held
+
+    reached = []
+    before = signal.getsignal(signal.SIGINT)
+    with pytest.raises(KeyboardInterrupt):
+        with _signals_held():
+            signal.raise_signal(signal.SIGINT)
+            reached.append("end of block")
+    assert reached == ["end of block"]
+    assert signal.getsignal(signal.SIGINT) is before
+    with _signals_held():  # Nothing caught, nothing raised.
+        pass
+    errors: list[BaseException] = []
+
+    def off_main() -> None:  # Signals never reach other threads; nothing to swap there.
+        try:
+            with _signals_held():
+                reached.append("thread")
+        except BaseException as exc:  # pragma: no cover - reported below
+            errors.append(exc)
+
+    t = threading.Thread(target=off_main)
+    t.start()
+    t.join()
+    assert reached[-1] == "thread" and not errors

@@ -194,12 +194,8 @@ def test_workers_die_with_their_parent(sig: int, target: str) -> None:
             os.kill(parent.pid, sig)
         else:
             os.killpg(parent.pid, sig)
-        if sig == signal.SIGINT and target == "parent":
-            # SIGINT to the parent alone: Python's KeyboardInterrupt unwinds the pool; the
-            # parent may wait for its workers, which must then end too.
-            pass
-        # The bound is for liveness, not speed. (A rare run leaves the workers alive after
-        # SIGINT to the parent even for 30 s: not understood yet, see the CHANGELOG.)
+        # SIGINT to the parent alone: its KeyboardInterrupt unwinds the pool, which kills the
+        # workers. The bound is for liveness, not speed.
         deadline = time.monotonic() + 30
         while any(map(_alive, workers)) and time.monotonic() < deadline:
             time.sleep(0.05)

@@ -16,9 +16,12 @@ import collections
 import contextlib
 import multiprocessing
 import os
+import queue
+import signal
 import socket
+import threading
 from collections.abc import Callable, Iterator, Sequence
-from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
+from concurrent.futures import Future, ProcessPoolExecutor
 from typing import Any
 
 from cfql.errors import InputError
@@ -166,6 +169,35 @@ def _die_with(parent: int) -> None:
     threading.Thread(target=watch, name="cfql-parent-watchdog", daemon=True).start()
 
 
+@contextlib.contextmanager
+def _signals_held() -> Iterator[None]:
+    """Hold SIGINT (and any signal with a Python handler) off while the main thread is inside
+    ``concurrent.futures``: run its handler on the way out.
+
+    Python raises ``KeyboardInterrupt`` between any two bytecodes, also inside the library's
+    ``with lock:`` statements and lock-acquiring loops, where it leaves a future's lock or the
+    pool's shutdown lock held for ever; the pool's manager thread then blocks on it and
+    ``shutdown`` never returns. Blocking waits stay outside (they wait on a
+    :class:`queue.SimpleQueue`, whose C code releases its lock when interrupted), so Ctrl-C
+    still acts at once.
+    """
+    if threading.current_thread() is not threading.main_thread():
+        yield  # Python runs signal handlers in the main thread only.
+        return
+    caught: list[int] = []
+    saved: dict[int, Any] = {}
+    try:
+        for sig in (signal.SIGINT, signal.SIGTERM):
+            if callable(signal.getsignal(sig)):
+                saved[sig] = signal.signal(sig, lambda n, _frame: caught.append(n))
+        yield
+    finally:
+        for sig, handler in saved.items():
+            signal.signal(sig, handler)
+        for sig in caught[:1]:
+            saved[sig](sig, None)
+
+
 class _Pool(Executor):
     def __init__(self, jobs: int, runner: Callable[[Any], dict[str, Any]]) -> None:
         # Two tasks per worker in flight keep every worker busy between hand-overs.
@@ -173,34 +205,63 @@ class _Pool(Executor):
         # Spawned workers start from a clean interpreter: no state inherited from the parent can
         # leak into a result, which is what makes results independent of the executor.
         ctx = multiprocessing.get_context("spawn")
-        self.pool = ProcessPoolExecutor(max_workers=jobs, mp_context=ctx,
-                                        initializer=_die_with, initargs=(os.getpid(),))
+        with _signals_held():
+            self.pool = ProcessPoolExecutor(max_workers=jobs, mp_context=ctx,
+                                            initializer=_die_with, initargs=(os.getpid(),))
         self.runner = runner
         self._running: dict[Future[dict[str, Any]], Any] = {}
+        # Finished futures, put there by the pool's threads.
+        self._done: queue.SimpleQueue[Future[dict[str, Any]]] = queue.SimpleQueue()
 
     def _fill(self) -> None:
         while self._queue and len(self._running) < self.window:
-            t = self._queue.popleft()
-            self._running[self.pool.submit(self.runner, t)] = t
+            with _signals_held():
+                t = self._queue.popleft()
+                f = self.pool.submit(self.runner, t)
+                self._running[f] = t
+                f.add_done_callback(self._done.put)
+
+    def _finished(self) -> list[Future[dict[str, Any]]]:
+        """Block until a future finishes; return it and every other one finished by then."""
+        done = [self._done.get()]
+        with contextlib.suppress(queue.Empty):
+            while True:
+                done.append(self._done.get_nowait())
+        return done
 
     def completed(self) -> Iterator[tuple[Any, dict[str, Any]]]:
         self._fill()
         while self._running:
-            done, _ = wait(self._running, return_when=FIRST_COMPLETED)
-            for f in sorted(done, key=lambda f: self._running[f].key):
+            for f in sorted(self._finished(), key=lambda f: self._running[f].key):
                 t = self._running.pop(f)
-                result = f.result()
+                with _signals_held():
+                    result = f.result()
                 yield t, result
             self._fill()
 
     def close(self, abort: bool = False) -> None:
-        for f in self._running:
-            f.cancel()
-        if abort:
-            for proc in list((self.pool._processes or {}).values()):
-                with contextlib.suppress(OSError, AttributeError):
-                    proc.kill()
-        self.pool.shutdown(wait=True, cancel_futures=True)
+        try:
+            if not abort:  # Drop the queued tasks, let the running ones finish.
+                with _signals_held():
+                    for f in self._running:
+                        f.cancel()
+                while True:
+                    with _signals_held():
+                        if all(f.done() for f in self._running):
+                            break
+                    self._finished()
+        except BaseException:
+            abort = True
+            raise
+        finally:
+            with _signals_held():
+                if abort:  # End the workers first: nothing below may wait for a task.
+                    for proc in list((self.pool._processes or {}).values()):
+                        with contextlib.suppress(OSError, AttributeError):
+                            proc.kill()
+                for f in self._running:
+                    f.cancel()
+                self.pool.shutdown(wait=True, cancel_futures=True)
 
 
 def open_executor(
