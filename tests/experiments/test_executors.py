@@ -103,15 +103,20 @@ def test_a_signal_inside_the_pool_library_is_held_to_its_end() -> None:
     from cfql.experiments.executors import _signals_held
 
     reached = []
-    before = signal.getsignal(signal.SIGINT)
-    with pytest.raises(KeyboardInterrupt):
-        with _signals_held():
-            signal.raise_signal(signal.SIGINT)
-            reached.append("end of block")
-    assert reached == ["end of block"]
-    assert signal.getsignal(signal.SIGINT) is before
-    with _signals_held():  # Nothing caught, nothing raised.
-        pass
+    # Python's own handler, as in a program started from a terminal (a test worker, or a job
+    # started in the background of a script, may inherit SIGINT ignored).
+    before = signal.signal(signal.SIGINT, signal.default_int_handler)
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            with _signals_held():
+                signal.raise_signal(signal.SIGINT)
+                reached.append("end of block")
+        assert reached == ["end of block"]
+        assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
+        with _signals_held():  # Nothing caught, nothing raised.
+            pass
+    finally:
+        signal.signal(signal.SIGINT, before)
     errors: list[BaseException] = []
 
     def off_main() -> None:  # Signals never reach other threads; nothing to swap there.
