@@ -204,15 +204,14 @@ def loaded_sections_digest(binary: bytes) -> str:
     debug information (the build folder, for one), never in these sections; a search cached by
     one build stays valid for the other.
     """
-    from cfql.mcu.cache import elf_problem, elf_sections
+    from cfql.mcu.cache import SHF_ALLOC, SHT_PROGBITS, elf_problem, elf_sections
 
-    sht_progbits, shf_alloc = 1, 0x2
     if elf_problem(binary, 0, len(binary)) is not None:
         return hashlib.sha256(binary).hexdigest()
     digest = hashlib.sha256()
     for name, kind, flags, _addr, offset, size in sorted(elf_sections(binary),
                                                           key=lambda s: s[4]):
-        if kind == sht_progbits and flags & shf_alloc:
+        if kind == SHT_PROGBITS and flags & SHF_ALLOC:
             body = binary[offset:offset + size]
             digest.update(name.encode("latin-1") + b"\0" + len(body).to_bytes(8, "little"))
             digest.update(body)

@@ -205,9 +205,8 @@ class _Pool(Executor):
         # Spawned workers start from a clean interpreter: no state inherited from the parent can
         # leak into a result, which is what makes results independent of the executor.
         ctx = multiprocessing.get_context("spawn")
-        with _signals_held():
-            self.pool = ProcessPoolExecutor(max_workers=jobs, mp_context=ctx,
-                                            initializer=_die_with, initargs=(os.getpid(),))
+        self.pool = ProcessPoolExecutor(max_workers=jobs, mp_context=ctx,
+                                        initializer=_die_with, initargs=(os.getpid(),))
         self.runner = runner
         self._running: dict[Future[dict[str, Any]], Any] = {}
         # Finished futures, put there by the pool's threads.
@@ -259,9 +258,7 @@ class _Pool(Executor):
                     for proc in list((self.pool._processes or {}).values()):
                         with contextlib.suppress(OSError, AttributeError):
                             proc.kill()
-                for f in self._running:
-                    f.cancel()
-                self.pool.shutdown(wait=True, cancel_futures=True)
+                self.pool.shutdown(wait=True, cancel_futures=True)  # Drops the queued tasks.
 
 
 def open_executor(

@@ -143,6 +143,8 @@ def elf_problem(data: bytes, machine: int, max_bytes: int) -> str | None:
 
 
 _SHT_SYMTAB, _SHT_STRTAB, _SHT_NOBITS, _SHT_DYNSYM = 2, 3, 8, 11
+#: Section type: bytes stored in the file; section flag: the section is loaded into memory.
+SHT_PROGBITS, SHF_ALLOC = 1, 0x2
 
 
 def _sections_problem(data: bytes, end: str, cls: int, shoff: int, shentsize: int, shnum: int,
@@ -208,7 +210,7 @@ def avr_footprint(data: bytes) -> tuple[int, int, int]:
     flash_end = 0
     for name, typ, flags, addr, _off, size in elf_sections(data):
         sizes[name] = size
-        if flags & 2 and typ != _SHT_NOBITS and addr < 0x800000:  # SHF_ALLOC, in flash
+        if flags & SHF_ALLOC and typ != _SHT_NOBITS and addr < 0x800000:  # in flash
             flash_end = max(flash_end, addr + size)
     text, dat, bss = (sizes.get(k, 0) for k in (".text", ".data", ".bss"))
     return text + dat, dat + bss, max(flash_end, text + dat)
