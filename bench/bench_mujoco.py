@@ -11,30 +11,47 @@ Manoeuvres: every manoeuvre of ``cfql.sim.manoeuvres`` (noise off) in both engin
 total turn (rad), path (m) and collided steps of each, and their differences against the
 comparison's targets (0.3 rad, 2 cm).
 
+Contact sweep (``--sweep``): the manoeuvres in MuJoCo again with the physical values that decide
+a contact changed (the chassis' friction against walls, the wheels' friction on the floor and the
+motors' torque limit; none is given by the paper), each setting's three contact manoeuvres and
+how many of the nine meet the targets. Written to ``--sweep-out``
+(``bench/results/contact_sweep.json``) and printed as markdown.
+
 Usage::
 
     python bench/bench_mujoco.py [--arena reference] [--poses 20] [--steps 1000] [--seed 0]
-                                 [--skip-speed] [--skip-manoeuvres]
+                                 [--skip-speed] [--skip-manoeuvres] [--sweep]
 """
 
 from __future__ import annotations
 
 import argparse
+import dataclasses
+import itertools
 import os
 import time
+from typing import Any
 
 import numpy as np
 
 from cfql.benchmark.evaluate import random_poses, rollout
 from cfql.benchmark.policies import BraitenbergPolicy
+from cfql.fileio import atomic_write_json
 from cfql.sim import SimParams, load_arena, make_world, resolve_arena
 from cfql.sim.manoeuvres import MANOEUVRES, run_manoeuvre
-from cfql.sim.mujoco import MujocoWorld
+from cfql.sim.mujoco import MujocoParams, MujocoWorld
 
 #: The comparison's targets: |turn difference| in rad and |path difference| in m.
 TURN_TARGET_RAD, PATH_TARGET_M = 0.3, 0.02
 #: The speed target for the default load, seconds.
 SPEED_TARGET_S = 60.0
+#: The contact sweep's grid: chassis friction against walls, motor torque limit (N m) and tyre
+#: friction on the floor; the defaults (0.3, 0.005, 1.0) are among them.
+SWEEP = {"body_friction": (0.3, 0.6, 1.0, 1.5),
+         "motor_torque_limit_nm": (0.0025, 0.005, 0.01),
+         "wheel_friction": (0.7, 1.0)}
+#: The manoeuvres with a contact, the sweep's columns.
+CONTACT_MANOEUVRES = ("wall_pivot", "wall_forward_45", "corner_pivot")
 
 
 def time_rollout(engine: str, arena_name: str, poses: int, steps: int, seed: int
@@ -89,6 +106,54 @@ def print_manoeuvres() -> None:
           f"{PATH_TARGET_M * 100:g} cm")
 
 
+def _outcome(o: Any) -> dict[str, float]:
+    return {"turn_rad": round(o.turn_rad, 4), "path_m": round(o.path_m, 5)}
+
+
+def contact_sweep(grid: dict[str, tuple[float, ...]] = SWEEP) -> dict[str, Any]:
+    """Every manoeuvre in MuJoCo at each point of ``grid`` (fields of :class:`MujocoParams`),
+    against the kernel's outcome: the contact manoeuvres' figures and the count within target."""
+    kernel = {name: run_manoeuvre(build()) for name, build in MANOEUVRES.items()}
+    rows = []
+    for values in itertools.product(*grid.values()):
+        setting = dict(zip(grid, values, strict=True))
+        mp = dataclasses.replace(MujocoParams(), **setting)
+
+        def world(arena, params, rng, mp=mp):  # noqa: ANN001, ANN202 - the runner's factory
+            return MujocoWorld(arena, 1, params, rng, mujoco_params=mp)
+
+        met, contact = 0, {}
+        for name, build in MANOEUVRES.items():
+            o = run_manoeuvre(build(), make_world=world)
+            met += (abs(o.turn_rad - kernel[name].turn_rad) <= TURN_TARGET_RAD
+                    and abs(o.path_m - kernel[name].path_m) <= PATH_TARGET_M)
+            if name in CONTACT_MANOEUVRES:
+                contact[name] = _outcome(o)
+        rows.append({**setting, "manoeuvres": contact, "within_target": met})
+    return {"command": "python bench/bench_mujoco.py --skip-speed --skip-manoeuvres --sweep",
+            "targets": {"turn_rad": TURN_TARGET_RAD, "path_m": PATH_TARGET_M},
+            "manoeuvres": len(MANOEUVRES),
+            "kernel": {name: _outcome(kernel[name]) for name in CONTACT_MANOEUVRES},
+            "rows": rows}
+
+
+def print_sweep(path: str) -> None:
+    out = contact_sweep()
+    atomic_write_json(path, out)
+    cols = " | ".join(CONTACT_MANOEUVRES)
+    print("contact sweep (turn rad / path cm; the kernel: " + ", ".join(
+        f"{n} {k['turn_rad']:.2f} / {100 * k['path_m']:.2f}" for n, k in out["kernel"].items())
+        + ")")
+    print(f"| body friction | torque limit N m | tyre friction | {cols} | within target |")
+    print("|---|---|---|" + "---|" * len(CONTACT_MANOEUVRES) + "---|")
+    for r in out["rows"]:
+        cells = " | ".join(f"{m['turn_rad']:.2f} / {100 * m['path_m']:.2f}"
+                           for m in r["manoeuvres"].values())
+        print(f"| {r['body_friction']} | {r['motor_torque_limit_nm']} | {r['wheel_friction']} | "
+              f"{cells} | {r['within_target']} of {out['manoeuvres']} |")
+    print(f"-> {path}")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--arena", default="reference")
@@ -97,11 +162,16 @@ def main() -> None:
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--skip-speed", action="store_true")
     ap.add_argument("--skip-manoeuvres", action="store_true")
+    ap.add_argument("--sweep", action="store_true",
+                    help="also run the contact sweep over the physical values")
+    ap.add_argument("--sweep-out", default="bench/results/contact_sweep.json")
     args = ap.parse_args()
     if not args.skip_speed:
         print_speed(args)
     if not args.skip_manoeuvres:
         print_manoeuvres()
+    if args.sweep:
+        print_sweep(args.sweep_out)
 
 
 if __name__ == "__main__":

@@ -165,3 +165,23 @@ def test_option_costs_are_measured_on_the_committed_trace() -> None:
     assert _value("options", "default.atmega328p.cfql") == {
         k: v for k, v in _value("mcu", "atmega328p.cfql").items()
         if k in _value("options", "default.atmega328p.cfql")}
+
+
+def test_the_contact_sweep_table_is_the_sweep_file() -> None:
+    """docs/mujoco.md's contact sweep rows (tyre friction 1.0) carry the committed sweep's
+    figures, and the sweep holds the defaults' manoeuvres as docs/mujoco.md's main table."""
+    doc = _flat((ROOT / "docs/mujoco.md").read_text())
+    sweep = _results("contact_sweep")
+    shown = 0
+    for row in sweep["rows"]:
+        cells = " | ".join(f"{m['turn_rad']:.2f} / {100 * m['path_m']:.2f}"
+                           for m in (row["manoeuvres"][n] for n in
+                                     ("wall_pivot", "wall_forward_45", "corner_pivot")))
+        line = f"| {cells} | {row['within_target']} of {sweep['manoeuvres']} |"
+        if row["wheel_friction"] == 1.0 and line in doc:
+            shown += 1
+    assert shown == 6
+    default = next(r for r in sweep["rows"] if (r["body_friction"], r["motor_torque_limit_nm"],
+                                                r["wheel_friction"]) == (0.3, 0.005, 1.0))
+    assert default["within_target"] == 6
+    assert default["manoeuvres"]["wall_pivot"]["turn_rad"] == 0.6045

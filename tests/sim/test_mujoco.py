@@ -243,6 +243,41 @@ def test_free_manoeuvres_agree_with_the_kernel(name: str) -> None:
     assert kernel.collided_steps == physics.collided_steps == 0
 
 
+def _mujoco_run(name: str, **physics: float):  # noqa: ANN202 - the manoeuvre's Outcome
+    mp = replace(MujocoParams(), **physics)
+    return run_manoeuvre(MANOEUVRES[name](),
+                         make_world=lambda a, p, rng: MujocoWorld(a, 1, p, rng, mujoco_params=mp))
+
+
+def test_a_grippier_chassis_grinds_less_round_a_wall() -> None:
+    """Pivoting with the nose on a wall, the body turns only as far as its chassis slides on the
+    wall: more chassis friction, less turn (the contact sweep of bench/bench_mujoco.py)."""
+    slippery, default, grippy = (_mujoco_run("wall_pivot", body_friction=f).turn_rad
+                                 for f in (0.15, 0.3, 1.0))
+    assert slippery > default > grippy + 0.2
+    assert grippy < 0.3  # Within the comparison's 0.3 rad of the kernel's stop.
+
+
+def test_driven_into_a_wall_at_45_degrees_the_body_squares_up() -> None:
+    """Forward into a wall at 45 degrees, MuJoCo's body turns towards the wall's normal (it
+    faces the wall, heading pi) and its centre moves along the wall, even with the chassis'
+    friction above tan 45 degrees: the tyres slip sideways as the body pivots about its contact.
+    The kernel's rigid rule stops it (docs/mujoco.md, "Why the contact manoeuvres differ")."""
+    m = MANOEUVRES["wall_forward_45"]()
+    for friction in (0.3, 1.5):
+        world = MujocoWorld(m.arena, 1, SimParams.noiseless(), None,
+                            mujoco_params=replace(MujocoParams(), body_friction=friction))
+        world.reset(np.array([m.start]))
+        for _ in range(m.steps):
+            world.step(np.array([m.wheels], dtype=np.int16))
+        x, y, heading = world.poses[0]
+        off_normal = abs(math.remainder(heading - math.pi, 2 * math.pi))
+        assert off_normal < 0.25 * math.pi - 0.4  # Was 45 degrees off; turned > 0.4 rad.
+        assert m.start[1] - y > 0.015  # Moved along the wall, the heading's way (-y).
+        assert abs(x - m.start[0]) < 2e-3  # And stayed at it.
+    kernel = run_manoeuvre(m)
+    assert kernel.turn_rad == 0.0 and kernel.path_m < 2e-3
+
 def test_engines_by_name_and_the_written_model(tmp_path: Path) -> None:
     arena = _arena("reference")
     assert isinstance(make_world("cfql", arena, 2, SimParams.noiseless()), World)
