@@ -85,7 +85,8 @@ def train(agent: str, arena: Any | Sequence[Any], steps: int, seed: int, reward:
           on_checkpoint: Callable[[int, np.ndarray], Any] | None = None,
           params: Any = None, actions: str = "fig8", core: Any = None,
           learner_params: dict[str, Any] | None = None, engine: str = "cfql",
-          robot: Any = None, q0: np.ndarray | None = None) -> dict[str, Any]:
+          robot: Any = None, q0: np.ndarray | None = None,
+          wrap: Callable[[Any], Any] | None = None) -> dict[str, Any]:
     """Train one learner; returns its q table, the reward it collected and checkpoint results.
 
     Args:
@@ -107,6 +108,9 @@ def train(agent: str, arena: Any | Sequence[Any], steps: int, seed: int, reward:
         robot: The robot variant (:mod:`cfql.sim.robot`; None: the nominal robot).
         q0: The q table to start from (None: the learner's initial table); set before the
             first step, so the streams are those of a run from the initial table.
+        wrap: ``f(learner) -> learner`` with the same ``act``, ``learn``, ``forget`` and ``q``,
+            to add to the learning rule around the core's (a benchmark's experiment; None:
+            the learner itself).
 
     Returns:
         ``{"q": (9, 3) table, "rewards_paper_scale": per-step rewards on the QL/FQL scale,
@@ -124,6 +128,8 @@ def train(agent: str, arena: Any | Sequence[Any], steps: int, seed: int, reward:
                           **(learner_params or {}))
     if q0 is not None:
         learner.q = np.asarray(q0)
+    if wrap is not None:
+        learner = wrap(learner)
     pose_rng, sim_rng = np.random.default_rng(pose_seq), np.random.default_rng(sim_seq)
     arenas = list(arena) if isinstance(arena, Sequence) else [arena]
     if not arenas:
