@@ -108,6 +108,40 @@ def test_a_bad_robot_file_exits_2_with_one_line_and_writes_nothing(tmp_path: Pat
     assert sorted(p.name for p in tmp_path.iterdir()) == ["bad.toml"]
 
 
+#: Commands whose runs start from random poses (no pose fits the body) or from the arena's
+#: starts (the first does not fit): (argv, what the line says).
+TOO_BIG = [
+    (["learn", "--steps", "60"], "no random start pose fits"),
+    (["learn", "--behaviour", "seek", "--steps", "60"], "start 0 (0.1, 0.1) does not fit"),
+    (["evaluate", "--baseline", "spin", "--poses", "2", "--steps", "20"],
+     "no random start pose fits"),
+    (["navigate", "--max-steps", "20"], "does not fit at start 0 (0.1, 0.1)"),
+    (["adapt", "--quick", "--seeds", "1", "--variants", "{robot}"], "no random start pose fits"),
+    (["reproduce", "--quick"], "does not fit"),
+]
+
+
+@pytest.mark.parametrize("argv, says", TOO_BIG, ids=[a[0] + str(i) for i, (a, _) in
+                                                     enumerate(TOO_BIG)])
+def test_a_body_too_big_for_the_arena_exits_2_with_one_line(tmp_path: Path, argv, says) -> None:
+    """A robot file whose body (radius 0.285 m) fits neither the reference arena's starts
+    nor anywhere in it: one line, before any output."""
+    f = tmp_path / "huge.toml"
+    f.write_text("body_scale = 10.0\n")
+    out = tmp_path / "out"
+    cmd = [a.replace("{robot}", str(f)) for a in argv]
+    if "--variants" not in cmd:
+        cmd += ["--robot", str(f)]
+    proc = subprocess.run([sys.executable, "-m", "cfql", *cmd, "--out", str(out)],
+                          capture_output=True, text=True, timeout=300, cwd=tmp_path)
+    assert proc.returncode == 2, proc.stderr
+    lines = proc.stderr.strip().splitlines()
+    assert len(lines) == 1 and says in lines[0] and "0.285 m" in lines[0], proc.stderr
+    if argv[0] == "navigate":
+        assert str(f) in lines[0] and "reference.toml" in lines[0]
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["huge.toml"]
+
+
 def test_an_unknown_robot_name_exits_2(tmp_path: Path) -> None:
     proc = subprocess.run([sys.executable, "-m", "cfql", "navigate", "--robot", "ir-swaped",
                            "--out", str(tmp_path / "out")], capture_output=True, text=True,

@@ -150,6 +150,22 @@ def test_a_big_body_collides_earlier(engine: str) -> None:
     assert (nominal - big) == pytest.approx(0.0285 * 0.5 / step_m, abs=2)
 
 
+@pytest.mark.parametrize("engine", BOTH)
+def test_a_body_too_big_for_a_start_waits_for_a_reset(engine: str) -> None:
+    """A world whose body does not fit at the arena's first start is still built (its
+    robots are placed by the first reset); a reset to that start says why it cannot be."""
+    arena = Arena(name="tight", width_m=1.0, height_m=1.0, light_position_m=(0.9, 0.5),
+                  starts=[(0.06, 0.5, 0.0), (0.5, 0.5, 0.0)])
+    world = _world(engine, Robot(name="wide", body_scale=2.5), arena)  # radius 7.1 cm
+    assert world.blocked_starts() == [0]
+    with pytest.raises(InputError, match=r"tight: start 0 \(0.06, 0.5\) does not fit a body "
+                                         r"of radius 0.07125 m"):
+        world.reset_to_start(0)
+    world.reset_to_start(1)
+    assert world.poses[0].tolist() == [0.5, 0.5, 0.0]
+    assert _world(engine, None, arena).blocked_starts() == []
+
+
 def _rollout(world, steps: int, seed: int):
     robot = RobotBatch("cfql", world.n_robots, [seed + i for i in range(world.n_robots)],
                        mode="navigate")

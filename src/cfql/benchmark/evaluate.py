@@ -63,7 +63,9 @@ def _pose_area_check(world: Any, r: float) -> None:
     ys = np.arange(r, arena.height_m - r + 1e-12, h)
     fits = False
     if len(xs) and len(ys):
-        probe = World(arena, 1, replace(world.params, robot_radius_m=float(need)))
+        # Only its overlap test is used: the generator feeds no draw.
+        probe = World(arena, 1, replace(world.params, robot_radius_m=float(need)),
+                      np.random.default_rng(0))
         gx, gy = np.meshgrid(xs, ys, indexing="ij")
         grid = np.stack([gx.ravel(), gy.ravel(), np.zeros(gx.size)], axis=1)
         free = grid[~probe.overlapping(grid, inside=False)]

@@ -116,6 +116,7 @@ def run(args: argparse.Namespace) -> int:
         None if args.start is None else f"start{args.start}",
         None if args.engine == "cfql" else args.engine, robot_part(robot)))
     starts = range(len(arena.starts)) if args.start is None else [args.start]
+    _check_fit(arena, arena_path, robot, args.robot, starts)
     raster = ArenaRaster(arena, axes=True)
     paths, names, lines = [], [], []
     with staged_dir(out) as stage:
@@ -148,6 +149,20 @@ def run(args: argparse.Namespace) -> int:
                 paths, names, f"{args.agent.upper()} from every start (seed {args.seed})"))
     print("\n".join(lines))
     return 0
+
+
+def _check_fit(arena: Any, arena_path: Any, robot: Any, name: str, starts: Any) -> None:
+    """Exit 2 before any work when the robot's body does not fit at a start it would run
+    from (a robot file's ``body_scale`` too big for the arena)."""
+    from cfql.sim import SimParams, World
+
+    params = robot.sim_params(SimParams.noiseless())
+    blocked = set(World(arena, 1, params).blocked_starts())
+    for k in starts:
+        if k in blocked:
+            x, y, _ = arena.starts[k]
+            raise InputError(f"--robot {name}: its body (radius {params.robot_radius_m:g} m) "
+                             f"does not fit at start {k} ({x:g}, {y:g}) of {arena_path}")
 
 
 def _navigate_mcu(args: argparse.Namespace, arena_path: str, start: int, robot: Any) -> dict:

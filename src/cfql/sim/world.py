@@ -114,20 +114,53 @@ class PoseChecks:
             raise ValueError(f"poses must have shape ({self.n_robots}, 3) (got {q.shape})")
         if not np.all(np.isfinite(q)):
             raise ValueError("poses must be finite")
-        r = self.params.robot_radius_m
-        out = ((q[:, 0] < r) | (q[:, 0] > self.arena.width_m - r)
-               | (q[:, 1] < r) | (q[:, 1] > self.arena.height_m - r))
-        bad = np.flatnonzero(out | self.overlapping(q))
+        bad = np.flatnonzero(self._blocked(q))
         if bad.size:
             i = int(bad[0])
             raise ValueError(f"poses[{i}] = {q[i].tolist()} puts the body in a wall or obstacle")
         return q
 
+    def _blocked(self, q: np.ndarray) -> np.ndarray:
+        """(M,) bool: does the body at each of the (M, 3) finite poses ``q`` leave the arena or
+        overlap a wall or obstacle?"""
+        r = self.params.robot_radius_m
+        out = ((q[:, 0] < r) | (q[:, 0] > self.arena.width_m - r)
+               | (q[:, 1] < r) | (q[:, 1] > self.arena.height_m - r))
+        return out | self.overlapping(q)
+
+    def blocked_starts(self) -> list[int]:
+        """The indices of the arena's starts where this world's body does not fit (a robot
+        variant's bigger body, :mod:`cfql.sim.robot`)."""
+        if not self.arena.starts:
+            return []
+        return [int(i) for i in np.flatnonzero(
+            self._blocked(np.asarray(self.arena.starts, dtype=np.float64)))]
+
+    def place_at_first_start(self) -> None:
+        """At construction: every robot at ``arena.starts[0]`` when the body fits there;
+        otherwise (no start, or a body too big for it) they wait for :meth:`reset`."""
+        if self.arena.starts and 0 not in self.blocked_starts():
+            self.reset_to_start(0)
+
     def reset_to_start(self, k: int | Any = 0) -> None:
-        """Put robot i at ``arena.starts[k]`` (or ``arena.starts[k[i]]`` for a sequence)."""
+        """Put robot i at ``arena.starts[k]`` (or ``arena.starts[k[i]]`` for a sequence).
+
+        Raises:
+            ValueError: A start index out of range.
+            InputError: The body does not fit at a chosen start (one line naming the arena,
+                the start and the body's radius).
+        """
+        from cfql.errors import InputError
+
         idx = np.broadcast_to(np.asarray(k, dtype=np.int64), (self.n_robots,))
         if np.any((idx < 0) | (idx >= len(self.arena.starts))):
             raise ValueError(f"start index must be in 0..{len(self.arena.starts) - 1} (got {k})")
+        blocked = sorted(set(self.blocked_starts()) & {int(i) for i in idx})
+        if blocked:
+            x, y, _ = self.arena.starts[blocked[0]]
+            raise InputError(f"{self.arena.name}: start {blocked[0]} ({x:g}, {y:g}) does not fit "
+                             f"a body of radius {self.params.robot_radius_m:g} m (it would touch "
+                             "a wall or obstacle)")
         starts = np.asarray(self.arena.starts, dtype=np.float64)
         self.reset(starts[idx])
 
@@ -161,7 +194,7 @@ class World(PoseChecks):
             raise ValueError(f"threads must be >= 1 (got {threads})")
         self.rng, self.threads = rng, int(threads)
         self._setup()
-        self.reset_to_start(0) if arena.starts else None
+        self.place_at_first_start()
 
     def _setup(self) -> None:
         from cfql.sim._kernel import ffi, lib

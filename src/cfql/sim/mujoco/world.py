@@ -143,8 +143,7 @@ class MujocoWorld(PoseChecks):
         sensor_noise = any(r[2] > 0 for r in self.params.ir_table + self.params.light_table)
         self._noise = _Draws(self.rng, self.n_robots, 4) if sensor_noise else None
         self._slip = _Draws(self.rng, self.n_robots, 2) if self.params.slip_noise else None
-        if arena.starts:
-            self.reset_to_start(0)
+        self.place_at_first_start()
 
     def _setup(self) -> None:
         """The model, N MjData and the constants of the sensor models."""
