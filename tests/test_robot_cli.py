@@ -230,6 +230,29 @@ def test_the_single_envs_take_a_robot(engine: str) -> None:
         ObstacleAvoidanceEnv("reference", robot="no-such-robot")
 
 
+@pytest.mark.parametrize("engine", ["cfql", "mujoco"])
+def test_an_env_refuses_a_body_too_big_for_its_starts(tmp_path: Path, engine: str) -> None:
+    """Episodes start at and around the arena's starts, so a body that does not fit at one
+    is refused when the env is made, in one line, not at some later reset."""
+    if engine == "mujoco":
+        pytest.importorskip("mujoco")
+    pytest.importorskip("gymnasium")
+    from cfql.envs.robot_envs import NavigationEnv, ObstacleAvoidanceEnv
+    from cfql.envs.vector import ObstacleAvoidanceVectorEnv
+    from cfql.errors import InputError
+
+    f = tmp_path / "huge.toml"
+    f.write_text("body_scale = 10.0\n")
+    makers = [lambda: ObstacleAvoidanceEnv("reference", engine=engine, robot=str(f)),
+              lambda: NavigationEnv("reference", engine=engine, robot=str(f))]
+    if engine == "cfql":
+        makers.append(lambda: ObstacleAvoidanceVectorEnv(2, "reference", robot=str(f)))
+    for make in makers:
+        with pytest.raises(InputError, match=r"robot 'huge': its body \(radius 0.285 m\) does "
+                                             r"not fit at start 0 \(0.1, 0.1\) of .*reference"):
+            make()
+
+
 def test_the_nominal_env_equals_the_env_without_a_robot() -> None:
     pytest.importorskip("gymnasium")
     from cfql.envs.robot_envs import ObstacleAvoidanceEnv
