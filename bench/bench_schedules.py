@@ -91,18 +91,32 @@ def cell(summary: dict[str, Any]) -> str:
             f"{summary['min']:.0f}, {summary['seeds_below_fail_share']}")
 
 
-def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--seeds", type=int, default=6, help="seed indices (default 6)")
+def validation_args(argv: list[str] | None, doc: str, name: str, seeds: int, out: str,
+                    max_seeds: int | None = None) -> argparse.Namespace | None:
+    """The options of the benches that score on the validation arenas (this one,
+    ``bench_learning_levers.py``, ``bench_traces.py``): ``--seeds`` (default ``seeds``, at most
+    ``max_seeds``), ``--poses``, ``--steps-scale``, ``--jobs`` and ``--out`` (default ``out``).
+    None, after one line on stderr, when a value is out of range."""
+    ap = argparse.ArgumentParser(description=doc.split("\n\n")[0])
+    ap.add_argument("--seeds", type=int, default=seeds, help=f"seed indices (default {seeds})")
     ap.add_argument("--poses", type=int, default=10, help="poses per validation arena (10)")
     ap.add_argument("--steps-scale", type=float, default=1.0,
-                    help="multiply every budget (default 1; < 1 for a smoke run)")
+                    help="multiply every training budget (default 1; < 1 for a smoke run)")
     ap.add_argument("--jobs", type=int, default=2, help="worker processes (default 2)")
-    ap.add_argument("--out", default="bench/results/schedules.json")
+    ap.add_argument("--out", default=out)
     args = ap.parse_args(argv)
-    if args.seeds < 1 or args.poses < 1 or not args.steps_scale > 0 or args.jobs < 1:
-        print("bench_schedules: --seeds, --poses, --jobs >= 1 and --steps-scale > 0",
+    too_many = max_seeds is not None and args.seeds > max_seeds
+    if args.seeds < 1 or too_many or args.poses < 1 or not args.steps_scale > 0 or args.jobs < 1:
+        bound = f" 1..{max_seeds}" if max_seeds is not None else ""
+        print(f"{name}: --seeds{bound}, --poses, --jobs >= 1 and --steps-scale > 0",
               file=sys.stderr)
+        return None
+    return args
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = validation_args(argv, __doc__, "bench_schedules", 6, "bench/results/schedules.json")
+    if args is None:
         return 2
     search_result("best-table", BenchConfig(search="quick"))  # Cached before the workers.
     t0 = time.perf_counter()

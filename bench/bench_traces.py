@@ -30,7 +30,6 @@ Writes ``bench/results/traces.json`` (``--out``) and prints the table as markdow
 
 from __future__ import annotations
 
-import argparse
 import sys
 import time
 from concurrent.futures import ProcessPoolExecutor
@@ -38,7 +37,13 @@ from typing import Any
 
 import numpy as np
 
-from bench_schedules import best_table_score, cell, learner_summary, validation_score
+from bench_schedules import (
+    best_table_score,
+    cell,
+    learner_summary,
+    validation_args,
+    validation_score,
+)
 from cfql.benchmark import TRAIN_STEPS
 from cfql.benchmark.schedules import SCHEDULES
 from cfql.benchmark.study import FAIL_SHARE, BenchConfig, search_result, train_seed
@@ -124,17 +129,9 @@ def _run(job: tuple[str, float, str, int, int, int]) -> tuple[float, str]:
 
 
 def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--seeds", type=int, default=60, help="seed indices (default 60)")
-    ap.add_argument("--poses", type=int, default=10, help="poses per validation arena (10)")
-    ap.add_argument("--steps-scale", type=float, default=1.0,
-                    help="multiply the budget (default 1; < 1 for a smoke run)")
-    ap.add_argument("--jobs", type=int, default=2, help="worker processes (default 2)")
-    ap.add_argument("--out", default="bench/results/traces.json")
-    args = ap.parse_args(argv)
-    if not 1 <= args.seeds <= 1000 or args.poses < 1 or not args.steps_scale > 0 or args.jobs < 1:
-        print("bench_traces: --seeds 1..1000, --poses, --jobs >= 1 and --steps-scale > 0",
-              file=sys.stderr)
+    args = validation_args(argv, __doc__, "bench_traces", 60, "bench/results/traces.json",
+                           max_seeds=1000)
+    if args is None:
         return 2
     best_result = search_result("best-table", BenchConfig(search="quick"))
     t0 = time.perf_counter()

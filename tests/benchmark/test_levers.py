@@ -4,23 +4,15 @@ with the sensitivity table's, tests/benchmark/test_schedules.py)."""
 from __future__ import annotations
 
 import json
-import subprocess
-import sys
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parents[2]
-SCRIPT = ROOT / "bench" / "bench_learning_levers.py"
-
-
-def _run(*args: str) -> subprocess.CompletedProcess[str]:
-    return subprocess.run([sys.executable, str(SCRIPT), *args], capture_output=True, text=True,
-                          cwd=ROOT, timeout=600)
+from validation_bench import assert_zero_seeds_refused, run_bench
 
 
 def test_a_smoke_run_writes_every_lever(tmp_path: Path) -> None:
     out = tmp_path / "levers.json"
-    proc = _run("--seeds", "1", "--poses", "1", "--steps-scale", "0.02", "--jobs", "1",
-                "--out", str(out))
+    proc = run_bench("bench_learning_levers.py", "--seeds", "1", "--poses", "1",
+                     "--steps-scale", "0.02", "--jobs", "1", "--out", str(out))
     assert proc.returncode == 0, proc.stderr
     doc = json.loads(out.read_text())
     assert [r["lever"] for r in doc["rows"]][0] == "the benchmark's setting"
@@ -36,8 +28,4 @@ def test_a_smoke_run_writes_every_lever(tmp_path: Path) -> None:
 
 
 def test_bad_input_exits_2_and_writes_nothing(tmp_path: Path) -> None:
-    out = tmp_path / "levers.json"
-    proc = _run("--seeds", "0", "--out", str(out))
-    assert proc.returncode == 2
-    assert proc.stderr.strip().count("\n") == 0 and "--seeds" in proc.stderr
-    assert not out.exists()
+    assert_zero_seeds_refused("bench_learning_levers.py", tmp_path / "levers.json")

@@ -7,6 +7,7 @@ import json
 from pathlib import Path
 
 import pytest
+from validation_bench import assert_zero_seeds_refused
 
 from cfql.benchmark import TRAIN_STEPS
 from cfql.benchmark.policies import make_learner
@@ -111,3 +112,7 @@ def test_the_docs_table_is_the_committed_one(results: str, label) -> None:
                  f"{r[a]['seeds_below_fail_share']}" for a in ("ql", "fql", "cfql")]
         assert label(r) + " | ".join(cells) + " |" in text
     assert f"best table's {doc['best_table']['mean']:.1f}" in text
+
+
+def test_the_sensitivity_bench_refuses_bad_input(tmp_path: Path) -> None:
+    assert_zero_seeds_refused("bench_schedules.py", tmp_path / "schedules.json")

@@ -4,20 +4,18 @@ earlier pairs as Q(lambda) does, and its smoke run, bad input and docs table."""
 from __future__ import annotations
 
 import json
-import subprocess
 import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
+from validation_bench import ROOT, assert_zero_seeds_refused, run_bench
 
 from cfql.benchmark import suite
 from cfql.benchmark.schedules import SCHEDULES
 from cfql.benchmark.train import train
 from cfql.learners import QL
 
-ROOT = Path(__file__).resolve().parents[2]
-SCRIPT = ROOT / "bench" / "bench_traces.py"
 sys.path.insert(0, str(ROOT / "bench"))
 from bench_traces import Traced  # noqa: E402
 
@@ -64,15 +62,10 @@ def test_watkins_clears_the_trace_after_an_exploratory_action() -> None:
         assert (traced.q[0, a0] != before) == credited
 
 
-def _run(*args: str) -> subprocess.CompletedProcess[str]:
-    return subprocess.run([sys.executable, str(SCRIPT), *args], capture_output=True, text=True,
-                          cwd=ROOT, timeout=600)
-
-
 def test_a_smoke_run_writes_every_row(tmp_path: Path) -> None:
     out = tmp_path / "traces.json"
-    proc = _run("--seeds", "1", "--poses", "1", "--steps-scale", "0.02", "--jobs", "1",
-                "--out", str(out))
+    proc = run_bench("bench_traces.py", "--seeds", "1", "--poses", "1", "--steps-scale", "0.02",
+                     "--jobs", "1", "--out", str(out))
     assert proc.returncode == 0, proc.stderr
     doc = json.loads(out.read_text())
     assert [r["lambda"] for r in doc["rows"]] == [0.0, 0.5, 0.8, 0.5, 0.8]
@@ -81,11 +74,7 @@ def test_a_smoke_run_writes_every_row(tmp_path: Path) -> None:
 
 
 def test_bad_input_exits_2_and_writes_nothing(tmp_path: Path) -> None:
-    out = tmp_path / "traces.json"
-    proc = _run("--seeds", "0", "--out", str(out))
-    assert proc.returncode == 2
-    assert proc.stderr.strip().count("\n") == 0 and "--seeds" in proc.stderr
-    assert not out.exists()
+    assert_zero_seeds_refused("bench_traces.py", tmp_path / "traces.json")
     with pytest.raises(ValueError, match="lambda"):
         Traced(QL(), 1.5, "peng")
 
