@@ -156,13 +156,9 @@ def _check_fit(arena: Any, arena_path: Any, robot: Any, name: str, starts: Any) 
     from (a robot file's ``body_scale`` too big for the arena)."""
     from cfql.sim import SimParams, World
 
-    params = robot.sim_params(SimParams.noiseless())
-    blocked = set(World(arena, 1, params).blocked_starts())
-    for k in starts:
-        if k in blocked:
-            x, y, _ = arena.starts[k]
-            raise InputError(f"--robot {name}: its body (radius {params.robot_radius_m:g} m) "
-                             f"does not fit at start {k} ({x:g}, {y:g}) of {arena_path}")
+    why = World(arena, 1, robot.sim_params(SimParams.noiseless())).misfit(starts)
+    if why is not None:
+        raise InputError(f"--robot {name}: {why} of {arena_path}")
 
 
 def _navigate_mcu(args: argparse.Namespace, arena_path: str, start: int, robot: Any) -> dict:

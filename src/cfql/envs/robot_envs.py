@@ -174,12 +174,9 @@ class _RobotEnv(gym.Env):
         self.world = make_world(engine, self.arena, 1, self.params, np.random.default_rng(0),
                                 robot=self.robot)
         self.params = self.world.params  # With the robot's geometry (its body radius).
-        blocked = self.world.blocked_starts()  # Episodes start at and around every start.
-        if blocked:
-            x, y, _ = self.arena.starts[blocked[0]]
-            raise InputError(f"robot {self.robot.name!r}: its body (radius "
-                             f"{self.params.robot_radius_m:g} m) does not fit at start "
-                             f"{blocked[0]} ({x:g}, {y:g}) of {self.arena_path}")
+        why = self.world.misfit()  # Episodes start at and around every start.
+        if why is not None:
+            raise InputError(f"robot {self.robot.name!r}: {why} of {self.arena_path}")
         self.free_starts = free_starts(self.arena, self.params)
         self._trail: list[np.ndarray] = []
         self._obs = np.zeros(4, dtype=np.uint16)

@@ -136,6 +136,18 @@ class PoseChecks:
         return [int(i) for i in np.flatnonzero(
             self._blocked(np.asarray(self.arena.starts, dtype=np.float64)))]
 
+    def misfit(self, starts: Any = None) -> str | None:
+        """Why the body cannot stand at one of ``starts`` (start indices; default every start):
+        ``"its body (radius R m) does not fit at start k (x, y)"`` for the first such start, or
+        None when it fits at all of them."""
+        blocked = set(self.blocked_starts())
+        for k in range(len(self.arena.starts)) if starts is None else starts:
+            if k in blocked:
+                x, y, _ = self.arena.starts[k]
+                return (f"its body (radius {self.params.robot_radius_m:g} m) does not fit at "
+                        f"start {k} ({x:g}, {y:g})")
+        return None
+
     def place_at_first_start(self) -> None:
         """At construction: every robot at ``arena.starts[0]`` when the body fits there;
         otherwise (no start, or a body too big for it) they wait for :meth:`reset`."""
